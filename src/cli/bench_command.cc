@@ -1,0 +1,20 @@
+// `lcagent bench <target>`: end-to-end speed figures, one registry row per target.
+#include "cli/bench_targets.h"
+#include "cli/commands.h"
+
+namespace lcagent::cli {
+
+const std::vector<CommandEntry>& AllBenchTargets() {
+  static const std::vector<CommandEntry> targets = {
+      {"env", AddBenchEnvTarget},
+  };
+  return targets;
+}
+
+void AddBenchCommand(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* bench = app.add_subcommand("bench", "Measure speed: env, vlm, planner, train");
+  bench->require_subcommand(1);
+  for (const CommandEntry& t : AllBenchTargets()) t.add(*bench, global);
+}
+
+}  // namespace lcagent::cli

@@ -1,0 +1,16 @@
+// Targets of `lcagent bench`; each adds one sub-subcommand to the bench command.
+#pragma once
+
+#include <vector>
+
+#include "cli/command.h"
+
+namespace lcagent::cli {
+
+// Every bench target, in --help order.
+const std::vector<CommandEntry>& AllBenchTargets();
+
+// `lcagent bench env`: env steps/s with and without rendering, thread scaling, raw mj_step rate.
+void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global);
+
+}  // namespace lcagent::cli

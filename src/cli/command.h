@@ -1,0 +1,32 @@
+// The subcommand registry of the lcagent CLI: one {name, adder} row per subcommand.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace lcagent::cli {
+
+// Options every subcommand shares.
+struct GlobalOptions {
+  bool json = false;  // print one JSON object with the figures on stdout; progress goes to stderr
+};
+
+// Adds one subcommand to `app`; the subcommand's callback does the work and throws on failure.
+using CommandAdder = std::function<void(CLI::App& app, const GlobalOptions& global)>;
+
+// One row of the registry.
+struct CommandEntry {
+  const char* name;
+  CommandAdder add;
+};
+
+// Prints a result: the JSON object on stdout with --json, otherwise `human` (if not empty).
+void PrintResult(const GlobalOptions& global, const nlohmann::json& result, const std::string& human);
+
+// Adds the `--json` flag to a subcommand that measures something.
+void AddJsonFlag(CLI::App& sub, const GlobalOptions& global);
+
+}  // namespace lcagent::cli

@@ -1,0 +1,15 @@
+#include "cli/commands.h"
+
+namespace lcagent::cli {
+
+const std::vector<CommandEntry>& AllCommands() {
+  static const std::vector<CommandEntry> commands = {
+      {"episode", AddEpisodeCommand},
+      {"sparseness", AddSparsenessCommand},
+      {"render", AddRenderCommand},
+      {"bench", AddBenchCommand},
+  };
+  return commands;
+}
+
+}  // namespace lcagent::cli

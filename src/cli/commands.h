@@ -1,0 +1,19 @@
+// The registry table of all lcagent subcommands.
+#pragma once
+
+#include <vector>
+
+#include "cli/command.h"
+
+namespace lcagent::cli {
+
+// Every subcommand, in --help order.
+const std::vector<CommandEntry>& AllCommands();
+
+// Adders, one per subcommand file (cli/<name>_command.cc).
+void AddSparsenessCommand(CLI::App& app, const GlobalOptions& global);
+void AddRenderCommand(CLI::App& app, const GlobalOptions& global);
+void AddBenchCommand(CLI::App& app, const GlobalOptions& global);
+void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace lcagent::cli

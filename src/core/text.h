@@ -1,0 +1,22 @@
+// Small string helpers shared by the parsers.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lcagent {
+
+// ASCII lower-case copy.
+std::string ToLower(std::string_view s);
+
+// Copy without leading/trailing whitespace.
+std::string Trim(std::string_view s);
+
+// Splits on runs of whitespace; no empty tokens.
+std::vector<std::string> SplitWords(std::string_view s);
+
+// Joins with a separator.
+std::string Join(const std::vector<std::string>& parts, std::string_view sep);
+
+}  // namespace lcagent
