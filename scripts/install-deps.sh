@@ -8,7 +8,7 @@ PACKAGES=(
   # libtorch (CPU) and a fast BLAS for it: the reference BLAS is ~20x slower
   libtorch-dev libopenblas0-openmp
   # physics and headless rendering (Mesa EGL, surfaceless platform)
-  libmujoco-dev libmujoco-samples libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0
+  libmujoco-dev libqhull-dev libmujoco-samples libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0
   # data, tokenizers, parallelism, video
   libhdf5-dev libsentencepiece-dev sentencepiece libopenmpi-dev openmpi-bin
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
