@@ -4,10 +4,6 @@ namespace lcagent::cli {
 
 const std::vector<CommandEntry>& AllCommands() {
   static const std::vector<CommandEntry> commands = {
-      {"episode", AddEpisodeCommand},
-      {"sparseness", AddSparsenessCommand},
-      {"render", AddRenderCommand},
-      {"bench", AddBenchCommand},
   };
   return commands;
 }

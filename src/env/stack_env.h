@@ -1,0 +1,122 @@
+// StackEnv: the basket with three cubes and a suction tool, driven by pick/place actions.
+//
+// An action is an (x, y) point of the workspace. With the gripper empty it is a *pick*: the tool
+// travels above (x, y), descends until it touches something, grasps the topmost object touched
+// (suction weld) and lifts. Holding an object it is a *place*: the tool carries it above (x, y),
+// descends until the object touches something, releases it and lets physics settle. Descent,
+// grasp, release and settling are real physics; travel in free space above the objects is
+// kinematic (teleport) because nothing can be hit there, which is where the time goes otherwise.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "core/task.h"
+#include "env/annotator.h"
+#include "env/mj_handles.h"
+#include "env/world_state.h"
+
+namespace lcagent {
+
+// Scene and episode settings of a StackEnv.
+struct StackEnvConfig {
+  std::string scene_path;          // MJCF file; empty: assets/stack_scene.xml
+  double workspace_half = 0.15;    // actions lie in [-h, h] x [-h, h] (m), basket centre at 0
+  double spawn_half = 0.12;        // cube centres spawn in [-s, s]^2 at reset
+  double min_spawn_distance = 0.075;  // between cube centres at reset (m)
+  int horizon = 10;                // env steps per episode
+  double travel_height = 0.30;     // tool height for free-space travel (m)
+  double descend_speed = 0.5;      // m/s while descending with physics
+  double lift_speed = 1.0;         // m/s while lifting with physics
+  int max_settle_steps = 400;      // physics steps allowed for objects to come to rest
+  OnTopRule on_top;                // thresholds of the "X on Y" rule
+};
+
+// An action: a point of the workspace (m).
+struct Action {
+  double x = 0;
+  double y = 0;
+};
+
+// What one env step did.
+enum class Primitive { kPickNothing, kPick, kPlace };
+
+// Result of Step.
+struct StepResult {
+  double reward = 0;     // sparse: 1 when the task is solved after this step
+  bool done = false;     // solved, or the horizon is reached
+  bool solved = false;   // the task's success predicate holds
+  Primitive primitive = Primitive::kPickNothing;
+  int physics_steps = 0;  // mj_step calls this env step took
+};
+
+// One stacking environment; owns its model copy and data (not thread-safe; one per thread).
+class StackEnv {
+ public:
+  // Loads the scene from config.scene_path (or the default asset).
+  StackEnv(StackEnvConfig config, Task task);
+  // Copies a compiled scene (cheaper than compiling again for parallel envs).
+  StackEnv(const mjModel* scene, StackEnvConfig config, Task task);
+
+  // Places the cubes at random non-overlapping poses (deterministic in `seed`) and starts an episode.
+  const WorldState& Reset(uint64_t seed);
+
+  // Executes one pick or place. Throws lcagent::Error for an action outside the workspace or a
+  // step after the episode ended.
+  StepResult Step(const Action& action);
+
+  // The current scene facts.
+  const WorldState& state() const { return state_; }
+  // The task whose success ends the episode.
+  const Task& task() const { return task_; }
+  // Changes the task (takes effect at the next step's success check).
+  void set_task(Task task) { task_ = std::move(task); }
+  // Env steps taken in this episode.
+  int steps() const { return steps_; }
+  // True when the episode ended (success or horizon).
+  bool done() const { return done_; }
+  // Settings.
+  const StackEnvConfig& config() const { return config_; }
+  // Physics model and data, for rendering.
+  const mjModel* model() const { return model_.get(); }
+  const mjData* data() const { return data_.get(); }
+  // Physics steps since construction (for speed accounting).
+  int64_t total_physics_steps() const { return total_physics_steps_; }
+  // True when (x, y) lies in the action workspace.
+  bool InWorkspace(const Action& a) const;
+
+ private:
+  void Init();
+  void Pick(double x, double y, StepResult& r);
+  void Place(double x, double y, StepResult& r);
+  void PhysicsStep(StepResult& r);
+  void SetTool(const Vec3& p);
+  Vec3 Tool() const;
+  void TeleportTool(const Vec3& p);
+  double ClearanceHeight(double x, double y, double radius, int ignore) const;
+  void Grasp(int object);
+  void Release();
+  void Settle(StepResult& r);
+  void UpdateState();
+  bool TouchesSomething(int geom, int ignore_geom) const;
+
+  StackEnvConfig config_;
+  Task task_;
+  MjModelPtr model_;
+  MjDataPtr data_;
+  WorldState state_;
+  int steps_ = 0;
+  bool done_ = false;
+  int64_t total_physics_steps_ = 0;
+
+  // Ids resolved once from the scene's names.
+  int tool_mocap_ = -1, suction_geom_ = -1;
+  int body_[kNumColors]{}, geom_[kNumColors]{}, qpos_[kNumColors]{}, dof_[kNumColors]{},
+      weld_[kNumColors]{};
+  std::vector<bool> is_basket_geom_;
+  // Held object's pose in the tool frame (the tool never rotates).
+  Vec3 held_offset_{};
+};
+
+}  // namespace lcagent
