@@ -107,7 +107,7 @@ const WorldState& StackEnv::Reset(uint64_t seed) {
     q[6] = std::sin(a / 2);
     model_->eq_active[weld_[i]] = 0;
   }
-  SetTool({0, 0, config_.travel_height});
+  SetTool({0, 0, config_.rest_height});
   steps_ = 0;
   done_ = false;
   state_.held = kNothingHeld;
@@ -196,7 +196,7 @@ void StackEnv::Pick(double x, double y, StepResult& r) {
   TeleportTool({x, y, ClearanceHeight(x, y, kToolRadius, -1)});
   // Descend until the suction cup touches an object or the basket.
   const double dz = config_.descend_speed * model_->opt.timestep;
-  const int max_steps = static_cast<int>(config_.travel_height / dz) + 10;
+  const int max_steps = static_cast<int>(0.5 / dz);
   for (int k = 0; k < max_steps && !TouchesSomething(suction_geom_, -1); ++k) {
     Vec3 t = Tool();
     t[2] = std::max(t[2] - dz, 0.0);
@@ -223,13 +223,13 @@ void StackEnv::Pick(double x, double y, StepResult& r) {
   const double lift_dz = config_.lift_speed * model_->opt.timestep;
   const double clear = ClearanceHeight(x, y, best >= 0 ? kCubeBound : kToolRadius, best) +
                        (best >= 0 ? -held_offset_[2] + kCubeBound : 0.0);
-  for (int k = 0; k < 1000 && Tool()[2] < std::min(clear, config_.travel_height); ++k) {
+  for (int k = 0; k < 1000 && Tool()[2] < clear; ++k) {
     Vec3 t = Tool();
     t[2] += lift_dz;
     SetTool(t);
     PhysicsStep(r);
   }
-  TeleportTool({x, y, config_.travel_height});
+  TeleportTool({x, y, std::max(Tool()[2], config_.rest_height)});
 }
 
 void StackEnv::Place(double x, double y, StepResult& r) {
@@ -239,7 +239,7 @@ void StackEnv::Place(double x, double y, StepResult& r) {
   const double bottom_below_tool = -held_offset_[2] + kCubeBound;
   TeleportTool({x, y, ClearanceHeight(x, y, kCubeBound, held) + bottom_below_tool});
   const double dz = config_.descend_speed * model_->opt.timestep;
-  const int max_steps = static_cast<int>(config_.travel_height / dz) + 10;
+  const int max_steps = static_cast<int>(0.5 / dz);
   for (int k = 0; k < max_steps && !TouchesSomething(geom_[held], suction_geom_); ++k) {
     Vec3 t = Tool();
     t[2] -= dz;
@@ -256,7 +256,7 @@ void StackEnv::Place(double x, double y, StepResult& r) {
     SetTool(t);
     PhysicsStep(r);
   }
-  TeleportTool({x, y, config_.travel_height});
+  TeleportTool({x, y, std::max(Tool()[2], config_.rest_height)});
 }
 
 void StackEnv::Grasp(int object) {

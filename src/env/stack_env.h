@@ -26,7 +26,7 @@ struct StackEnvConfig {
   double spawn_half = 0.12;        // cube centres spawn in [-s, s]^2 at reset
   double min_spawn_distance = 0.075;  // between cube centres at reset (m)
   int horizon = 10;                // env steps per episode
-  double travel_height = 0.30;     // tool height for free-space travel (m)
+  double rest_height = 0.16;       // tool height between steps, so cameras see it and what it holds (m)
   double descend_speed = 0.5;      // m/s while descending with physics
   double lift_speed = 1.0;         // m/s while lifting with physics
   int max_settle_steps = 400;      // physics steps allowed for objects to come to rest

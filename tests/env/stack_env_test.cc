@@ -32,7 +32,7 @@ TEST(StackEnvTest, PickAboveACubeGraspsItAndSolvesGrasp) {
   const StepResult r = env.Step(Above(s0, Color::kGreen));
   EXPECT_EQ(r.primitive, Primitive::kPick);
   EXPECT_EQ(env.state().held, ColorIndex(Color::kGreen));
-  EXPECT_GT(env.state().object(Color::kGreen).pos[2], 0.15) << "the grasped cube is lifted";
+  EXPECT_GT(env.state().object(Color::kGreen).pos[2], 0.1) << "the grasped cube is lifted";
   EXPECT_TRUE(r.solved);
   EXPECT_EQ(r.reward, 1.0);
   EXPECT_TRUE(r.done);

@@ -1,0 +1,167 @@
+#include "env/renderer.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+
+#include "core/error.h"
+
+namespace lcagent {
+namespace {
+
+constexpr const char* kEglFix =
+    "headless rendering needs EGL: install Mesa's (apt-get install libegl-mesa0 libgl1-mesa-dri, "
+    "see scripts/install-deps.sh) and set EGL_PLATFORM=surfaceless, or use a machine with the "
+    "NVIDIA driver; commands that can run without images take --no-render";
+
+std::string EglErrorName(EGLint e) {
+  switch (e) {
+    case EGL_SUCCESS: return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
+    default: return "EGL error " + std::to_string(e);
+  }
+}
+
+[[noreturn]] void FailEgl(const std::string& call) {
+  throw Error("rendering: " + call + " failed (" + EglErrorName(eglGetError()) + "); " + kEglFix);
+}
+
+// Picks a display: EGL_PLATFORM from the environment if set, else Mesa's surfaceless platform,
+// else the first EGL device (NVIDIA), else the default display.
+EGLDisplay OpenDisplay() {
+  if (const char* p = std::getenv("EGL_PLATFORM"); p && *p) return eglGetDisplay(EGL_DEFAULT_DISPLAY);
+  auto get_platform_display =
+      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  auto has = [&](const char* ext) { return client_ext && std::strstr(client_ext, ext); };
+  if (get_platform_display && has("EGL_MESA_platform_surfaceless")) {
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (d != EGL_NO_DISPLAY) return d;
+  }
+  auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+  if (get_platform_display && query_devices && has("EGL_EXT_platform_device")) {
+    EGLDeviceEXT devices[4];
+    EGLint n = 0;
+    if (query_devices(4, devices, &n) && n > 0) {
+      EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[0], nullptr);
+      if (d != EGL_NO_DISPLAY) return d;
+    }
+  }
+  return eglGetDisplay(EGL_DEFAULT_DISPLAY);
+}
+
+// MuJoCo loads its GL entry points once per process; serialise context creation.
+std::mutex& GlInitMutex() {
+  static std::mutex mu;
+  return mu;
+}
+
+}  // namespace
+
+struct Renderer::Egl {
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+
+  void MakeCurrent() {
+    if (eglGetCurrentContext() == context) return;
+    if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) FailEgl("eglMakeCurrent");
+  }
+  ~Egl() {
+    if (context != EGL_NO_CONTEXT) {
+      if (eglGetCurrentContext() == context) eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      eglDestroyContext(display, context);
+    }
+    // The display is shared process-wide by EGL; terminating it would break other renderers.
+  }
+};
+
+Renderer::Renderer(const mjModel* model, RenderConfig config)
+    : config_(std::move(config)), egl_(std::make_unique<Egl>()) {
+  if (config_.width <= 0 || config_.height <= 0) throw Error("rendering: image size must be positive");
+  if (config_.width > model->vis.global.offwidth || config_.height > model->vis.global.offheight) {
+    throw Error("rendering: " + std::to_string(config_.width) + "x" + std::to_string(config_.height) +
+                " exceeds the scene's offscreen buffer " + std::to_string(model->vis.global.offwidth) + "x" +
+                std::to_string(model->vis.global.offheight) + "; raise <visual><global offwidth/offheight>");
+  }
+  for (const std::string& name : config_.cameras) {
+    const int id = mj_name2id(model, mjOBJ_CAMERA, name.c_str());
+    if (id < 0) throw Error("rendering: the scene has no camera named '" + name + "'");
+    camera_ids_.push_back(id);
+  }
+  std::lock_guard<std::mutex> lock(GlInitMutex());
+  egl_->display = OpenDisplay();
+  if (egl_->display == EGL_NO_DISPLAY) FailEgl("eglGetDisplay");
+  EGLint major = 0, minor = 0;
+  if (!eglInitialize(egl_->display, &major, &minor)) FailEgl("eglInitialize");
+  const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+                            EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
+                            EGL_DEPTH_SIZE, 24, EGL_NONE};
+  EGLConfig egl_config;
+  EGLint n = 0;
+  if (!eglChooseConfig(egl_->display, attribs, &egl_config, 1, &n) || n < 1) FailEgl("eglChooseConfig");
+  if (!eglBindAPI(EGL_OPENGL_API)) FailEgl("eglBindAPI(EGL_OPENGL_API)");
+  egl_->context = eglCreateContext(egl_->display, egl_config, EGL_NO_CONTEXT, nullptr);
+  if (egl_->context == EGL_NO_CONTEXT) FailEgl("eglCreateContext");
+  egl_->MakeCurrent();
+
+  mjv_defaultScene(&scene_);
+  mjv_defaultOption(&option_);
+  mjr_defaultContext(&context_);
+  mjv_makeScene(model, &scene_, 1000);
+  mjr_makeContext(model, &context_, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+  if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("rendering: MuJoCo has no offscreen buffer; " + std::string(kEglFix));
+  scene_.flags[mjRND_SHADOW] = config_.shadows;
+  scene_.flags[mjRND_REFLECTION] = config_.reflections;
+  scene_.flags[mjRND_SKYBOX] = config_.skybox;
+}
+
+Renderer::~Renderer() {
+  if (egl_ && egl_->context != EGL_NO_CONTEXT && eglMakeCurrent(egl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_->context)) {
+    mjr_freeContext(&context_);
+  }
+  mjv_freeScene(&scene_);
+}
+
+std::vector<RgbImage> Renderer::Render(const mjModel* model, const mjData* data) {
+  egl_->MakeCurrent();
+  const mjrRect viewport = {0, 0, config_.width, config_.height};
+  std::vector<RgbImage> images;
+  images.reserve(camera_ids_.size());
+  std::vector<unsigned char> flipped(static_cast<size_t>(config_.width) * config_.height * 3);
+  for (int id : camera_ids_) {
+    mjvCamera camera;
+    mjv_defaultCamera(&camera);
+    camera.type = mjCAMERA_FIXED;
+    camera.fixedcamid = id;
+    mjv_updateScene(model, const_cast<mjData*>(data), &option_, nullptr, &camera, mjCAT_ALL, &scene_);
+    mjr_render(viewport, &scene_, &context_);
+    mjr_readPixels(flipped.data(), nullptr, viewport, &context_);
+    // OpenGL's first row is the bottom one.
+    RgbImage img(config_.width, config_.height);
+    const size_t row = static_cast<size_t>(config_.width) * 3;
+    for (int y = 0; y < config_.height; ++y) {
+      std::memcpy(img.pixels.data() + y * row, flipped.data() + (config_.height - 1 - y) * row, row);
+    }
+    images.push_back(std::move(img));
+  }
+  return images;
+}
+
+std::string Renderer::Vendor() const {
+  const char* v = eglQueryString(egl_->display, EGL_VENDOR);
+  return v ? v : "unknown";
+}
+
+}  // namespace lcagent
