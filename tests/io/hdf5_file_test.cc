@@ -1,0 +1,222 @@
+#include "io/hdf5_file.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+namespace lcagent {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+class H5FileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::path(::testing::TempDir()) /
+           ("lcagent_h5_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Pseudo-random bytes (xorshift) so compression cannot hide layout mistakes.
+std::vector<uint8_t> Bytes(size_t n, uint32_t seed) {
+  std::vector<uint8_t> v(n);
+  uint32_t x = seed * 2654435761u + 1;
+  for (auto& b : v) {
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    b = static_cast<uint8_t>(x >> 11);
+  }
+  return v;
+}
+
+TEST_F(H5FileTest, VlmDatasetRoundTripsWithOneCallPerDatasetAndAttributes) {
+  const int64_t n = 3;
+  const std::vector<uint8_t> images = Bytes(n * 2 * 128 * 128 * 3, 1);
+  const std::vector<uint8_t> labels = {1, 0, 0, 1, 0, 0, 0, 0, 1,  //
+                                       0, 1, 0, 0, 0, 1, 0, 0, 0,  //
+                                       0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const std::vector<float> emb = {0.5f, -1.25f, 3.0e-8f, 1e30f, -0.0f, 7.0f};
+  const std::vector<int64_t> seeds = {-1, 0, int64_t{1} << 40};
+  {
+    H5File f = H5File::Create(Path("vlm.h5"));
+    f.Write<uint8_t>("images", {n, 2, 128, 128, 3}, images.data());
+    f.Write<uint8_t>("labels", {n, 9}, labels.data());
+    f.Write<float>("cache/embeddings", {3, 2}, emb.data());
+    f.Write<int64_t>("seeds", {3}, seeds.data());
+    f.SetIntAttribute("/", "seed", 7);
+    f.SetDoublesAttribute("/", "scene", {0.2, 0.05, 0.16});
+    f.SetStringAttribute("labels", "captions", "The robot is grasping the red object\n...");
+    f.SetDoubleAttribute("/", "gamma", 0.8);
+    f.Close();
+  }
+  const H5File f = H5File::Open(Path("vlm.h5"));
+  EXPECT_FALSE(f.writable());
+  EXPECT_THAT(f.DatasetNames(), ElementsAre("cache/embeddings", "images", "labels", "seeds"));
+  const H5Array<uint8_t> im = f.Read<uint8_t>("images");
+  EXPECT_THAT(im.shape, ElementsAre(3, 2, 128, 128, 3));
+  EXPECT_EQ(im.data, images);
+  EXPECT_EQ(f.Read<uint8_t>("labels").data, labels);
+  EXPECT_EQ(f.Read<float>("cache/embeddings").data, emb);
+  EXPECT_EQ(f.Read<int64_t>("seeds").data, seeds);
+  EXPECT_EQ(f.Info("labels").type, H5Type::kUInt8);
+  EXPECT_EQ(f.Rows("images"), 3);
+  EXPECT_EQ(f.GetIntAttribute("/", "seed"), 7);
+  EXPECT_DOUBLE_EQ(f.GetDoubleAttribute("/", "seed"), 7.0);  // integers read as double too
+  EXPECT_THAT(f.GetDoublesAttribute("/", "scene"), ElementsAre(0.2, 0.05, 0.16));
+  EXPECT_DOUBLE_EQ(f.GetDoubleAttribute("/", "gamma"), 0.8);
+  EXPECT_EQ(f.GetStringAttribute("labels", "captions"), "The robot is grasping the red object\n...");
+  EXPECT_THAT(f.AttributeNames("/"), ElementsAre("gamma", "scene", "seed"));
+  EXPECT_TRUE(f.HasAttribute("labels", "captions"));
+  EXPECT_FALSE(f.HasAttribute("labels", "nope"));
+
+  const H5Array<uint8_t> row = f.ReadRows<uint8_t>("images", 1, 2);
+  EXPECT_THAT(row.shape, ElementsAre(2, 2, 128, 128, 3));
+  EXPECT_TRUE(std::equal(row.data.begin(), row.data.end(), images.begin() + 2 * 128 * 128 * 3));
+  EXPECT_THAT(ErrorOf([&] { f.ReadRows<uint8_t>("images", 2, 2); }), HasSubstr("out of range"));
+}
+
+TEST_F(H5FileTest, DataIsCompressed) {
+  const std::vector<uint8_t> zeros(64 * 128 * 128 * 3, 0);
+  H5File f = H5File::Create(Path("z.h5"));
+  f.Write<uint8_t>("images", {64, 128, 128, 3}, zeros.data());
+  f.Close();
+  EXPECT_LT(std::filesystem::file_size(Path("z.h5")), zeros.size() / 50) << "gzip should shrink a flat 3 MB array";
+}
+
+TEST_F(H5FileTest, AppendFlushReopenAppend) {
+  const std::vector<float> a = {1, 2, 3, 4, 5, 6};  // 2 rows of [3]
+  const std::vector<float> b = {7, 8, 9};
+  const std::vector<int64_t> ep = {10, 11};
+  {
+    H5File f = H5File::Create(Path("buf.h5"));
+    f.AppendRows<float>("episodes/state", {3}, a.data(), 2);
+    f.AppendRows<int64_t>("episodes/id", {}, ep.data(), 2);
+    f.Flush();
+    // A second handle on a flushed file would be refused by HDF5's file lock, so check by reopening after close.
+    EXPECT_EQ(f.Rows("episodes/state"), 2);
+  }
+  {
+    H5File f = H5File::OpenReadWrite(Path("buf.h5"));
+    f.AppendRows<float>("episodes/state", {3}, b.data(), 1);
+    f.AppendRows<float>("episodes/state", {3}, nullptr, 0);  // no-op
+    EXPECT_THAT(ErrorOf([&] { f.AppendRows<float>("episodes/state", {4}, b.data(), 1); }),
+                HasSubstr("rows of shape [4] to dataset 'episodes/state' of float32 [3, 3]"));
+    EXPECT_THAT(ErrorOf([&] { f.AppendRows<uint8_t>("episodes/id", {}, nullptr, 1); }), HasSubstr("int64"));
+  }
+  const H5File f = H5File::Open(Path("buf.h5"));
+  const H5Array<float> s = f.Read<float>("episodes/state");
+  EXPECT_THAT(s.shape, ElementsAre(3, 3));
+  EXPECT_THAT(s.data, ElementsAre(1, 2, 3, 4, 5, 6, 7, 8, 9));
+  EXPECT_THAT(f.Read<int64_t>("episodes/id").data, ElementsAre(10, 11));
+}
+
+TEST_F(H5FileTest, WrittenDatasetCanBeAppendedToAndReplaced) {
+  const std::vector<uint8_t> two = {1, 2, 3, 4};
+  H5File f = H5File::Create(Path("w.h5"));
+  f.Write<uint8_t>("x", {2, 2}, two.data());
+  f.AppendRows<uint8_t>("x", {2}, two.data(), 2);
+  EXPECT_THAT(f.Read<uint8_t>("x").data, ElementsAre(1, 2, 3, 4, 1, 2, 3, 4));
+  f.Write<uint8_t>("x", {1, 2}, two.data());
+  EXPECT_THAT(f.Read<uint8_t>("x").shape, ElementsAre(1, 2));
+  f.Write<uint8_t>("empty", {0, 9}, nullptr);
+  EXPECT_THAT(f.Read<uint8_t>("empty").shape, ElementsAre(0, 9));
+}
+
+TEST_F(H5FileTest, MissingDatasetAndWrongTypeAreNamed) {
+  const std::vector<float> v = {1};
+  H5File f = H5File::Create(Path("m.h5"));
+  f.Write<float>("images", {1}, v.data());
+  const std::string msg = ErrorOf([&] { f.Read<uint8_t>("labels"); });
+  EXPECT_THAT(msg, HasSubstr("no dataset 'labels'"));
+  EXPECT_THAT(msg, HasSubstr(Path("m.h5")));
+  EXPECT_THAT(msg, HasSubstr("datasets: images"));
+  EXPECT_THAT(ErrorOf([&] { f.Read<uint8_t>("images"); }), HasSubstr("holds float32, read as uint8"));
+  EXPECT_THAT(ErrorOf([&] { f.GetIntAttribute("/", "seed"); }), HasSubstr("attribute 'seed' of '/' does not exist"));
+  EXPECT_THAT(ErrorOf([&] { f.SetIntAttribute("nope", "seed", 1); }), HasSubstr("no object 'nope'"));
+}
+
+TEST_F(H5FileTest, ReadOnlyFileRefusesWrites) {
+  H5File::Create(Path("r.h5")).Close();
+  H5File f = H5File::Open(Path("r.h5"));
+  const std::vector<uint8_t> v = {1};
+  EXPECT_THAT(ErrorOf([&] { f.Write<uint8_t>("a", {1}, v.data()); }), HasSubstr("OpenReadWrite"));
+}
+
+TEST_F(H5FileTest, TruncatedCorruptAndMissingFilesGiveClearErrors) {
+  {
+    H5File f = H5File::Create(Path("good.h5"));
+    const std::vector<uint8_t> data = Bytes(200000, 3);
+    f.Write<uint8_t>("images", {200000}, data.data());
+  }
+  std::filesystem::copy_file(Path("good.h5"), Path("cut.h5"));
+  std::filesystem::resize_file(Path("cut.h5"), std::filesystem::file_size(Path("good.h5")) / 2);
+  std::string msg = ErrorOf([&] { H5File::Open(Path("cut.h5")); });
+  EXPECT_THAT(msg, HasSubstr(Path("cut.h5")));
+  EXPECT_THAT(msg, HasSubstr("truncated"));
+  std::printf("[ message  ] %s\n", msg.c_str());
+
+  std::ofstream(Path("text.h5")) << "this is not an HDF5 file at all";
+  msg = ErrorOf([&] { H5File::Open(Path("text.h5")); });
+  EXPECT_THAT(msg, HasSubstr(Path("text.h5")));
+  EXPECT_THAT(msg, HasSubstr("not an HDF5 file"));
+
+  msg = ErrorOf([&] { H5File::Open(Path("absent.h5")); });
+  EXPECT_THAT(msg, HasSubstr("does not exist"));
+  msg = ErrorOf([&] { H5File::Create(Path("no/dir/x.h5")); });
+  EXPECT_THAT(msg, HasSubstr("does not exist"));
+  EXPECT_THAT(msg, HasSubstr(Path("no/dir/x.h5")));
+}
+
+TEST_F(H5FileTest, CorruptChunkFailsTheReadNamingTheDataset) {
+  std::vector<float> data(100000);
+  const std::vector<uint8_t> noise = Bytes(data.size(), 5);
+  for (size_t i = 0; i < data.size(); ++i) data[i] = noise[i] / 7.0f;  // poorly compressible: chunks fill the file
+  {
+    H5File f = H5File::Create(Path("c.h5"));
+    f.Write<float>("values", {100000}, data.data());
+  }
+  // Overwrite the middle of the file (inside the compressed chunks) with garbage.
+  const auto size = std::filesystem::file_size(Path("c.h5"));
+  {
+    std::fstream io(Path("c.h5"), std::ios::in | std::ios::out | std::ios::binary);
+    io.seekp(static_cast<std::streamoff>(size * 3 / 4));
+    const std::vector<uint8_t> junk = Bytes(64, 9);
+    io.write(reinterpret_cast<const char*>(junk.data()), static_cast<std::streamsize>(junk.size()));
+  }
+  const H5File f = H5File::Open(Path("c.h5"));
+  const std::string msg = ErrorOf([&] { f.Read<float>("values"); });
+  EXPECT_THAT(msg, HasSubstr("reading dataset 'values' failed"));
+  std::printf("[ message  ] %s\n", msg.c_str());
+}
+
+}  // namespace
+}  // namespace lcagent
