@@ -1,8 +1,9 @@
 // HDF5 files through the C API (libhdf5 1.10), RAII-wrapped: whole-array datasets, extendible
 // row datasets (append N rows, flush, reopen, append more), and attributes.
 //
-// Every dataset is chunked and gzip-compressed with an unlimited first dimension ("rows"), so any
-// dataset written in one call can later be appended to. Shapes are row-major (C order), as h5py
+// Every dataset is chunked, gzip-compressed and Fletcher-32 checksummed (a damaged chunk fails the
+// read), with an unlimited first dimension ("rows"), so any dataset written in one call can later
+// be appended to. Shapes are row-major (C order), as h5py
 // and numpy see them. Names may contain '/' ("episodes/images"); missing groups are created.
 //
 //   H5File f = H5File::Create("vlm_data.h5");
@@ -55,8 +56,8 @@ struct H5Array {
 
 // How a dataset is stored.
 struct H5DatasetOptions {
-  int gzip_level = 4;            // 0 (off) .. 9; 4 is close to 9 in size on renders and much faster
-  std::int64_t chunk_rows = 0;   // rows per chunk; 0 = about 256 KiB per chunk (at least 1 row)
+  int gzip_level = 4;            // 0 (off) .. 9; a middle setting: most of the size gain, far less time than 9
+  std::int64_t chunk_rows = 0;   // rows per chunk; 0 = about 256 KiB per chunk (>= 1 row; Write caps it at its row count)
 };
 
 // Shape and element type of a stored dataset.
@@ -153,7 +154,11 @@ class H5File {
   // Names of the attributes of `object`, sorted.
   std::vector<std::string> AttributeNames(const std::string& object) const;
 
-  // Writes buffered data and metadata to disk, so a reader (or a crash after this) sees the rows so far.
+  // Writes buffered data and metadata to disk: a process killed after Flush leaves a file that
+  // opens with everything written so far. Caveat (HDF5 1.10 without SWMR): writes *after* a Flush
+  // can rewrite a chunk in place before its index is updated, so dying between them may damage
+  // flushed rows of that dataset too (seen here as a Fletcher-32 mismatch on read). For crash-safe
+  // buffers, Close after each round or start a new file per round.
   void Flush();
   // Closes the file, reporting errors (the destructor closes silently); idempotent.
   void Close();

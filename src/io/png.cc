@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <string>
@@ -119,10 +118,14 @@ void WritePng(const std::string& path, const RgbImage& image) {
 }
 
 RgbImage ReadPng(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("ReadPng '" + path + "': cannot open: " + std::strerror(errno));
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error("ReadPng '" + path + "': read failed: " + std::strerror(errno));
+  errno = 0;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!file) throw Error("ReadPng '" + path + "': cannot open: " + std::strerror(errno));
+  std::vector<uint8_t> bytes;
+  uint8_t buffer[1 << 16];
+  size_t got = 0;
+  while ((got = std::fread(buffer, 1, sizeof(buffer), file.get())) > 0) bytes.insert(bytes.end(), buffer, buffer + got);
+  if (std::ferror(file.get())) throw Error("ReadPng '" + path + "': read failed: " + std::strerror(errno));
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) {
     throw Error("ReadPng '" + path + "': file too large (" + std::to_string(bytes.size()) + " bytes)");
   }

@@ -1,5 +1,6 @@
 #include "io/hdf5_file.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -137,6 +138,32 @@ TEST_F(H5FileTest, AppendFlushReopenAppend) {
   EXPECT_THAT(s.shape, ElementsAre(3, 3));
   EXPECT_THAT(s.data, ElementsAre(1, 2, 3, 4, 5, 6, 7, 8, 9));
   EXPECT_THAT(f.Read<int64_t>("episodes/id").data, ElementsAre(10, 11));
+}
+
+TEST_F(H5FileTest, FlushedRowsSurviveAWriterThatDiesWithoutClosing) {
+  const std::vector<int64_t> rows = {1, 2, 3};
+  const std::vector<uint8_t> images = Bytes(4 * 2 * 16 * 16 * 3, 8);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    try {
+      H5File f = H5File::Create(Path("crash.h5"));
+      f.AppendRows<int64_t>("steps", {}, rows.data(), 3);
+      f.AppendRows<uint8_t>("images", {2, 16, 16, 3}, images.data(), 4);
+      f.SetIntAttribute("/", "round", 2);
+      f.Flush();
+      _exit(0);  // inside f's scope: no destructor, no H5Fclose, as if killed right after the flush
+    } catch (...) {
+      _exit(1);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const H5File f = H5File::Open(Path("crash.h5"));
+  EXPECT_THAT(f.Read<int64_t>("steps").data, ElementsAre(1, 2, 3));
+  EXPECT_EQ(f.Read<uint8_t>("images").data, images);
+  EXPECT_EQ(f.GetIntAttribute("/", "round"), 2);
 }
 
 TEST_F(H5FileTest, WrittenDatasetCanBeAppendedToAndReplaced) {

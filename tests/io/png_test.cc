@@ -12,6 +12,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <stb_image_write.h>
+
 #include "core/error.h"
 #include "io/image_ops.h"
 
@@ -65,6 +67,18 @@ TEST_F(PngTest, RoundTripIsExact) {
   EXPECT_EQ(back.width, 37);
   EXPECT_EQ(back.height, 19);
   EXPECT_EQ(back.pixels, img.pixels);
+}
+
+TEST_F(PngTest, GreyAndAlphaPngsAreReadAsRgb) {
+  const uint8_t grey[4] = {0, 80, 160, 255};  // 2x2, one channel
+  ASSERT_NE(stbi_write_png(Path("g.png").c_str(), 2, 2, 1, grey, 2), 0);
+  const RgbImage g = ReadPng(Path("g.png"));
+  ASSERT_EQ(g.pixels.size(), 12u);
+  for (int i = 0; i < 4; ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(g.pixels[i * 3 + c], grey[i]);
+  const uint8_t rgba[8] = {10, 20, 30, 0, 40, 50, 60, 255};  // 2x1, alpha dropped (not blended)
+  ASSERT_NE(stbi_write_png(Path("a.png").c_str(), 2, 1, 4, rgba, 8), 0);
+  EXPECT_THAT(ReadPng(Path("a.png")).pixels, ::testing::ElementsAre(10, 20, 30, 40, 50, 60));
 }
 
 TEST_F(PngTest, MissingDirectoryNamesPathAndDirectory) {
