@@ -77,8 +77,11 @@ class H5File {
   // Opens an existing file for reading and appending; errors as Open.
   static H5File OpenReadWrite(const std::string& path);
 
+  // Closes the file silently (use Close() to see errors).
   ~H5File();
+  // Takes over the other file handle; the moved-from H5File is closed.
   H5File(H5File&& other) noexcept;
+  // Closes this file, then takes over the other's handle.
   H5File& operator=(H5File&& other) noexcept;
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;

@@ -32,7 +32,9 @@ class VideoWriter {
   ~VideoWriter();
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
+  // Takes over the other writer's file; the moved-from writer may only be destroyed.
   VideoWriter(VideoWriter&&) noexcept;
+  // Closes this writer's file (as the destructor does), then takes over the other's.
   VideoWriter& operator=(VideoWriter&&) noexcept;
 
   // Encodes one frame (must be width x height); throws lcagent::Error on a size mismatch, after
