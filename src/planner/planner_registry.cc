@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.h"
+#include "planner/t5_planner.h"
 #include "planner/template_planner.h"
 
 namespace lcagent {
@@ -15,6 +16,7 @@ std::unique_ptr<Planner> MakeTemplate(const PlannerOptions&) { return std::make_
 const std::vector<PlannerEntry>& AllPlanners() {
   static const std::vector<PlannerEntry> planners = {
       {"template", "built-in stacking grammar with paraphrases (no model)", MakeTemplate},
+      {"t5", "native FLAN-T5 with the few-shot prompt (--model DIR)", MakeT5Planner},
   };
   return planners;
 }
