@@ -78,6 +78,14 @@ bool StackEnv::InWorkspace(const Action& a) const {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::abs(a.x) <= h && std::abs(a.y) <= h;
 }
 
+void StackEnv::CheckAction(const Action& a) const {
+  if (InWorkspace(a)) return;
+  char range[64];
+  std::snprintf(range, sizeof(range), "[-%.3f, %.3f]", config_.workspace_half, config_.workspace_half);
+  throw Error("action " + FormatAction(a) + " is outside the workspace " + range + " x " + range +
+              " m (basket centre at 0, 0); clamp actions or widen workspace_half");
+}
+
 const WorldState& StackEnv::Reset(uint64_t seed) {
   mj_resetData(model_.get(), data_.get());
   std::mt19937_64 rng(seed);
@@ -120,12 +128,7 @@ const WorldState& StackEnv::Reset(uint64_t seed) {
 
 StepResult StackEnv::Step(const Action& action) {
   if (done_) throw Error("env: Step after the episode ended; call Reset first");
-  if (!InWorkspace(action)) {
-    char range[64];
-    std::snprintf(range, sizeof(range), "[-%.3f, %.3f]", config_.workspace_half, config_.workspace_half);
-    throw Error("action " + FormatAction(action) + " is outside the workspace " + range + " x " + range +
-                " m (basket centre at 0, 0); clamp actions or widen workspace_half");
-  }
+  CheckAction(action);
   StepResult r;
   if (state_.held == kNothingHeld) {
     Pick(action.x, action.y, r);
@@ -163,6 +166,7 @@ void StackEnv::TeleportTool(const Vec3& p) {
     mju_zero(data_->qvel + dof_[i], 6);
   }
   mj_forward(model_.get(), data_.get());
+  if (observer_) observer_(model_.get(), data_.get());
 }
 
 double StackEnv::ClearanceHeight(double x, double y, double radius, int ignore) const {
@@ -179,6 +183,12 @@ void StackEnv::PhysicsStep(StepResult& r) {
   mj_step(model_.get(), data_.get());
   ++r.physics_steps;
   ++total_physics_steps_;
+  if (observer_ && total_physics_steps_ % observer_every_ == 0) observer_(model_.get(), data_.get());
+}
+
+void StackEnv::set_physics_observer(std::function<void(const mjModel*, const mjData*)> observer, int every) {
+  observer_ = std::move(observer);
+  observer_every_ = std::max(1, every);
 }
 
 bool StackEnv::TouchesSomething(int geom, int ignore_geom) const {
@@ -197,7 +207,8 @@ void StackEnv::Pick(double x, double y, StepResult& r) {
   // Descend until the suction cup touches an object or the basket.
   const double dz = config_.descend_speed * model_->opt.timestep;
   const int max_steps = static_cast<int>(0.5 / dz);
-  for (int k = 0; k < max_steps && !TouchesSomething(suction_geom_, -1); ++k) {
+  // MuJoCo never collides a mocap body with world geoms (both are static), so the floor is a height.
+  for (int k = 0; k < max_steps && Tool()[2] > 0.0 && !TouchesSomething(suction_geom_, -1); ++k) {
     Vec3 t = Tool();
     t[2] = std::max(t[2] - dz, 0.0);
     SetTool(t);

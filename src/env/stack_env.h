@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -85,6 +86,11 @@ class StackEnv {
   int64_t total_physics_steps() const { return total_physics_steps_; }
   // True when (x, y) lies in the action workspace.
   bool InWorkspace(const Action& a) const;
+  // Throws lcagent::Error naming the action and the workspace when it lies outside.
+  void CheckAction(const Action& a) const;
+  // Calls `observer` every `every` physics steps and after every teleport (for videos of the motion
+  // inside a step); an empty function switches it off.
+  void set_physics_observer(std::function<void(const mjModel*, const mjData*)> observer, int every = 10);
 
  private:
   void Init();
@@ -115,6 +121,8 @@ class StackEnv {
   int body_[kNumColors]{}, geom_[kNumColors]{}, qpos_[kNumColors]{}, dof_[kNumColors]{},
       weld_[kNumColors]{};
   std::vector<bool> is_basket_geom_;
+  std::function<void(const mjModel*, const mjData*)> observer_;
+  int observer_every_ = 10;
   // Held object's pose in the tool frame (the tool never rotates).
   Vec3 held_offset_{};
 };

@@ -1,0 +1,141 @@
+// `lcagent bench env`: how fast the environment runs, against MuJoCo's own ceiling.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "cli/bench_targets.h"
+#include "cli/env_options.h"
+#include "core/rng.h"
+#include "env/renderer.h"
+#include "env/sparseness.h"
+
+namespace lcagent::cli {
+namespace {
+
+struct Throughput {
+  int64_t env_steps = 0;
+  int64_t physics_steps = 0;
+  double seconds = 0;
+  double env_rate() const { return env_steps / seconds; }
+  double physics_rate() const { return physics_steps / seconds; }
+};
+
+using Clock = std::chrono::steady_clock;
+
+// Random-policy episodes on `threads` envs for `seconds`, rendering both cameras after each step.
+Throughput RunEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed) {
+  std::atomic<int64_t> env_steps{0}, physics_steps{0};
+  const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
+  const auto start = Clock::now();
+  auto worker = [&](int id) {
+    StackEnv env(prototype.model(), prototype.config(), prototype.task());
+    std::unique_ptr<Renderer> renderer = render ? std::make_unique<Renderer>(env.model()) : nullptr;
+    std::mt19937_64 rng(DeriveSeed(seed, id));
+    int64_t n = 0, p0 = env.total_physics_steps();
+    for (uint64_t episode = 0; Clock::now() < deadline; ++episode) {
+      env.Reset(DeriveSeed(seed, 1000 * id + episode));
+      if (renderer) renderer->Render(env.model(), env.data());
+      while (!env.done() && Clock::now() < deadline) {
+        env.Step(RandomAction(env.config(), rng));
+        if (renderer) renderer->Render(env.model(), env.data());
+        ++n;
+      }
+    }
+    env_steps += n;
+    physics_steps += env.total_physics_steps() - p0;
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
+  for (auto& t : pool) t.join();
+  Throughput r{env_steps.load(), physics_steps.load(), std::chrono::duration<double>(Clock::now() - start).count()};
+  return r;
+}
+
+// Raw mj_step rate of the scene at rest after a reset: the physics ceiling.
+double RawStepRate(const StackEnv& prototype, double seconds) {
+  StackEnv env(prototype.model(), prototype.config(), prototype.task());
+  env.Reset(1);
+  MjDataPtr data = MakeData(env.model());
+  mj_copyData(data.get(), env.model(), env.data());
+  int64_t n = 0;
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration<double>(seconds);
+  while (Clock::now() < deadline) {
+    for (int k = 0; k < 1000; ++k) mj_step(env.model(), data.get());
+    n += 1000;
+  }
+  return n / std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Steps/s that Debian's mujoco-testspeed reports for the same scene, or -1 if it is not installed.
+double TestspeedRate(const std::string& scene) {
+  const std::string cmd = "mujoco-testspeed '" + scene + "' 20000 1 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  char line[256];
+  double rate = -1;
+  while (std::fgets(line, sizeof(line), p)) std::sscanf(line, " Steps per second : %lf", &rate);
+  pclose(p);
+  return rate;
+}
+
+}  // namespace
+
+void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
+  struct Options {
+    EnvOptions env;
+    double seconds = 3;
+    int threads = 2;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = bench.add_subcommand("env", "Env steps/s with and without rendering, thread scaling, raw mj_step rate");
+  opt->env.Add(*sub);
+  sub->add_option("--seconds", opt->seconds, "Seconds per measurement")->capture_default_str();
+  sub->add_option("--threads", opt->threads, "Thread count for the scaling figure")->capture_default_str();
+  AddJsonFlag(*sub, global);
+  sub->callback([opt, &global] {
+    StackEnvConfig cfg = opt->env.Config();
+    cfg.horizon = 1000;  // long episodes so resets do not dominate
+    StackEnv prototype(cfg, TripleStackTask());
+    std::fprintf(stderr, "bench env: %.1f s per measurement...\n", opt->seconds);
+    const double raw = RawStepRate(prototype, opt->seconds);
+    const Throughput plain = RunEnvs(prototype, 1, opt->seconds, false, opt->env.seed);
+    const Throughput rendered = RunEnvs(prototype, 1, opt->seconds, true, opt->env.seed);
+    const Throughput rendered_n = RunEnvs(prototype, opt->threads, opt->seconds, true, opt->env.seed);
+    const Throughput plain_n = RunEnvs(prototype, opt->threads, opt->seconds, false, opt->env.seed);
+    const double testspeed = TestspeedRate(prototype.config().scene_path);
+    const double physics_per_step = static_cast<double>(plain.physics_steps) / plain.env_steps;
+    nlohmann::json j = {
+        {"raw_mj_step_per_s", raw},
+        {"mujoco_testspeed_steps_per_s", testspeed > 0 ? nlohmann::json(testspeed) : nlohmann::json(nullptr)},
+        {"env_steps_per_s_no_render_1_thread", plain.env_rate()},
+        {"physics_steps_per_s_in_env_1_thread", plain.physics_rate()},
+        {"physics_steps_per_env_step", physics_per_step},
+        {"env_steps_per_s_rendered_1_thread", rendered.env_rate()},
+        {"threads", opt->threads},
+        {"env_steps_per_s_rendered_n_threads", rendered_n.env_rate()},
+        {"env_steps_per_s_no_render_n_threads", plain_n.env_rate()},
+        {"scaling_rendered", rendered_n.env_rate() / rendered.env_rate()},
+        {"scaling_no_render", plain_n.env_rate() / plain.env_rate()},
+        {"render_ms_per_env_step_2_cameras", 1000.0 * (1.0 / rendered.env_rate() - 1.0 / plain.env_rate())},
+        {"cores", std::thread::hardware_concurrency()}};
+    char human[1024];
+    std::snprintf(human, sizeof(human),
+                  "raw mj_step (scene at rest):        %9.0f steps/s (mujoco-testspeed: %.0f)\n"
+                  "physics inside env steps:           %9.0f steps/s, %.0f per env step\n"
+                  "env steps, no rendering, 1 thread:  %9.1f /s\n"
+                  "env steps, 2 cameras, 1 thread:     %9.1f /s (rendering %.2f ms per step)\n"
+                  "env steps, 2 cameras, %d threads:    %9.1f /s (x%.2f)\n"
+                  "env steps, no rendering, %d threads: %9.1f /s (x%.2f)\n",
+                  raw, testspeed, plain.physics_rate(), physics_per_step, plain.env_rate(), rendered.env_rate(),
+                  j["render_ms_per_env_step_2_cameras"].get<double>(), opt->threads, rendered_n.env_rate(),
+                  j["scaling_rendered"].get<double>(), opt->threads, plain_n.env_rate(), j["scaling_no_render"].get<double>());
+    PrintResult(global, j, human);
+  });
+}
+
+}  // namespace lcagent::cli

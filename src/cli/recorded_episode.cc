@@ -1,0 +1,119 @@
+#include "cli/recorded_episode.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "core/text.h"
+#include "env/annotator.h"
+#include "env/renderer.h"
+#include "env/sparseness.h"
+#include "io/image_ops.h"
+#include "io/png.h"
+#include "io/video_writer.h"
+
+namespace lcagent::cli {
+namespace {
+
+std::string StepName(int step) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "step_%02d", step);
+  return buf;
+}
+
+nlohmann::json CaptionsJson(const WorldState& s) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const Caption& c : TrueCaptions(s)) j.push_back(CaptionText(c));
+  return j;
+}
+
+}  // namespace
+
+std::vector<Action> ParseActions(const std::string& text) {
+  std::string t = text;
+  for (char& ch : t)
+    if (ch == ';') ch = ' ';
+  std::vector<Action> out;
+  for (const std::string& pair : SplitWords(t)) {
+    const size_t comma = pair.find(',');
+    try {
+      if (comma == std::string::npos) throw std::invalid_argument("no comma");
+      size_t used_x = 0, used_y = 0;
+      const double x = std::stod(pair.substr(0, comma), &used_x);
+      const double y = std::stod(pair.substr(comma + 1), &used_y);
+      if (used_x != comma || used_y != pair.size() - comma - 1) throw std::invalid_argument("trailing");
+      out.push_back({x, y});
+    } catch (const std::logic_error&) {
+      throw Error("cannot read action '" + pair + "': write actions as x,y pairs in metres separated by "
+                  "';' or spaces, e.g. \"0.05,-0.02;0.1,0.03\"");
+    }
+  }
+  if (out.empty()) throw Error("no actions given: write x,y pairs, e.g. \"0.05,-0.02;0.1,0.03\"");
+  return out;
+}
+
+void MakeOutputDir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir) && !fs::is_directory(dir)) throw Error("output '" + dir + "' exists and is not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) throw Error("cannot create output directory '" + dir + "': " + ec.message());
+}
+
+nlohmann::json RecordEpisode(const RecordingSpec& spec) {
+  MakeOutputDir(spec.out_dir);
+  StackEnv env(spec.env, spec.task);
+  // Validate scripted actions before anything runs, so a bad one fails before files are written.
+  for (const Action& a : spec.actions) env.CheckAction(a);
+  RenderConfig rc;
+  rc.shadows = spec.shadows;
+  Renderer renderer(env.model(), rc);
+  std::unique_ptr<VideoWriter> video;
+  if (spec.video) {
+    video = std::make_unique<VideoWriter>(spec.out_dir + "/episode.mp4", 256 * spec.video_scale,
+                                          128 * spec.video_scale, 30);
+    env.set_physics_observer(
+        [&](const mjModel* m, const mjData* d) {
+          video->AddFrame(Upscale(TileHorizontally(renderer.Render(m, d)), spec.video_scale));
+        },
+        spec.video_every);
+  }
+  nlohmann::json steps = nlohmann::json::array();
+  auto write_frames = [&](int step) {
+    const auto images = renderer.Render(env.model(), env.data());
+    for (size_t c = 0; c < images.size(); ++c) {
+      WritePng(spec.out_dir + "/" + StepName(step) + "_" + rc.cameras[c] + ".png", images[c]);
+    }
+    WritePng(spec.out_dir + "/" + StepName(step) + "_both.png", Upscale(TileHorizontally(images), 2));
+  };
+  env.Reset(spec.seed);
+  write_frames(0);
+  steps.push_back({{"step", 0}, {"captions", CaptionsJson(env.state())}});
+  std::mt19937_64 rng(DeriveSeed(spec.seed, 1));  // not the scene's stream
+  const int n = spec.actions.empty() ? spec.random_steps : static_cast<int>(spec.actions.size());
+  bool solved = false;
+  for (int k = 0; k < n && !env.done(); ++k) {
+    const Action a = spec.actions.empty() ? RandomAction(env.config(), rng) : spec.actions[k];
+    const StepResult r = env.Step(a);
+    solved = r.solved;
+    write_frames(k + 1);
+    const char* prim = r.primitive == Primitive::kPlace ? "place" : r.primitive == Primitive::kPick ? "pick" : "pick (nothing)";
+    steps.push_back({{"step", k + 1}, {"action", {a.x, a.y}}, {"primitive", prim}, {"reward", r.reward},
+                     {"physics_steps", r.physics_steps}, {"captions", CaptionsJson(env.state())}});
+  }
+  if (video) {
+    env.set_physics_observer(nullptr);
+    video->Close();
+  }
+  nlohmann::json j = {{"task", TaskText(spec.task)}, {"seed", spec.seed}, {"solved", solved},
+                      {"out_dir", spec.out_dir},     {"steps", steps},    {"renderer", renderer.Vendor()}};
+  if (video) j["video"] = {{"path", spec.out_dir + "/episode.mp4"}, {"encoder", video->encoder()}, {"frames", video->frames()}};
+  std::ofstream(spec.out_dir + "/episode.json") << j.dump(2) << "\n";
+  return j;
+}
+
+}  // namespace lcagent::cli
