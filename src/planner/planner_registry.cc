@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.h"
+#include "planner/http_planner.h"
 #include "planner/t5_planner.h"
 #include "planner/template_planner.h"
 
@@ -17,6 +18,7 @@ const std::vector<PlannerEntry>& AllPlanners() {
   static const std::vector<PlannerEntry> planners = {
       {"template", "built-in stacking grammar with paraphrases (no model)", MakeTemplate},
       {"t5", "native FLAN-T5 with the few-shot prompt (--model DIR)", MakeT5Planner},
+      {"http", "OpenAI-compatible server: llama.cpp, vLLM, Ollama (--url, --api-model)", MakeHttpPlanner},
   };
   return planners;
 }

@@ -166,19 +166,19 @@ T5AttentionImpl::T5AttentionImpl(const T5Config& c, bool has_relative_bias, bool
   }
 }
 
-torch::Tensor T5AttentionImpl::Heads(torch::nn::Linear& proj, const torch::Tensor& x) const {
+torch::Tensor T5AttentionImpl::Heads(torch::nn::Linear& proj, const torch::Tensor& x) {
   return proj->forward(x).view({x.size(0), x.size(1), heads, d_kv}).transpose(1, 2);
 }
 
 torch::Tensor T5AttentionImpl::Attend(const torch::Tensor& qh, const torch::Tensor& kh, const torch::Tensor& vh,
-                                      const torch::Tensor& bias) const {
+                                      const torch::Tensor& bias) {
   torch::Tensor scores = torch::matmul(qh, kh.transpose(3, 2)) + bias;
   const torch::Tensor w = torch::softmax(scores.to(torch::kFloat), -1).to(scores.scalar_type());
   const torch::Tensor out = torch::matmul(w, vh).transpose(1, 2).contiguous();
   return o->forward(out.view({out.size(0), out.size(1), heads * d_kv}));
 }
 
-torch::Tensor T5AttentionImpl::PositionBias(int64_t q_len, int64_t k_len, int64_t q_offset) const {
+torch::Tensor T5AttentionImpl::PositionBias(int64_t q_len, int64_t k_len, int64_t q_offset) {
   if (!relative_attention_bias) throw Error("T5: PositionBias called on a layer without a bias table");
   const auto opts = torch::TensorOptions().dtype(torch::kLong);
   const torch::Tensor ctx = torch::arange(q_offset, q_offset + q_len, opts).unsqueeze(1);

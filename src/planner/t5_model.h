@@ -58,12 +58,12 @@ TORCH_MODULE(T5LayerNorm);
 struct T5AttentionImpl : torch::nn::Module {
   T5AttentionImpl(const T5Config& c, bool has_relative_bias, bool bidirectional);
   // [B, L, D] -> [B, H, L, d_kv] through one of q/k/v.
-  torch::Tensor Heads(torch::nn::Linear& proj, const torch::Tensor& x) const;
+  torch::Tensor Heads(torch::nn::Linear& proj, const torch::Tensor& x);
   // softmax(q k^T + bias) v, merged and projected by o: q [B,H,Lq,dkv], k/v [B,H,Lk,dkv].
   torch::Tensor Attend(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
-                       const torch::Tensor& bias) const;
+                       const torch::Tensor& bias);
   // Relative position bias [1, H, q_len, k_len] for queries at positions q_offset.. q_offset+q_len-1.
-  torch::Tensor PositionBias(int64_t q_len, int64_t k_len, int64_t q_offset) const;
+  torch::Tensor PositionBias(int64_t q_len, int64_t k_len, int64_t q_offset);
   torch::nn::Linear q{nullptr}, k{nullptr}, v{nullptr}, o{nullptr};
   torch::nn::Embedding relative_attention_bias{nullptr};
   int64_t heads, d_kv, num_buckets, max_distance;

@@ -34,7 +34,7 @@ class TinySpm : public ::testing::Test {
     corpus.close();
     const std::string cmd = "spm_train --input=" + (*dir_ / "corpus.txt").string() + " --model_prefix=" +
                             (*dir_ / "spiece").string() +
-                            " --vocab_size=48 --model_type=unigram --pad_id=0 --eos_id=1 --unk_id=2 --bos_id=-1"
+                            " --vocab_size=48 --hard_vocab_limit=false --model_type=unigram --pad_id=0 --eos_id=1 --unk_id=2 --bos_id=-1"
                             " --minloglevel=2 > " + (*dir_ / "spm_train.log").string() + " 2>&1";
     status_ = std::system(cmd.c_str());
   }
@@ -52,7 +52,8 @@ int TinySpm::status_ = -1;
 
 TEST_F(TinySpm, EncodesWithEosAndDecodesBack) {
   SentencePieceTokenizer tok(Model());
-  EXPECT_EQ(tok.vocab_size(), 48);
+  EXPECT_GT(tok.vocab_size(), 8);
+  EXPECT_LE(tok.vocab_size(), 48);  // a soft limit: the corpus is tiny
   EXPECT_EQ(tok.pad_id(), 0);
   EXPECT_EQ(tok.eos_id(), 1);
   EXPECT_EQ(tok.unk_id(), 2);
@@ -65,7 +66,7 @@ TEST_F(TinySpm, EncodesWithEosAndDecodesBack) {
   // Padding, EOS and ids past the vocabulary (T5's extra ids) are skipped.
   std::vector<int64_t> padded = ids;
   padded.insert(padded.begin(), 0);
-  padded.push_back(47 + 5);
+  padded.push_back(tok.vocab_size() + 5);
   padded.push_back(0);
   EXPECT_EQ(tok.Decode(padded), text);
 }
@@ -109,8 +110,8 @@ TEST_F(TinySpm, T5BackendNamesMissingModelFiles) {
     MakePlanner(o);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("model.safetensors, spiece.model"), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).find("config.json,"), std::string::npos) << e.what();
+    // Names exactly the two missing files, not the present config.json.
+    EXPECT_NE(std::string(e.what()).find("lacks model.safetensors, spiece.model ("), std::string::npos) << e.what();
   }
   o.model_dir = (*dir_ / "absent").string();
   EXPECT_THROW(MakePlanner(o), Error);
@@ -148,7 +149,7 @@ TEST_F(TinySpm, T5BackendRejectsATokenizerFromAnotherModel) {
   fs::create_directories(d);
   const std::string cmd = "spm_train --input=" + (*dir_ / "corpus.txt").string() + " --model_prefix=" +
                           (d / "spiece").string() +
-                          " --vocab_size=40 --model_type=unigram --pad_id=3 --eos_id=2 --unk_id=0 --bos_id=1"
+                          " --vocab_size=30 --hard_vocab_limit=false --model_type=unigram --pad_id=3 --eos_id=2 --unk_id=0 --bos_id=1"
                           " --minloglevel=2 > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const fs::path m = MakeModelDir(d, (d / "spiece.model").string());
