@@ -1,0 +1,192 @@
+#include "vlm/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/rng.h"
+
+namespace lcagent::vlm {
+namespace {
+
+constexpr double kMaxLogitScale = 4.6052;  // log(100), OpenAI's clamp
+
+torch::Tensor Normalize(const torch::Tensor& x) {
+  return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().dim(-1));
+}
+
+void CheckCompatible(const ClipModel& model, const VlmDataset& data, const std::string& what) {
+  data.Validate(what);
+  const ClipConfig& c = model->config;
+  if (data.images.size(1) != c.num_views || data.images.size(2) != c.image_resolution ||
+      data.images.size(3) != c.image_resolution) {
+    throw Error("VLM training: " + what + " has views [" + std::to_string(data.images.size(1)) + " x " +
+                std::to_string(data.images.size(2)) + " x " + std::to_string(data.images.size(3)) +
+                "] but the model expects " + std::to_string(c.num_views) + " x " + std::to_string(c.image_resolution) +
+                " x " + std::to_string(c.image_resolution));
+  }
+}
+
+std::string MetricsText(const DetectionMetrics& m) {
+  return fmt::format("P {:.4f} R {:.4f} loss {:.4f}", m.Precision(), m.Recall(), m.loss);
+}
+
+}  // namespace
+
+torch::Tensor CaptionTokens(const Tokenizer& tokenizer, const std::vector<std::string>& captions, int context_length) {
+  std::vector<int64_t> flat;
+  for (const std::string& c : captions) {
+    const std::vector<int64_t> row = tokenizer.EncodeRow(c, context_length);
+    flat.insert(flat.end(), row.begin(), row.end());
+  }
+  return torch::tensor(flat, torch::kInt64).view({static_cast<int64_t>(captions.size()), context_length});
+}
+
+torch::Tensor MultiLabelLoss(const torch::Tensor& cosines, const torch::Tensor& labels, const torch::Tensor& logit_scale,
+                             double gamma, double pos_weight) {
+  const torch::Tensor s = logit_scale.clamp_max(kMaxLogitScale).exp();
+  const torch::Tensor z = s * (cosines - gamma);
+  const torch::Tensor y = labels.to(torch::kFloat32);
+  auto opts = torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions();
+  if (pos_weight != 1.0) opts = opts.pos_weight(torch::full({cosines.size(1)}, pos_weight));
+  return torch::nn::functional::binary_cross_entropy_with_logits(z, y, opts);
+}
+
+torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens) {
+  const torch::Tensor img = Normalize(model->EncodeImage(PreprocessImages(images, model->config)));
+  const torch::Tensor txt = Normalize(model->EncodeText(caption_tokens));
+  return torch::matmul(img, txt.t());
+}
+
+DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& data, double gamma,
+                             int batch_size) {
+  CheckCompatible(model, data, "evaluation data");
+  const bool was_training = model->is_training();
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor tokens = CaptionTokens(tokenizer, data.captions, model->config.context_length);
+  const int64_t n = data.size(), c = static_cast<int64_t>(data.captions.size());
+  DetectionMetrics m;
+  m.per_caption.assign(static_cast<std::size_t>(c), {0, 0, 0, 0});
+  double loss_sum = 0.0;
+  const torch::Tensor txt = Normalize(model->EncodeText(tokens));
+  for (int64_t b = 0; b < n; b += batch_size) {
+    const int64_t e = std::min(n, b + batch_size);
+    const torch::Tensor img = Normalize(model->EncodeImage(PreprocessImages(data.images.slice(0, b, e), model->config)));
+    const torch::Tensor cos = torch::matmul(img, txt.t());
+    const torch::Tensor labels = data.labels.slice(0, b, e);
+    loss_sum += MultiLabelLoss(cos, labels, model->logit_scale, gamma, 1.0).item<double>() * double(e - b);
+    const torch::Tensor pred = cos.gt(gamma), truth = labels.to(torch::kBool);
+    const torch::Tensor tp = (pred & truth).sum(0), fp = (pred & ~truth).sum(0), fn = (~pred & truth).sum(0),
+                        tn = (~pred & ~truth).sum(0);
+    for (int64_t j = 0; j < c; ++j) {
+      auto& row = m.per_caption[static_cast<std::size_t>(j)];
+      row[0] += tp[j].item<int64_t>(), row[1] += fp[j].item<int64_t>();
+      row[2] += fn[j].item<int64_t>(), row[3] += tn[j].item<int64_t>();
+    }
+  }
+  for (const auto& row : m.per_caption) m.tp += row[0], m.fp += row[1], m.fn += row[2], m.tn += row[3];
+  m.loss = loss_sum / double(n);
+  if (was_training) model->train();
+  return m;
+}
+
+TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& train, const VlmDataset* eval,
+                     const TrainConfig& cfg) {
+  CheckCompatible(model, train, "training data");
+  if (cfg.epochs <= 0 || cfg.batch_size <= 0) throw Error("VLM training: epochs and batch_size must be positive");
+  // Split (or take the given evaluation set).
+  std::mt19937_64 rng(DeriveSeed(cfg.seed, 0));
+  std::vector<int64_t> order(static_cast<std::size_t>(train.size()));
+  std::iota(order.begin(), order.end(), 0);
+  VlmDataset train_split, heldout_split;
+  if (eval) {
+    CheckCompatible(model, *eval, "evaluation data");
+    if (eval->captions != train.captions) throw Error("VLM training: evaluation and training data have different captions");
+    train_split = train;
+    heldout_split = *eval;
+  } else {
+    if (train.size() < 2) throw Error("VLM training: need at least 2 samples to hold one out");
+    std::shuffle(order.begin(), order.end(), rng);
+    const int64_t hold = std::clamp<int64_t>(std::llround(cfg.holdout_fraction * double(train.size())), 1, train.size() - 1);
+    heldout_split = train.Subset(std::vector<int64_t>(order.begin(), order.begin() + hold));
+    train_split = train.Subset(std::vector<int64_t>(order.begin() + hold, order.end()));
+  }
+  const torch::Tensor tokens = CaptionTokens(tokenizer, train.captions, model->config.context_length);
+  const int64_t n = train_split.size();
+  const int64_t steps_per_epoch = (n + cfg.batch_size - 1) / cfg.batch_size;
+  const int64_t total_steps = steps_per_epoch * cfg.epochs;
+  const int64_t warmup = std::max<int64_t>(1, std::llround(cfg.warmup_fraction * double(total_steps)));
+
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
+  TrainResult result;
+  result.train_samples = n;
+  result.heldout_samples = heldout_split.size();
+  ProgressLine progress("vlm-train", cfg.progress);
+  double train_seconds = 0.0;
+  int64_t step = 0, samples = 0;
+  std::vector<int64_t> perm(static_cast<std::size_t>(n));
+  std::iota(perm.begin(), perm.end(), 0);
+  std::string last_eval = "held-out: -";
+  for (int epoch = 1; epoch <= cfg.epochs; ++epoch) {
+    model->train();
+    std::mt19937_64 epoch_rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
+    std::shuffle(perm.begin(), perm.end(), epoch_rng);
+    double loss_sum = 0.0;
+    for (int64_t b = 0; b < n; b += cfg.batch_size) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const int64_t e = std::min(n, b + cfg.batch_size);
+      const torch::Tensor idx = torch::tensor(std::vector<int64_t>(perm.begin() + b, perm.begin() + e), torch::kInt64);
+      const torch::Tensor images = train_split.images.index_select(0, idx);
+      const torch::Tensor labels = train_split.labels.index_select(0, idx);
+      // Warm-up then cosine decay to 10% of the base rate.
+      const double progress_frac = double(step) / double(std::max<int64_t>(1, total_steps - 1));
+      const double lr = step < warmup ? cfg.learning_rate * double(step + 1) / double(warmup)
+                                      : cfg.learning_rate * (0.1 + 0.9 * 0.5 * (1 + std::cos(M_PI * progress_frac)));
+      for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+      const torch::Tensor loss =
+          MultiLabelLoss(CosineScores(model, images, tokens), labels, model->logit_scale, cfg.gamma, cfg.pos_weight);
+      const double lv = loss.item<double>();
+      if (!std::isfinite(lv)) {
+        throw Error("VLM training: loss is " + std::to_string(lv) + " at epoch " + std::to_string(epoch) +
+                    " (lower the learning rate)");
+      }
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      {
+        torch::NoGradGuard no_grad;
+        model->logit_scale.clamp_(0.0, kMaxLogitScale);
+      }
+      train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      loss_sum += lv * double(e - b);
+      samples += e - b;
+      ++step;
+      progress.Update(fmt::format("epoch {}/{} step {}/{} loss {:.4f} | {} | {:.0f} samples/s", epoch, cfg.epochs,
+                                  step, total_steps, lv, last_eval, double(samples) / std::max(train_seconds, 1e-9)));
+    }
+    EpochStats stats;
+    stats.epoch = epoch;
+    stats.train_loss = loss_sum / double(n);
+    stats.heldout = EvaluateVlm(model, tokenizer, heldout_split, cfg.gamma, cfg.eval_batch_size);
+    stats.logit_scale_exp = model->logit_scale.exp().item<double>();
+    last_eval = "held-out " + MetricsText(stats.heldout);
+    result.history.push_back(stats);
+    progress.Update(fmt::format("epoch {}/{} train loss {:.4f} | {}", epoch, cfg.epochs, stats.train_loss, last_eval),
+                    true);
+  }
+  result.heldout = result.history.back().heldout;
+  result.samples_per_second = double(samples) / std::max(train_seconds, 1e-9);
+  progress.Finish(fmt::format("done: {} epochs, {} | {:.0f} samples/s", cfg.epochs, last_eval, result.samples_per_second));
+  model->eval();
+  return result;
+}
+
+}  // namespace lcagent::vlm

@@ -1,0 +1,88 @@
+// Training and evaluation of the VLM on (views, caption-truth) data: a multi-label objective.
+//
+// The math. For image i and caption j let c_ij = cos(phi_I(o_i), phi_T(l_j)) in [-1, 1] and
+// y_ij in {0, 1} the annotator's truth. The logit is
+//     z_ij = s * (c_ij - gamma),   s = exp(logit_scale) (learned, clamped to <= 100),
+// i.e. a learned scale s and a bias b = -s * gamma tied to it, and the loss is the mean binary
+// cross-entropy  -[w y log sigmoid(z) + (1 - y) log(1 - sigmoid(z))]  over all pairs (w = pos_weight).
+// sigmoid(z_ij) > 1/2  <=>  c_ij > gamma, so the classifier the loss trains decides exactly where
+// the detector thresholds the cosine: the learned scale only sharpens the boundary, it cannot
+// move it (a free bias would put it at -b/s and make gamma meaningless). Every true caption of
+// an image is a positive; every other caption a negative; no softmax over captions.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vlm/clip_model.h"
+#include "vlm/tokenizer.h"
+#include "vlm/vlm_dataset.h"
+
+namespace lcagent::vlm {
+
+// Hyper-parameters of TrainVlm.
+struct TrainConfig {
+  int epochs = 20;                 // passes over the training split
+  int batch_size = 32;             // images per step (each scored against every caption)
+  double learning_rate = 1e-3;     // Adam, after a linear warm-up, cosine-decayed to 10%
+  double warmup_fraction = 0.05;   // share of steps with linear warm-up
+  double weight_decay = 0.0;       // Adam's L2 term
+  double pos_weight = 1.0;         // weight of positive pairs in the loss
+  double holdout_fraction = 0.1;   // share held out when no eval set is given
+  double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
+  uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
+  int eval_batch_size = 256;       // images per evaluation forward
+  bool progress = true;            // progress line on stderr
+};
+
+// Detection quality at a threshold, pooled over captions and per caption.
+struct DetectionMetrics {
+  int64_t tp = 0, fp = 0, fn = 0, tn = 0;          // pooled over all (image, caption) pairs
+  std::vector<std::array<int64_t, 4>> per_caption;  // tp, fp, fn, tn per caption (dataset column order)
+  double loss = 0.0;                               // mean BCE of the objective above
+  // tp / (tp + fp); 1 when nothing was predicted positive.
+  double Precision() const { return tp + fp ? double(tp) / double(tp + fp) : 1.0; }
+  // tp / (tp + fn); 1 when there were no positives.
+  double Recall() const { return tp + fn ? double(tp) / double(tp + fn) : 1.0; }
+};
+
+// One line of the training history.
+struct EpochStats {
+  int epoch = 0;
+  double train_loss = 0.0;       // mean over the epoch's steps
+  DetectionMetrics heldout;      // after the epoch
+  double logit_scale_exp = 0.0;  // s
+};
+
+// What TrainVlm returns.
+struct TrainResult {
+  std::vector<EpochStats> history;
+  DetectionMetrics heldout;     // final held-out metrics
+  int64_t train_samples = 0;    // size of the training split
+  int64_t heldout_samples = 0;  // size of the held-out split
+  double samples_per_second = 0.0;  // training throughput (images per second, excluding evaluation)
+};
+
+// The caption texts of a dataset as token rows [C, context_length] for the model.
+torch::Tensor CaptionTokens(const Tokenizer& tokenizer, const std::vector<std::string>& captions, int context_length);
+
+// The objective above for a batch: cosines [B, C], labels [B, C] (0/1), learned logit_scale.
+torch::Tensor MultiLabelLoss(const torch::Tensor& cosines, const torch::Tensor& labels, const torch::Tensor& logit_scale,
+                             double gamma, double pos_weight);
+
+// Cosine matrix [B, C] of images (uint8 [B, V, H, W, 3]) against caption tokens [C, L].
+torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens);
+
+// Evaluates (eval mode, no grad) detection at `gamma` on every sample of `data`.
+DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& data, double gamma,
+                             int batch_size = 256);
+
+// Trains `model` on `train`; measures on `eval` when given, else on a seeded held-out split of
+// `train`. Deterministic for a given seed, data and thread count. Throws lcagent::Error on an
+// empty or inconsistent dataset, captions the tokenizer cannot encode, or a non-finite loss.
+TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& train, const VlmDataset* eval,
+                     const TrainConfig& config);
+
+}  // namespace lcagent::vlm

@@ -1,0 +1,66 @@
+// The VLM's training data: observations (all camera views) with the truth of every caption.
+//
+// HDF5 layout (written by VlmDatasetWriter, e.g. by `lcagent vlm-data`):
+//   /images   uint8 [N, V, H, W, 3]  RGB views as rendered, chunked one sample per chunk, deflate
+//   /labels   uint8 [N, C]           1 where caption c is true of sample n (the annotator's output)
+//   root attributes (strings): "captions" (the C caption texts joined by '\n', column order),
+//   "format" = "lcagent-vlm-data", plus free-form ones (seed, scene parameters, ...).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/types.h>
+
+namespace lcagent::vlm {
+
+// An in-memory dataset (what training and evaluation consume).
+struct VlmDataset {
+  torch::Tensor images;               // uint8 [N, V, H, W, 3]
+  torch::Tensor labels;               // uint8 [N, C], 0/1
+  std::vector<std::string> captions;  // C texts, in label-column order
+  std::map<std::string, std::string> attributes;  // file attributes (seed, ...)
+
+  // Number of samples.
+  int64_t size() const { return images.defined() ? images.size(0) : 0; }
+  // Throws lcagent::Error naming `source` when shapes, dtypes or captions disagree, or it is empty.
+  void Validate(const std::string& source) const;
+  // The samples at `indices` (copies).
+  VlmDataset Subset(const std::vector<int64_t>& indices) const;
+};
+
+// Reads a dataset file; `limit` >= 0 reads only the first `limit` samples. Throws lcagent::Error
+// naming the path and what is wrong (missing, not HDF5, missing datasets, empty, bad shapes).
+VlmDataset LoadVlmDataset(const std::string& path, int64_t limit = -1);
+
+// Appends samples to a new dataset file; the file is complete after Close() (or destruction).
+class VlmDatasetWriter {
+ public:
+  // Creates `path` (truncating) for views of `num_views` x height x width RGB and these captions.
+  VlmDatasetWriter(const std::string& path, const std::vector<std::string>& captions, int num_views, int height,
+                   int width, const std::map<std::string, std::string>& attributes = {});
+  ~VlmDatasetWriter();
+  VlmDatasetWriter(const VlmDatasetWriter&) = delete;
+  VlmDatasetWriter& operator=(const VlmDatasetWriter&) = delete;
+
+  // Appends one sample: `views` is V*H*W*3 bytes (view-major, row-major RGB), `labels` C values of 0/1.
+  void Append(const uint8_t* views, const std::vector<uint8_t>& labels);
+  // Appends a batch: images uint8 [B, V, H, W, 3], labels uint8 [B, C].
+  void Append(const torch::Tensor& images, const torch::Tensor& labels);
+  // Samples written so far.
+  int64_t size() const { return count_; }
+  // Flushes and closes the file.
+  void Close();
+
+ private:
+  struct Handles;
+  std::unique_ptr<Handles> h_;
+  std::string path_;
+  int64_t count_ = 0;
+  int num_views_, height_, width_, num_captions_;
+};
+
+}  // namespace lcagent::vlm

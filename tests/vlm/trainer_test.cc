@@ -1,0 +1,112 @@
+#include "vlm/trainer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "vlm/synthetic_data.h"
+#include "vlm/word_tokenizer.h"
+
+namespace lcagent::vlm {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A model small enough to train in seconds on one core: 16x16 views, 2x2 patches per view.
+ClipConfig TinyConfig(const WordTokenizer& tok) {
+  ClipConfig c;
+  c.image_resolution = 16;
+  c.vision_patch_size = 8;
+  c.vision_width = 32;
+  c.vision_heads = 2;
+  c.vision_layers = 2;
+  c.transformer_width = 32;
+  c.transformer_heads = 2;
+  c.transformer_layers = 1;
+  c.embed_dim = 32;
+  c.context_length = 12;
+  c.vocab_size = static_cast<int>(tok.VocabSize());
+  c.eot_id = tok.EotId();
+  return c;
+}
+
+TEST(TrainerTest, LossBoundaryIsAtGamma) {
+  // z = s (cos - gamma): at cos == gamma the loss of a positive and of a negative are both log 2.
+  const torch::Tensor scale = torch::full({}, std::log(50.0));
+  const torch::Tensor cos = torch::full({1, 1}, 0.8);
+  EXPECT_NEAR(MultiLabelLoss(cos, torch::ones({1, 1}), scale, 0.8, 1.0).item<double>(), std::log(2.0), 1e-6);
+  EXPECT_NEAR(MultiLabelLoss(cos, torch::zeros({1, 1}), scale, 0.8, 1.0).item<double>(), std::log(2.0), 1e-6);
+  // Above gamma a positive costs less than a negative.
+  const torch::Tensor hi = torch::full({1, 1}, 0.9);
+  EXPECT_LT(MultiLabelLoss(hi, torch::ones({1, 1}), scale, 0.8, 1.0).item<double>(),
+            MultiLabelLoss(hi, torch::zeros({1, 1}), scale, 0.8, 1.0).item<double>());
+}
+
+TEST(TrainerTest, LearnsSyntheticSquaresAboveThreshold) {
+  const VlmDataset train = SyntheticSquares(640, 16, 1);
+  const VlmDataset heldout = SyntheticSquares(200, 16, 2);
+  const WordTokenizer tok = WordTokenizer::FromTexts(train.captions);
+  torch::manual_seed(0);
+  ClipModel model(TinyConfig(tok));
+  TrainConfig cfg;
+  cfg.epochs = 16;
+  cfg.batch_size = 16;
+  cfg.learning_rate = 2e-3;
+  cfg.progress = false;
+  const DetectionMetrics before = EvaluateVlm(model, tok, heldout, cfg.gamma);
+  const TrainResult r = TrainVlm(model, tok, train, &heldout, cfg);
+  ASSERT_EQ(static_cast<int>(r.history.size()), cfg.epochs);
+  EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
+  EXPECT_LT(r.heldout.loss, before.loss);
+  EXPECT_GE(r.heldout.Precision(), 0.95) << "tp " << r.heldout.tp << " fp " << r.heldout.fp;
+  EXPECT_GE(r.heldout.Recall(), 0.95) << "tp " << r.heldout.tp << " fn " << r.heldout.fn;
+  EXPECT_EQ(r.heldout.tp + r.heldout.fp + r.heldout.fn + r.heldout.tn, 200 * 6);
+  EXPECT_EQ(r.heldout.per_caption.size(), 6u);
+  EXPECT_GT(r.samples_per_second, 0.0);
+}
+
+TEST(TrainerTest, SameSeedSameModel) {
+  const VlmDataset data = SyntheticSquares(96, 16, 5);
+  const WordTokenizer tok = WordTokenizer::FromTexts(data.captions);
+  TrainConfig cfg;
+  cfg.epochs = 1;
+  cfg.batch_size = 16;
+  cfg.progress = false;
+  auto run = [&](uint64_t seed) {
+    torch::manual_seed(7);
+    ClipModel m(TinyConfig(tok));
+    cfg.seed = seed;
+    const TrainResult r = TrainVlm(m, tok, data, nullptr, cfg);
+    EXPECT_EQ(r.heldout_samples, 10);
+    return m->visual->proj.clone();
+  };
+  const torch::Tensor a = run(1), b = run(1), c = run(2);
+  EXPECT_TRUE(torch::equal(a, b));
+  EXPECT_FALSE(torch::equal(a, c));
+}
+
+TEST(TrainerTest, BadDataIsRejected) {
+  VlmDataset data = SyntheticSquares(8, 16, 3);
+  const WordTokenizer tok = WordTokenizer::FromTexts(data.captions);
+  ClipModel m(TinyConfig(tok));
+  TrainConfig cfg;
+  cfg.progress = false;
+  VlmDataset empty = data.Subset({});
+  EXPECT_THAT([&] {
+    try {
+      TrainVlm(m, tok, empty, nullptr, cfg);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }(), HasSubstr("empty"));
+  VlmDataset big = SyntheticSquares(4, 32, 3);
+  EXPECT_THROW(TrainVlm(m, tok, big, nullptr, cfg), Error);
+  VlmDataset oov = data;
+  oov.captions[0] = "The robot is grasping the purple object";
+  EXPECT_THROW(TrainVlm(m, tok, oov, nullptr, cfg), Error);
+}
+
+}  // namespace
+}  // namespace lcagent::vlm
