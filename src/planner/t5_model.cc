@@ -282,7 +282,7 @@ torch::Tensor T5ModelImpl::DecodeLogits(const torch::Tensor& decoder_input_ids, 
 }
 
 T5GreedyOutput T5ModelImpl::GreedyDecode(const torch::Tensor& input_ids, const torch::Tensor& attention_mask,
-                                         int64_t max_new_tokens, bool keep_step_logits) {
+                                         int64_t max_new_tokens, bool keep_step_logits, bool stop_at_eos) {
   const torch::Tensor enc = Encode(input_ids, attention_mask);
   const int64_t batch = input_ids.size(0);
   const torch::Tensor cross_bias = PaddingBias(attention_mask);
@@ -319,7 +319,7 @@ T5GreedyOutput T5ModelImpl::GreedyDecode(const torch::Tensor& input_ids, const t
     next = torch::where(finished, torch::full_like(next, config.pad_token_id), next);
     ids.push_back(next.unsqueeze(1));
     finished = finished | (next == config.eos_token_id);
-    if (finished.all().item<bool>()) break;
+    if (stop_at_eos && finished.all().item<bool>()) break;
   }
   T5GreedyOutput out;
   out.ids = torch::cat(ids, 1);

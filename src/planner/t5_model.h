@@ -129,9 +129,10 @@ struct T5ModelImpl : torch::nn::Module {
   torch::Tensor DecodeLogits(const torch::Tensor& decoder_input_ids, const torch::Tensor& encoder_states,
                              const torch::Tensor& attention_mask);
   // Greedy decoding with a KV cache for at most `max_new_tokens` steps; stops when every row has
-  // produced EOS (later positions of a finished row are pad_token_id).
+  // produced EOS (later positions of a finished row are pad_token_id) unless `stop_at_eos` is false
+  // (benchmarks decode a fixed number of steps).
   T5GreedyOutput GreedyDecode(const torch::Tensor& input_ids, const torch::Tensor& attention_mask,
-                              int64_t max_new_tokens, bool keep_step_logits = false);
+                              int64_t max_new_tokens, bool keep_step_logits = false, bool stop_at_eos = true);
 
   // Final norm + LM head (with the v1.0 rescale when tied).
   torch::Tensor Logits(const torch::Tensor& decoder_states);
