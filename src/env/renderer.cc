@@ -15,7 +15,7 @@ namespace {
 constexpr const char* kEglFix =
     "headless rendering needs EGL: install Mesa's (apt-get install libegl-mesa0 libgl1-mesa-dri, "
     "see scripts/install-deps.sh) and set EGL_PLATFORM=surfaceless, or use a machine with the "
-    "NVIDIA driver; commands that can run without images take --no-render";
+    "NVIDIA driver ('lcagent sparseness' needs no rendering)";
 
 std::string EglErrorName(EGLint e) {
   switch (e) {

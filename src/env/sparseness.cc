@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -92,6 +95,122 @@ SparsenessResult MeasureSparseness(const SparsenessConfig& config) {
   int64_t all_steps = 0;
   for (const EpisodeOutcome& o : outcomes) all_steps += o.steps;
   r.env_steps_per_second = all_steps / r.seconds;
+  return r;
+}
+
+bool AnyOnTop(const WorldState& s) {
+  for (Color a : kAllColors)
+    for (Color b : kAllColors)
+      if (IsOnTop(s, a, b)) return true;
+  return false;
+}
+
+SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, const SplittingConfig& split,
+                                              const std::function<bool(const WorldState&)>& level1) {
+  if (split.episodes < 1 || split.continuations < 1) throw Error("splitting: need episodes and continuations >= 1");
+  const auto start = std::chrono::steady_clock::now();
+  StackEnv prototype(config.env, config.task);
+  const int threads = std::max(1, config.threads);
+  struct Level1 {
+    int steps = 0;
+    bool solved = false;
+    std::optional<EnvSnapshot> hit;
+    int hit_successes = 0;
+  };
+  std::vector<Level1> episodes(split.episodes);
+  std::atomic<int64_t> done_count{0}, steps_spent{0};
+  // Phase 1 (episodes) then phase 2 (continuations), each thread taking indices t, t+T, ...
+  auto worker = [&](int t) {
+    StackEnv env(prototype.model(), prototype.config(), config.task);
+    for (int64_t k = t; k < split.episodes; k += threads) {
+      const uint64_t s = DeriveSeed(config.seed, static_cast<uint64_t>(k));
+      std::mt19937_64 rng(DeriveSeed(s, 1));
+      env.Reset(s);
+      Level1& e = episodes[k];
+      while (!env.done()) {
+        const StepResult r = env.Step(RandomAction(env.config(), rng));
+        ++e.steps;
+        e.solved = r.solved;
+        if (!e.hit && !env.done() && level1(env.state())) e.hit = env.Snapshot();
+      }
+      steps_spent += e.steps;
+      ++done_count;
+    }
+  };
+  auto continue_worker = [&](int t) {
+    StackEnv env(prototype.model(), prototype.config(), config.task);
+    for (int64_t k = t; k < split.episodes; k += threads) {
+      Level1& e = episodes[k];
+      if (!e.hit) continue;
+      for (int c = 0; c < split.continuations; ++c) {
+        env.Restore(*e.hit);
+        std::mt19937_64 rng(DeriveSeed(DeriveSeed(config.seed, static_cast<uint64_t>(k)), 100 + c));
+        bool solved = false;
+        while (!env.done()) {
+          solved = env.Step(RandomAction(env.config(), rng)).solved;
+          ++steps_spent;
+        }
+        e.hit_successes += solved;
+      }
+    }
+  };
+  auto run = [&](auto&& fn, bool show_progress) {
+    std::vector<std::thread> pool;
+    std::exception_ptr failure;
+    std::mutex mu;
+    for (int t = 0; t < threads; ++t) {
+      pool.emplace_back([&, t] {
+        try {
+          fn(t);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (!failure) failure = std::current_exception();
+        }
+      });
+    }
+    while (show_progress && config.progress && done_count.load() < split.episodes) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      config.progress(steps_spent.load(), 0);
+    }
+    for (auto& th : pool) th.join();
+    if (failure) std::rethrow_exception(failure);
+  };
+  run(worker, true);
+  run(continue_worker, false);
+
+  SplittingResult r;
+  r.episodes = split.episodes;
+  int64_t level1_steps = 0;
+  std::vector<double> fractions;
+  for (const Level1& e : episodes) {
+    level1_steps += e.steps;
+    if (!e.hit) continue;
+    ++r.level1_hits;
+    r.continuations += split.continuations;
+    r.continuation_successes += e.hit_successes;
+    fractions.push_back(static_cast<double>(e.hit_successes) / split.continuations);
+  }
+  r.total_steps = steps_spent.load();
+  r.mean_episode_steps = static_cast<double>(level1_steps) / r.episodes;
+  r.p_level1 = static_cast<double>(r.level1_hits) / r.episodes;
+  r.p_success_given_level1 = fractions.empty() ? 0.0 : ComputeMeanStd(fractions).mean;
+  r.p_success = r.p_level1 * r.p_success_given_level1;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (r.p_success > 0) {
+    r.steps_per_success = r.mean_episode_steps / r.p_success;
+    // Relative variances of the two factors add (independent estimates); interval on log p.
+    const double var1 = (1 - r.p_level1) / (r.p_level1 * r.episodes);
+    const MeanStd f = ComputeMeanStd(fractions);
+    const double var2 = fractions.size() > 1 ? (f.std * f.std / fractions.size()) / (f.mean * f.mean) : 1.0;
+    const double half = 1.96 * std::sqrt(var1 + var2);
+    r.interval = {r.steps_per_success * std::exp(-half), r.steps_per_success * std::exp(half)};
+  } else {
+    // No success among the continuations: one-sided bound from the rule of three on level 2.
+    const double p2_high = r.continuations > 0 ? 3.0 / r.continuations : 1.0;
+    const double p1_high = std::max(r.p_level1, 3.0 / r.episodes);
+    r.steps_per_success = r.mean_episode_steps / (p1_high * p2_high);
+    r.interval = {r.steps_per_success, std::numeric_limits<double>::infinity()};
+  }
   return r;
 }
 

@@ -41,6 +41,38 @@ struct SparsenessResult {
 // Runs random-policy episodes until the budget is spent.
 SparsenessResult MeasureSparseness(const SparsenessConfig& config);
 
+// Settings of the two-level splitting estimate for tasks too sparse to measure directly.
+struct SplittingConfig {
+  int64_t episodes = 2000;   // level-1 random episodes
+  int continuations = 20;    // random continuations from each state that first reaches level 1
+};
+
+// Result of the splitting estimate: p = P(reach level 1) * P(success | from the first level-1 state).
+struct SplittingResult {
+  int64_t episodes = 0;
+  int64_t level1_hits = 0;        // episodes that reached level 1
+  int64_t continuations = 0;
+  int64_t continuation_successes = 0;
+  int64_t total_steps = 0;        // env steps spent (both levels)
+  double mean_episode_steps = 0;  // E[L] of plain random episodes
+  double p_level1 = 0;
+  double p_success_given_level1 = 0;
+  double p_success = 0;           // per episode
+  double steps_per_success = 0;   // E[L] / p
+  Interval interval;              // ~95% (delta method on log p); infinite high end when p = 0
+  double seconds = 0;
+};
+
+// Multilevel splitting for sparse tasks (used for Triple Stack with level 1 = "some object on top of
+// another"): random episodes run to the horizon, and at the first step where `level1` holds the
+// state is saved and `continuations` fresh random action streams continue from it. Deterministic in
+// config.seed and independent of the thread count.
+SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, const SplittingConfig& split,
+                                              const std::function<bool(const WorldState&)>& level1);
+
+// Level 1 for Triple Stack: some object rests on top of another.
+bool AnyOnTop(const WorldState& s);
+
 // Samples a uniform random action of the workspace.
 template <class Rng>
 Action RandomAction(const StackEnvConfig& env, Rng& rng) {

@@ -78,6 +78,35 @@ bool StackEnv::InWorkspace(const Action& a) const {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::abs(a.x) <= h && std::abs(a.y) <= h;
 }
 
+EnvSnapshot StackEnv::Snapshot() const {
+  EnvSnapshot snap;
+  snap.data.reset(mj_copyData(nullptr, model_.get(), data_.get()), [](mjData* d) { mj_deleteData(d); });
+  for (int i = 0; i < kNumColors; ++i) {
+    snap.weld_active[i] = model_->eq_active[weld_[i]];
+    snap.weld_data.insert(snap.weld_data.end(), model_->eq_data + mjNEQDATA * weld_[i],
+                          model_->eq_data + mjNEQDATA * (weld_[i] + 1));
+  }
+  snap.state = state_;
+  snap.held_offset = held_offset_;
+  snap.steps = steps_;
+  snap.done = done_;
+  return snap;
+}
+
+void StackEnv::Restore(const EnvSnapshot& snap) {
+  if (!snap.data) throw Error("env: empty snapshot");
+  mj_copyData(data_.get(), model_.get(), snap.data.get());
+  for (int i = 0; i < kNumColors; ++i) {
+    model_->eq_active[weld_[i]] = snap.weld_active[i];
+    std::copy(snap.weld_data.begin() + mjNEQDATA * i, snap.weld_data.begin() + mjNEQDATA * (i + 1),
+              model_->eq_data + mjNEQDATA * weld_[i]);
+  }
+  state_ = snap.state;
+  held_offset_ = snap.held_offset;
+  steps_ = snap.steps;
+  done_ = snap.done;
+}
+
 void StackEnv::CheckAction(const Action& a) const {
   if (InWorkspace(a)) return;
   char range[64];

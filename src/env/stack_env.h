@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -23,7 +24,7 @@ namespace lcagent {
 // Scene and episode settings of a StackEnv.
 struct StackEnvConfig {
   std::string scene_path;          // MJCF file; empty: assets/stack_scene.xml
-  double workspace_half = 0.15;    // actions lie in [-h, h] x [-h, h] (m), basket centre at 0
+  double workspace_half = 0.17;    // actions lie in [-h, h] x [-h, h] (m), basket centre at 0; see README
   double spawn_half = 0.12;        // cube centres spawn in [-s, s]^2 at reset
   double min_spawn_distance = 0.075;  // between cube centres at reset (m)
   int horizon = 10;                // env steps per episode
@@ -50,6 +51,17 @@ struct StepResult {
   bool solved = false;   // the task's success predicate holds
   Primitive primitive = Primitive::kPickNothing;
   int physics_steps = 0;  // mj_step calls this env step took
+};
+
+// A saved episode state of a StackEnv (physics, grasp and episode counters), for restarts.
+struct EnvSnapshot {
+  std::shared_ptr<mjData> data;
+  std::array<mjtByte, kNumColors> weld_active{};
+  std::vector<mjtNum> weld_data;
+  WorldState state;
+  Vec3 held_offset{};
+  int steps = 0;
+  bool done = false;
 };
 
 // One stacking environment; owns its model copy and data (not thread-safe; one per thread).
@@ -86,6 +98,10 @@ class StackEnv {
   int64_t total_physics_steps() const { return total_physics_steps_; }
   // True when (x, y) lies in the action workspace.
   bool InWorkspace(const Action& a) const;
+  // Saves the current state (deep copy).
+  EnvSnapshot Snapshot() const;
+  // Returns to a saved state of this env or of another env of the same scene.
+  void Restore(const EnvSnapshot& snapshot);
   // Throws lcagent::Error naming the action and the workspace when it lies outside.
   void CheckAction(const Action& a) const;
   // Calls `observer` every `every` physics steps and after every teleport (for videos of the motion

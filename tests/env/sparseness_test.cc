@@ -49,3 +49,37 @@ TEST(SparsenessTest, BadBudgetIsAnError) {
 
 }  // namespace
 }  // namespace lcagent
+
+namespace lcagent {
+namespace {
+
+// Splitting through "grasping red" must agree with the order of the direct measurement of stacking
+// (~10^3): a gross error (wrong weighting of the levels) would be off by orders of magnitude.
+TEST(SplittingTest, StackEstimateHasTheDirectOrder) {
+  SparsenessConfig cfg;
+  cfg.task = StackTask(Color::kRed, Color::kBlue);
+  cfg.threads = 2;
+  SplittingConfig split;
+  split.episodes = 150;
+  split.continuations = 6;
+  const SplittingResult r =
+      EstimateSparsenessBySplitting(cfg, split, [](const WorldState& s) { return IsGrasping(s, Color::kRed); });
+  EXPECT_GT(r.level1_hits, 10);
+  EXPECT_GT(r.continuation_successes, 0);
+  EXPECT_GT(r.steps_per_success, 200);
+  EXPECT_LT(r.steps_per_success, 8000);
+  EXPECT_LT(r.interval.low, r.steps_per_success);
+  // Thread-count independent.
+  cfg.threads = 1;
+  split.episodes = 40;
+  const SplittingResult one =
+      EstimateSparsenessBySplitting(cfg, split, [](const WorldState& s) { return IsGrasping(s, Color::kRed); });
+  cfg.threads = 2;
+  const SplittingResult two =
+      EstimateSparsenessBySplitting(cfg, split, [](const WorldState& s) { return IsGrasping(s, Color::kRed); });
+  EXPECT_EQ(one.total_steps, two.total_steps);
+  EXPECT_EQ(one.continuation_successes, two.continuation_successes);
+}
+
+}  // namespace
+}  // namespace lcagent

@@ -124,3 +124,33 @@ TEST(StackEnvTest, HorizonEndsTheEpisode) {
 
 }  // namespace
 }  // namespace lcagent
+
+namespace lcagent {
+namespace {
+
+TEST(StackEnvSnapshotTest, RestoreReplaysTheSameFuture) {
+  StackEnv env({}, TripleStackTask());
+  const WorldState s0 = env.Reset(9);
+  env.Step({s0.object(Color::kRed).pos[0], s0.object(Color::kRed).pos[1]});  // holding red
+  const EnvSnapshot snap = env.Snapshot();
+  auto future = [&] {
+    env.Step({0.02, -0.03});
+    env.Step({0.1, 0.1});
+    return env.state();
+  };
+  const WorldState a = future();
+  env.Restore(snap);
+  EXPECT_EQ(env.state().held, ColorIndex(Color::kRed));
+  EXPECT_EQ(env.steps(), 1);
+  const WorldState b = future();
+  for (int i = 0; i < kNumColors; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(a.objects[i].pos[k], b.objects[i].pos[k]);
+  EXPECT_EQ(a.held, b.held);
+  // A snapshot also restores into another env of the same scene.
+  StackEnv other(env.model(), env.config(), TripleStackTask());
+  other.Restore(snap);
+  EXPECT_EQ(other.state().held, ColorIndex(Color::kRed));
+}
+
+}  // namespace
+}  // namespace lcagent

@@ -1,0 +1,101 @@
+// End-to-end tests of the lcagent binary: exit codes, error lines, files written, --json output.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr interleaved when `merge`, else stdout only
+};
+
+RunResult RunLcagent(const std::string& args, const std::string& env = "", bool merge = true) {
+  const std::string cmd = env + " " + LCAGENT_BINARY + " " + args + (merge ? " 2>&1" : " 2>/dev/null");
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("lcagent_cli_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+TEST(CliTest, HelpListsTheSubcommands) {
+  const RunResult r = RunLcagent("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* cmd : {"episode", "sparseness", "render", "bench"}) EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
+}
+
+TEST(CliTest, UnknownColourIsOneClearErrorLine) {
+  const RunResult r = RunLcagent("sparseness --task 'Grasp the purple object' --steps 10");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out.rfind("lcagent sparseness: error: ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("purple"), std::string::npos);
+}
+
+TEST(CliTest, MalformedTaskIsAnError) {
+  const RunResult r = RunLcagent("sparseness --task 'Stack the red object' --steps 10");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("error: cannot parse task"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, ActionOutsideWorkspaceFailsBeforeWritingFrames) {
+  const std::string dir = TempDir("outside");
+  const RunResult r = RunLcagent("render --actions '0.01,0.02;0.5,0' --out " + dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("outside the workspace"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/step_00_front_left.png"));
+}
+
+TEST(CliTest, MalformedActionsAreAnError) {
+  const RunResult r = RunLcagent("render --actions '0.01;abc' --out " + TempDir("badactions"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("cannot read action"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, MissingEglDriverIsAClearError) {
+  // With no EGL vendor library glvnd finds no driver, as on a machine without Mesa's EGL.
+  const RunResult r = RunLcagent("render --random 1 --no-video --out " + TempDir("noegl"),
+                          "env -u EGL_PLATFORM __EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("lcagent render: error: rendering:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("EGL"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, RenderWritesFramesVideoAndJson) {
+  const std::string dir = TempDir("render");
+  const RunResult r = RunLcagent("render --task 'Grasp the red object' --random 2 --seed 4 --json --out " + dir, "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["steps"].size(), 2u);
+  for (const char* f : {"step_00_front_left.png", "step_00_front_right.png", "step_01_both.png", "episode.mp4",
+                        "episode.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  }
+  EXPECT_GT(std::filesystem::file_size(dir + "/episode.mp4"), 1000u);
+}
+
+TEST(CliTest, SparsenessJsonIsMachineReadable) {
+  const RunResult r = RunLcagent("sparseness --task 'Grasp the red object' --steps 60 --threads 1 --json", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["steps"].get<int>(), 60);
+  EXPECT_EQ(j["task"], "Grasp the red object");
+  EXPECT_TRUE(j.contains("ci95_low"));
+}
+
+}  // namespace
