@@ -78,8 +78,8 @@ void AddPlanCommand(CLI::App& app, const GlobalOptions& global) {
       return;
     }
     if (flags->instruction.empty()) {
-      throw Error("give an instruction, e.g. lcagent plan \"Stack the red object on the blue object\" "
-                  "(backends: " + BackendNames() + ")");
+      throw Error("the instruction is empty; give one, e.g. lcagent plan \"Stack the red object on the blue "
+                  "object\" (backends: " + BackendNames() + ")");
     }
     auto planner = std::make_unique<CachedPlanner>(MakePlanner(o), std::make_shared<PlanCache>(o.cache_path));
     const PlanResult r = planner->Plan(flags->instruction);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 
@@ -44,6 +45,12 @@ std::string DescribeError(httplib::Error e) {
     case httplib::Error::SSLServerVerification: return "the server's TLS certificate did not verify";
     default: return "transport error " + httplib::to_string(e);
   }
+}
+
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", s);
+  return buf;
 }
 
 void SetTimeout(httplib::Client& c, double seconds) {
@@ -143,7 +150,7 @@ std::string HttpPlanner::Complete(const std::string& prompt) {
     }
   }
   throw Error(where + ": " + last + " after " + std::to_string(attempts) + " attempt" + (attempts > 1 ? "s" : "") +
-              " (timeout " + std::to_string(options_.timeout_s) + " s each); check that the server runs and --url");
+              " (timeout " + Seconds(options_.timeout_s) + " s each); check that the server runs and --url");
 }
 
 PlanResult HttpPlanner::Plan(const std::string& instruction) {

@@ -25,21 +25,21 @@ T5Timing Time(T5Model& model, const T5BenchOptions& o) {
   // Ids 3.. avoid pad and EOS; the values do not change the cost.
   const torch::Tensor ids = torch::arange(o.src_len, torch::kLong).remainder(c.vocab_size - 3).add(3).unsqueeze(0);
   const torch::Tensor mask = torch::ones_like(ids);
-  std::vector<double> enc_s, total_s;
+  std::vector<double> enc_s, dec_s;
   for (int r = 0; r <= o.repeats; ++r) {  // run 0 is the warm-up
     auto t0 = Clock::now();
-    model->Encode(ids, mask);
+    const torch::Tensor enc = model->Encode(ids, mask);
     auto t1 = Clock::now();
-    const T5GreedyOutput out = model->GreedyDecode(ids, mask, o.new_tokens, false, /*stop_at_eos=*/false);
+    const T5GreedyOutput out = model->GreedyDecodeFrom(enc, mask, o.new_tokens, false, /*stop_at_eos=*/false);
     auto t2 = Clock::now();
     if (out.ids.size(1) != o.new_tokens + 1) throw Error("bench: decoding stopped early");
     if (r == 0) continue;
     enc_s.push_back(std::chrono::duration<double>(t1 - t0).count());
-    total_s.push_back(std::chrono::duration<double>(t2 - t1).count());
+    dec_s.push_back(std::chrono::duration<double>(t2 - t1).count());
   }
   T5Timing t;
   t.encode_s = Median(enc_s);
-  t.decode_s = std::max(1e-9, Median(total_s) - t.encode_s);
+  t.decode_s = Median(dec_s);
   t.tokens_per_s = o.new_tokens / t.decode_s;
   double flops = 0;
   for (int p = 0; p < o.new_tokens; ++p) flops += T5DecodeStepFlops(c, o.src_len, p);

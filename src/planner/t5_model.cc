@@ -283,8 +283,13 @@ torch::Tensor T5ModelImpl::DecodeLogits(const torch::Tensor& decoder_input_ids, 
 
 T5GreedyOutput T5ModelImpl::GreedyDecode(const torch::Tensor& input_ids, const torch::Tensor& attention_mask,
                                          int64_t max_new_tokens, bool keep_step_logits, bool stop_at_eos) {
-  const torch::Tensor enc = Encode(input_ids, attention_mask);
-  const int64_t batch = input_ids.size(0);
+  return GreedyDecodeFrom(Encode(input_ids, attention_mask), attention_mask, max_new_tokens, keep_step_logits,
+                          stop_at_eos);
+}
+
+T5GreedyOutput T5ModelImpl::GreedyDecodeFrom(const torch::Tensor& enc, const torch::Tensor& attention_mask,
+                                             int64_t max_new_tokens, bool keep_step_logits, bool stop_at_eos) {
+  const int64_t batch = enc.size(0);
   const torch::Tensor cross_bias = PaddingBias(attention_mask);
   std::vector<T5LayerCache> cache(decoder->blocks.size());
   for (size_t i = 0; i < cache.size(); ++i) {

@@ -133,6 +133,9 @@ struct T5ModelImpl : torch::nn::Module {
   // (benchmarks decode a fixed number of steps).
   T5GreedyOutput GreedyDecode(const torch::Tensor& input_ids, const torch::Tensor& attention_mask,
                               int64_t max_new_tokens, bool keep_step_logits = false, bool stop_at_eos = true);
+  // The decoding half of GreedyDecode, from encoder states already computed by Encode.
+  T5GreedyOutput GreedyDecodeFrom(const torch::Tensor& encoder_states, const torch::Tensor& attention_mask,
+                                  int64_t max_new_tokens, bool keep_step_logits = false, bool stop_at_eos = true);
 
   // Final norm + LM head (with the v1.0 rescale when tied).
   torch::Tensor Logits(const torch::Tensor& decoder_states);
