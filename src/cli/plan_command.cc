@@ -5,7 +5,6 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
-#include "planner/plan_cache.h"
 #include "planner/planner_registry.h"
 #include "planner/prompt.h"
 
@@ -81,7 +80,7 @@ void AddPlanCommand(CLI::App& app, const GlobalOptions& global) {
       throw Error("the instruction is empty; give one, e.g. lcagent plan \"Stack the red object on the blue "
                   "object\" (backends: " + BackendNames() + ")");
     }
-    auto planner = std::make_unique<CachedPlanner>(MakePlanner(o), std::make_shared<PlanCache>(o.cache_path));
+    const std::unique_ptr<CachedPlanner> planner = MakeCachedPlanner(o);
     const PlanResult r = planner->Plan(flags->instruction);
     for (const std::string& u : r.unmapped) std::cerr << "lcagent plan: warning: unmapped output item: " << u << "\n";
     nlohmann::json subgoals = nlohmann::json::array();

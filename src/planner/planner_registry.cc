@@ -32,6 +32,11 @@ std::unique_ptr<Planner> MakePlanner(const PlannerOptions& options) {
   throw Error("unknown planner backend '" + options.backend + "'; choose one of: " + names);
 }
 
+std::unique_ptr<CachedPlanner> MakeCachedPlanner(const PlannerOptions& options, std::shared_ptr<PlanCache> cache) {
+  if (!cache) cache = std::make_shared<PlanCache>(options.cache_path);
+  return std::make_unique<CachedPlanner>(MakePlanner(options), std::move(cache));
+}
+
 void ApplyPlannerConfig(const std::string& toml_path, PlannerOptions* options) {
   toml::table root;
   try {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/plan_cache.h"
 #include "planner/planner.h"
 
 namespace lcagent {
@@ -40,6 +41,11 @@ const std::vector<PlannerEntry>& AllPlanners();
 
 // The backend named options.backend (throws lcagent::Error listing the names when unknown).
 std::unique_ptr<Planner> MakePlanner(const PlannerOptions& options);
+
+// MakePlanner wrapped in a CachedPlanner: `cache` when given (shared between planners/threads),
+// else a new PlanCache on options.cache_path. What the agent and the CLI use.
+std::unique_ptr<CachedPlanner> MakeCachedPlanner(const PlannerOptions& options,
+                                                 std::shared_ptr<PlanCache> cache = nullptr);
 
 // Overrides `options` with the keys of the [planner] table of a TOML file (absent keys keep their
 // values; unknown keys and wrong types are errors naming the key and the file).

@@ -126,6 +126,18 @@ TEST(PlannerRegistryTest, MakesBackendsByNameAndListsThemWhenUnknown) {
   }
 }
 
+TEST(PlannerRegistryTest, CachedPlannersShareOneCache) {
+  auto cache = std::make_shared<PlanCache>();
+  PlannerOptions o;
+  auto a = MakeCachedPlanner(o, cache);
+  auto b = MakeCachedPlanner(o, cache);
+  a->Plan("Grasp the red object");
+  b->Plan("Grasp the red object");
+  EXPECT_FALSE(a->last_was_hit());
+  EXPECT_TRUE(b->last_was_hit());
+  EXPECT_EQ(cache->size(), 1u);
+}
+
 TEST(PlannerRegistryTest, ReadsThePlannerTableOfAConfig) {
   const fs::path dir = TempDir("config");
   const std::string path = (dir / "c.toml").string();
