@@ -36,7 +36,7 @@ void SaveModelDir(const std::string& dir, ClipModel& model, const Tokenizer& tok
   tokenizer.Save(dir);
 }
 
-Detector Detector::Load(const std::string& dir, const std::string& tokenizer_path) {
+LoadedModel LoadModelDir(const std::string& dir, const std::string& tokenizer_path) {
   const std::string pre = "VLM model directory '" + dir + "': ";
   std::ifstream in(dir + "/config.json");
   if (!in) throw Error(pre + "no config.json (train one with `lcagent vlm-train` or point at a model directory)");
@@ -59,11 +59,16 @@ Detector Detector::Load(const std::string& dir, const std::string& tokenizer_pat
   }
   ClipModel model(c);
   LoadStateDictFile(*model, dir + "/model.safetensors");
-  return Detector(model, tok);
+  return {model, tok};
 }
 
-Detector::Detector(ClipModel model, std::shared_ptr<const Tokenizer> tokenizer, int max_batch)
-    : model_(std::move(model)), tokenizer_(std::move(tokenizer)), max_batch_(std::max(1, max_batch)) {
+Detector Detector::Load(const std::string& dir, const std::string& tokenizer_path) {
+  LoadedModel m = LoadModelDir(dir, tokenizer_path);
+  return Detector(m.model, m.tokenizer);
+}
+
+Detector::Detector(ClipModel model, std::shared_ptr<const Tokenizer> tokenizer, int chunk)
+    : model_(std::move(model)), tokenizer_(std::move(tokenizer)), chunk_(std::max(1, chunk)) {
   if (!tokenizer_) throw Error("Detector: no tokenizer");
   model_->eval();
 }
@@ -72,8 +77,8 @@ torch::Tensor Detector::Embed(const torch::Tensor& images) const {
   torch::NoGradGuard no_grad;
   const int64_t n = images.dim() > 0 ? images.size(0) : 0;
   std::vector<torch::Tensor> parts;
-  for (int64_t b = 0; b < n; b += max_batch_) {
-    const torch::Tensor x = PreprocessImages(images.slice(0, b, std::min(n, b + max_batch_)), model_->config);
+  for (int64_t b = 0; b < n; b += chunk_) {
+    const torch::Tensor x = PreprocessImages(images.slice(0, b, std::min(n, b + chunk_)), model_->config);
     parts.push_back(Normalize(model_.ptr()->EncodeImage(x)));
   }
   if (parts.empty()) {

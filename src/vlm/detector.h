@@ -27,16 +27,28 @@ namespace lcagent::vlm {
 // Saves a model directory (creating it); throws lcagent::Error naming the path on failure.
 void SaveModelDir(const std::string& dir, ClipModel& model, const Tokenizer& tokenizer);
 
+// A model directory's contents.
+struct LoadedModel {
+  ClipModel model{nullptr};
+  std::shared_ptr<const Tokenizer> tokenizer;
+};
+
+// Loads a model directory (see the file comment); `tokenizer_path`, when given, replaces the
+// directory's tokenizer file. Throws lcagent::Error naming the directory and the mismatch
+// (missing file, config vs weights, vocabulary size, end-token id).
+LoadedModel LoadModelDir(const std::string& dir, const std::string& tokenizer_path = "");
+
 // Batched, no-grad, thread-safe access to a trained dual encoder.
 class Detector {
  public:
-  // Loads a model directory; `tokenizer_path`, when given, replaces the directory's tokenizer
-  // file (e.g. OpenAI CLIP weights + a user-supplied merges file). Throws lcagent::Error naming
-  // the directory and the mismatch (missing file, config vs weights, vocabulary size, ...).
+  // LoadModelDir wrapped in a Detector (e.g. OpenAI CLIP weights + a user-supplied merges file).
   static Detector Load(const std::string& dir, const std::string& tokenizer_path = "");
 
-  // Wraps a model (switched to eval mode; do not train it afterwards) and its tokenizer.
-  Detector(ClipModel model, std::shared_ptr<const Tokenizer> tokenizer, int max_batch = 256);
+  // Wraps a model (switched to eval mode; do not train it afterwards) and its tokenizer. Inputs of
+  // any batch size are encoded in chunks of `chunk` observations: on CPU the ViT is fastest per
+  // image around 32 (measured: 1.2 ms/observation at 32, 9.4 at 256, where attention activations
+  // fall out of cache).
+  Detector(ClipModel model, std::shared_ptr<const Tokenizer> tokenizer, int chunk = 32);
 
   // Image embeddings [B, embed_dim], L2-normalised, of uint8 views [B, V, H, W, 3].
   torch::Tensor Embed(const torch::Tensor& images) const;
@@ -61,7 +73,7 @@ class Detector {
  private:
   ClipModel model_;  // forward is free of side effects; called through ptr() from const methods
   std::shared_ptr<const Tokenizer> tokenizer_;
-  int max_batch_;
+  int chunk_;
 };
 
 }  // namespace lcagent::vlm

@@ -33,7 +33,7 @@ struct TrainConfig {
   double holdout_fraction = 0.1;   // share held out when no eval set is given
   double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
   uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
-  int eval_batch_size = 256;       // images per evaluation forward
+  int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)
   bool progress = true;            // progress line on stderr
 };
 
@@ -77,7 +77,7 @@ torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const 
 
 // Evaluates (eval mode, no grad) detection at `gamma` on every sample of `data`.
 DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& data, double gamma,
-                             int batch_size = 256);
+                             int batch_size = 32);
 
 // Trains `model` on `train`; measures on `eval` when given, else on a seeded held-out split of
 // `train`. Deterministic for a given seed, data and thread count. Throws lcagent::Error on an

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "nn/state_dict_loader.h"
 #include "nn/tensor_file.h"
+#include "vlm/clip_init.h"
 
 namespace lcagent::vlm {
 namespace {
@@ -167,6 +168,48 @@ TEST(ClipModelTest, InvalidConfigsAreRejected) {
   c.transformer_heads = 3;
   EXPECT_THROW(c.Validate(), Error);
   EXPECT_THROW(ClipConfigFromJson(nlohmann::json::object(), "x"), Error);
+}
+
+}  // namespace
+}  // namespace lcagent::vlm
+
+namespace lcagent::vlm {
+namespace {
+
+TEST(ClipInitTest, TwoViewModelStartsFromOpenAiWeights) {
+  ClipConfig c = FixtureConfig();
+  c.num_views = 2;
+  ClipModel m(c);
+  const StateDictLoadReport r = InitFromClipWeights(m, kClip + "/model.safetensors");
+  EXPECT_EQ(r.loaded, 62);
+  const TensorMap f = LoadTensorFile(kClip + "/model.safetensors");
+  const torch::Tensor pos = m->visual->positional_embedding;
+  ASSERT_EQ(pos.size(0), 1 + 2 * 16);
+  EXPECT_TRUE(torch::equal(pos.slice(0, 1, 17), f.at("visual.positional_embedding").slice(0, 1)));
+  EXPECT_TRUE(torch::equal(pos.slice(0, 17, 33), f.at("visual.positional_embedding").slice(0, 1)));
+  m->eval();
+  torch::NoGradGuard no_grad;
+  const TensorMap e = LoadTensorFile(kClip + "/expected.safetensors");
+  EXPECT_TRUE(torch::allclose(m->EncodeText(e.at("text_tokens")), e.at("text_features"), 1e-4, 1e-4));
+  EXPECT_EQ(m->EncodeImage(torch::randn({1, 2, 3, 32, 32})).size(1), 32);
+}
+
+TEST(ClipInitTest, ResizesTheGridAndRefusesAForeignVocabulary) {
+  ClipConfig c = FixtureConfig();
+  c.image_resolution = 64;  // grid 8 instead of 4
+  c.context_length = 8;     // keep the first 8 text positions
+  ClipModel m(c);
+  InitFromClipWeights(m, kClip + "/model.safetensors");
+  EXPECT_EQ(m->visual->positional_embedding.size(0), 65);
+  c = FixtureConfig();
+  c.vocab_size = 14;  // a word-tokenizer model
+  ClipModel w(c);
+  try {
+    InitFromClipWeights(w, kClip + "/model.safetensors");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("token_embedding.weight"));
+  }
 }
 
 }  // namespace

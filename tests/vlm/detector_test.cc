@@ -39,7 +39,7 @@ Detector SmallDetector(uint64_t seed = 0) {
   c.vocab_size = static_cast<int>(tok->VocabSize());
   c.eot_id = tok->EotId();
   torch::manual_seed(seed);
-  return Detector(ClipModel(c), tok, /*max_batch=*/4);
+  return Detector(ClipModel(c), tok, /*chunk=*/4);
 }
 
 std::string ErrorOf(const std::function<void()>& f) {
@@ -53,7 +53,7 @@ std::string ErrorOf(const std::function<void()>& f) {
 
 TEST(DetectorTest, EmbeddingsAreNormalisedAndScoresAreCosines) {
   const Detector d = SmallDetector();
-  const VlmDataset data = SyntheticSquares(10, 16, 4);  // 10 > max_batch 4: exercises batching
+  const VlmDataset data = SyntheticSquares(10, 16, 4);  // 10 > chunk 4: exercises batching
   const torch::Tensor img = d.Embed(data.images);
   const torch::Tensor txt = d.Embed(CaptionTexts());
   ASSERT_EQ(img.sizes(), (std::vector<int64_t>{10, 128}));
