@@ -39,7 +39,12 @@ const ShimApi& Shim() {
     const std::string path = SentencePieceShimPath();
     // RTLD_DEEPBIND: sentencepiece binds its bundled protobuf-lite before the process's
     // libprotobuf; RTLD_LOCAL: its symbols never interpose anyone else's.
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer refuses RTLD_DEEPBIND; sanitizer builds fall back to a plain local load.
+    void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+#else
     void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_DEEPBIND);
+#endif
     if (!lib) {
       const char* e = dlerror();
       a.error = "cannot load the SentencePiece shim '" + path + "' (" + (e ? e : "?") +

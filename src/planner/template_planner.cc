@@ -55,7 +55,10 @@ std::vector<std::string> Tokens(std::string_view text) {
   };
   for (size_t i = 0; i < text.size(); ++i) {
     const unsigned char ch = static_cast<unsigned char>(text[i]);
-    if (std::isalnum(ch) || ch >= 0x80 || ((ch == '\'' || ch == '-') && !cur.empty())) {
+    if (ch == 0xE2 && i + 2 < text.size() && (static_cast<unsigned char>(text[i + 1]) & 0xFE) == 0x80) {
+      end();  // U+2000..U+207F: curly quotes, dashes, ellipsis: a word break
+      i += 2;
+    } else if (std::isalnum(ch) || ch >= 0x80 || ((ch == '\'' || ch == '-') && !cur.empty())) {
       cur.push_back(static_cast<char>(ch));
     } else if (ch == ',' || ch == ';' || ch == '.' || ch == '!' || ch == '?') {
       end();

@@ -69,7 +69,8 @@ TEST(TemplatePlannerTest, Paraphrases) {
   for (const char* text : {"Stack the red object on top of the blue object.", "put the red block onto the blue block",
                            "Place the red cube on the blue cube", "  STACK   THE RED ONE ON THE BLUE ONE!! ",
                            "Please put the red block on top of the blue one", "Can you stack red on blue?",
-                           "Pick up the red block and put it on the blue block", "move a red cube atop a blue cube"}) {
+                           "Pick up the red block and put it on the blue block", "move a red cube atop a blue cube",
+                           "\xE2\x80\x9CStack the red object on the blue object\xE2\x80\x9D\xE2\x80\xA6"}) {
     EXPECT_EQ(PlanOf(text), red_on_blue) << text;
   }
   for (const char* text : {"Pick up the blue block", "grab the blue cube", "hold the blue object", "Take the blue one."}) {
