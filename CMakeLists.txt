@@ -39,6 +39,8 @@ pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 pkg_check_modules(SENTENCEPIECE REQUIRED IMPORTED_TARGET sentencepiece)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# cpp-httplib (Debian builds it as a shared library with OpenSSL, zlib and brotli support).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 enable_testing()
 include(GoogleTest)
@@ -90,8 +92,17 @@ lcagent_layer(io DEPS lcagent_core PkgConfig::FFMPEG PkgConfig::STB HDF5::HDF5 z
 # nn: torch helpers shared by the model layers (safetensors <-> tensors, checked state-dict loading).
 lcagent_layer(nn TORCH DEPS lcagent_io)
 lcagent_layer(vlm TORCH DEPS lcagent_env lcagent_nn)
-lcagent_layer(planner TORCH DEPS lcagent_io PkgConfig::SENTENCEPIECE)
-lcagent_layer(policy TORCH DEPS lcagent_env lcagent_io)
+# planner: SentencePiece is NOT linked into the layer: Debian's libsentencepiece exports a bundled
+# protobuf-lite that clashes with libtorch's libprotobuf (crash before main). A small shim library
+# links it and the tokenizer dlopens the shim privately (src/planner/sentencepiece_shim/).
+add_library(lcagent_sentencepiece SHARED src/planner/sentencepiece_shim/sentencepiece_shim.cc)
+target_link_libraries(lcagent_sentencepiece PRIVATE PkgConfig::SENTENCEPIECE)
+set_target_properties(lcagent_sentencepiece PROPERTIES CXX_VISIBILITY_PRESET hidden)
+lcagent_layer(planner TORCH DEPS lcagent_nn PkgConfig::HTTPLIB ${CMAKE_DL_LIBS})
+add_dependencies(lcagent_planner lcagent_sentencepiece)
+target_compile_definitions(lcagent_planner PRIVATE
+    LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
+lcagent_layer(policy TORCH DEPS lcagent_env lcagent_nn)
 get_property(lower_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 lcagent_layer(agent TORCH DEPS ${lower_layers})
 get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)

@@ -7,6 +7,7 @@ namespace lcagent::cli {
 const std::vector<CommandEntry>& AllBenchTargets() {
   static const std::vector<CommandEntry> targets = {
       {"env", AddBenchEnvTarget},
+      {"planner", AddBenchPlannerTarget},
       {"vlm", AddBenchVlmTarget},
   };
   return targets;

@@ -13,6 +13,9 @@ const std::vector<CommandEntry>& AllBenchTargets();
 // `lcagent bench env`: env steps/s with and without rendering, thread scaling, raw mj_step rate.
 void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global);
 
+// `lcagent bench planner`: T5 runtime tokens/s (fixture model) and a FLOPs-scaled flan-t5-base estimate.
+void AddBenchPlannerTarget(CLI::App& bench, const GlobalOptions& global);
+
 // `lcagent bench vlm`: VLM images/s embedded at batch 1 and 256, training samples/s.
 void AddBenchVlmTarget(CLI::App& bench, const GlobalOptions& global);
 

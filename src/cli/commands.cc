@@ -4,6 +4,13 @@ namespace lcagent::cli {
 
 const std::vector<CommandEntry>& AllCommands() {
   static const std::vector<CommandEntry> commands = {
+      {"episode", AddEpisodeCommand},
+      {"sparseness", AddSparsenessCommand},
+      {"render", AddRenderCommand},
+      {"vlm-data", AddVlmDataCommand},
+      {"vlm-train", AddVlmTrainCommand},
+      {"plan", AddPlanCommand},
+      {"bench", AddBenchCommand},
   };
   return commands;
 }

@@ -75,7 +75,13 @@ struct Renderer::Egl {
 
   void MakeCurrent() {
     if (eglGetCurrentContext() == context) return;
-    if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) FailEgl("eglMakeCurrent");
+    if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+      if (eglGetError() == EGL_BAD_ACCESS) {
+        throw Error("rendering: this renderer's EGL context is current on another thread; call "
+                    "Renderer::Release() on that thread first (one renderer per thread)");
+      }
+      FailEgl("eglMakeCurrent");
+    }
   }
   ~Egl() {
     if (context != EGL_NO_CONTEXT) {
@@ -157,6 +163,12 @@ std::vector<RgbImage> Renderer::Render(const mjModel* model, const mjData* data)
     images.push_back(std::move(img));
   }
   return images;
+}
+
+void Renderer::Release() {
+  if (eglGetCurrentContext() == egl_->context) {
+    eglMakeCurrent(egl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  }
 }
 
 std::string Renderer::Vendor() const {

@@ -40,6 +40,10 @@ class Renderer {
   // scene update takes a non-const pointer but only reads the simulation state).
   std::vector<RgbImage> Render(const mjModel* model, const mjData* data);
 
+  // Detaches the context from the calling thread, so that another thread may render next
+  // (EGL refuses a context that is still current on a different thread, even a finished one).
+  void Release();
+
   // Settings.
   const RenderConfig& config() const { return config_; }
   // The EGL vendor string, e.g. "Mesa Project" (for logs and benchmarks).

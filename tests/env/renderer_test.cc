@@ -1,5 +1,7 @@
 #include "env/renderer.h"
 
+#include <thread>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -68,6 +70,28 @@ TEST(RendererTest, UnknownCameraIsAClearError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("ceiling"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace lcagent
+
+namespace lcagent {
+namespace {
+
+TEST(RendererThreadTest, ReleasedRendererWorksOnAnotherThread) {
+  StackEnv env({}, GraspTask(Color::kRed));
+  env.Reset(1);
+  Renderer renderer(env.model());
+  renderer.Release();  // the constructor leaves the context current on this thread
+  std::vector<RgbImage> a, b;
+  std::thread([&] {
+    a = renderer.Render(env.model(), env.data());
+    renderer.Release();
+  }).join();
+  std::thread([&] { b = renderer.Render(env.model(), env.data()); }).join();
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(a[0].pixels, b[0].pixels);
 }
 
 }  // namespace

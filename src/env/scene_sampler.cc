@@ -1,0 +1,113 @@
+#include "env/scene_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/rng.h"
+#include "env/sparseness.h"
+
+namespace lcagent {
+namespace {
+
+// Long enough for the longest script (stack of three + nothing else); success never ends it early.
+StackEnvConfig SamplerConfig(StackEnvConfig c) {
+  c.horizon = 100;
+  return c;
+}
+
+// Task that is never solved by a scripted scene, so the episode never ends early.
+Task NeverSolved() { return SequenceTask({{Color::kRed, Color::kGreen}, {Color::kBlue, Color::kRed}}); }
+
+}  // namespace
+
+std::string SceneKindName(SceneKind k) {
+  switch (k) {
+    case SceneKind::kRandomLayout: return "random_layout";
+    case SceneKind::kHeld: return "held";
+    case SceneKind::kStackTwo: return "stack_two";
+    case SceneKind::kStackTwoHeld: return "stack_two_held";
+    case SceneKind::kStackThree: return "stack_three";
+    case SceneKind::kBeside: return "beside";
+    case SceneKind::kOverhang: return "overhang";
+    case SceneKind::kRandomPolicy: return "random_policy";
+  }
+  return "?";
+}
+
+SceneKind SceneKindFor(uint64_t seed, uint64_t index) {
+  // Percent weights of the kinds, in enum order.
+  static constexpr std::array<int, kNumSceneKinds> kWeights = {10, 15, 20, 10, 15, 10, 10, 10};
+  int r = static_cast<int>(DeriveSeed(seed ^ 0x5ce7e5u, index) % 100);
+  for (int k = 0; k < kNumSceneKinds; ++k) {
+    if (r < kWeights[k]) return static_cast<SceneKind>(k);
+    r -= kWeights[k];
+  }
+  return SceneKind::kRandomLayout;
+}
+
+SceneSampler::SceneSampler(const mjModel* scene, StackEnvConfig config)
+    : env_(scene, SamplerConfig(std::move(config)), NeverSolved()) {}
+
+void SceneSampler::PickAt(Color c) {
+  const Vec3 p = env_.state().object(c).pos;
+  env_.Step({p[0], p[1]});
+}
+
+void SceneSampler::PlaceNear(Color support, double dx, double dy) {
+  const Vec3 p = env_.state().object(support).pos;
+  const double h = env_.config().workspace_half;
+  env_.Step({std::clamp(p[0] + dx, -h, h), std::clamp(p[1] + dy, -h, h)});
+}
+
+const WorldState& SceneSampler::Sample(SceneKind kind, uint64_t seed) {
+  env_.Reset(seed);
+  std::mt19937_64 rng(DeriveSeed(seed, 7));
+  std::array<Color, kNumColors> order = kAllColors;
+  std::shuffle(order.begin(), order.end(), rng);
+  const Color x = order[0], y = order[1], z = order[2];
+  std::uniform_real_distribution<double> jitter(-0.012, 0.012), angle(-M_PI, M_PI);
+  auto polar = [&](double r_lo, double r_hi) {
+    const double r = std::uniform_real_distribution<double>(r_lo, r_hi)(rng), a = angle(rng);
+    return std::array<double, 2>{r * std::cos(a), r * std::sin(a)};
+  };
+  switch (kind) {
+    case SceneKind::kRandomLayout: break;
+    case SceneKind::kHeld: PickAt(x); break;
+    case SceneKind::kStackTwo:
+      PickAt(x);
+      PlaceNear(y, jitter(rng), jitter(rng));
+      break;
+    case SceneKind::kStackTwoHeld:
+      PickAt(x);
+      PlaceNear(y, jitter(rng), jitter(rng));
+      PickAt(z);
+      break;
+    case SceneKind::kStackThree:
+      PickAt(x);
+      PlaceNear(y, jitter(rng), jitter(rng));
+      PickAt(z);
+      PlaceNear(x, jitter(rng), jitter(rng));
+      break;
+    case SceneKind::kBeside: {
+      PickAt(x);
+      const auto d = polar(0.052, 0.07);
+      PlaceNear(y, d[0], d[1]);
+      break;
+    }
+    case SceneKind::kOverhang: {
+      PickAt(x);
+      const auto d = polar(0.03, 0.05);
+      PlaceNear(y, d[0], d[1]);
+      break;
+    }
+    case SceneKind::kRandomPolicy: {
+      const int n = std::uniform_int_distribution<int>(1, 6)(rng);
+      for (int k = 0; k < n; ++k) env_.Step(RandomAction(env_.config(), rng));
+      break;
+    }
+  }
+  return env_.state();
+}
+
+}  // namespace lcagent

@@ -1,0 +1,54 @@
+#include "env/scene_sampler.h"
+
+#include <gtest/gtest.h>
+
+#include "env/annotator.h"
+
+namespace lcagent {
+namespace {
+
+int CountOnTop(const WorldState& s) {
+  int n = 0;
+  for (const Caption& c : TrueCaptions(s)) n += c.kind == CaptionKind::kOnTop;
+  return n;
+}
+
+class SceneSamplerTest : public ::testing::Test {
+ protected:
+  SceneSamplerTest() : proto_({}, GraspTask(Color::kRed)), sampler_(proto_.model(), proto_.config()) {}
+  StackEnv proto_;
+  SceneSampler sampler_;
+};
+
+TEST_F(SceneSamplerTest, ScriptedKindsProduceTheirCaptions) {
+  int stack_two = 0, stack_three = 0, held = 0, beside_clean = 0, held_and_stack = 0;
+  const int n = 8;
+  for (int seed = 0; seed < n; ++seed) {
+    stack_two += CountOnTop(sampler_.Sample(SceneKind::kStackTwo, seed)) == 1;
+    stack_three += CountOnTop(sampler_.Sample(SceneKind::kStackThree, seed)) == 2;
+    held += sampler_.Sample(SceneKind::kHeld, seed).held != kNothingHeld;
+    beside_clean += CountOnTop(sampler_.Sample(SceneKind::kBeside, seed)) == 0;
+    const WorldState& s = sampler_.Sample(SceneKind::kStackTwoHeld, seed);
+    held_and_stack += s.held != kNothingHeld && CountOnTop(s) == 1;
+  }
+  EXPECT_EQ(held, n);
+  EXPECT_GE(stack_two, n - 1);
+  EXPECT_GE(stack_three, n - 2);
+  EXPECT_GE(held_and_stack, n - 2);
+  EXPECT_GE(beside_clean, n - 2) << "beside is a near miss, not a stack";
+}
+
+TEST_F(SceneSamplerTest, MixGivesEveryCaptionPositivesAndIsDeterministic) {
+  std::array<int, kNumCaptions> positives{};
+  for (uint64_t i = 0; i < 120; ++i) {
+    const auto labels = CaptionLabels(sampler_.Sample(SceneKindFor(5, i), i));
+    for (int c = 0; c < kNumCaptions; ++c) positives[c] += labels[c];
+  }
+  for (int c = 0; c < kNumCaptions; ++c) EXPECT_GT(positives[c], 0) << CaptionText(AllCaptions()[c]);
+  const Vec3 a = sampler_.Sample(SceneKind::kStackThree, 3).object(Color::kRed).pos;
+  const Vec3 b = sampler_.Sample(SceneKind::kStackThree, 3).object(Color::kRed).pos;
+  EXPECT_EQ(a, b);
+}
+
+}  // namespace
+}  // namespace lcagent
