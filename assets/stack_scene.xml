@@ -11,7 +11,7 @@
 
   <visual>
     <global offwidth="256" offheight="256"/>
-    <quality shadowsize="1024"/>
+    <quality shadowsize="1024" offsamples="0"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>
 
@@ -34,10 +34,10 @@
 
   <worldbody>
     <light name="key" pos="0.3 -0.4 1.2" dir="-0.25 0.35 -1" directional="false" diffuse="0.6 0.6 0.6" castshadow="true"/>
-    <geom name="ground" type="plane" pos="0 0 -0.02" size="1 1 0.01" material="ground" contype="0" conaffinity="0"/>
+    <geom name="ground" type="plane" pos="0 0 -0.02" size="1 1 0.25" material="ground" contype="0" conaffinity="0"/>
 
     <!-- Basket: inner floor 0.40 m x 0.40 m at z = 0 (a plane: box-box floor contacts misbehave for some yaws), walls 0.08 m high. -->
-    <geom name="basket_floor" type="plane" pos="0 0 0" size="0.21 0.21 0.01" material="basket_floor"/>
+    <geom name="basket_floor" type="plane" pos="0 0 0" size="0.21 0.21 0.105" material="basket_floor"/>
     <geom name="basket_wall_front" class="wall" pos="0 -0.205 0.04" size="0.215 0.005 0.04"/>
     <geom name="basket_wall_back" class="wall" pos="0 0.205 0.04" size="0.215 0.005 0.04"/>
     <geom name="basket_wall_left" class="wall" pos="-0.205 0 0.04" size="0.005 0.2 0.04"/>
