@@ -25,6 +25,14 @@ std::string StepName(int step) {
   return buf;
 }
 
+nlohmann::json ObjectsJson(const WorldState& s) {
+  nlohmann::json j;
+  for (Color c : kAllColors) j[std::string(ColorName(c))] = s.object(c).pos;
+  j["tool"] = s.tool_pos;
+  j["held"] = s.held == kNothingHeld ? nlohmann::json(nullptr) : nlohmann::json(ColorName(static_cast<Color>(s.held)));
+  return j;
+}
+
 nlohmann::json CaptionsJson(const WorldState& s) {
   nlohmann::json j = nlohmann::json::array();
   for (const Caption& c : TrueCaptions(s)) j.push_back(CaptionText(c));
@@ -92,7 +100,7 @@ nlohmann::json RecordEpisode(const RecordingSpec& spec) {
   };
   env.Reset(spec.seed);
   write_frames(0);
-  steps.push_back({{"step", 0}, {"captions", CaptionsJson(env.state())}});
+  steps.push_back({{"step", 0}, {"captions", CaptionsJson(env.state())}, {"state", ObjectsJson(env.state())}});
   std::mt19937_64 rng(DeriveSeed(spec.seed, 1));  // not the scene's stream
   const int n = spec.actions.empty() ? spec.random_steps : static_cast<int>(spec.actions.size());
   bool solved = false;
@@ -103,7 +111,8 @@ nlohmann::json RecordEpisode(const RecordingSpec& spec) {
     write_frames(k + 1);
     const char* prim = r.primitive == Primitive::kPlace ? "place" : r.primitive == Primitive::kPick ? "pick" : "pick (nothing)";
     steps.push_back({{"step", k + 1}, {"action", {a.x, a.y}}, {"primitive", prim}, {"reward", r.reward},
-                     {"physics_steps", r.physics_steps}, {"captions", CaptionsJson(env.state())}});
+                     {"physics_steps", r.physics_steps}, {"captions", CaptionsJson(env.state())},
+                     {"state", ObjectsJson(env.state())}});
   }
   if (video) {
     env.set_physics_observer(nullptr);
