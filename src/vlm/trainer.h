@@ -24,9 +24,9 @@ namespace lcagent::vlm {
 
 // Hyper-parameters of TrainVlm.
 struct TrainConfig {
-  int epochs = 20;                 // passes over the training split
+  int epochs = 40;                 // passes over the training split (1,000 renders: still improving at 40)
   int batch_size = 32;             // images per step (each scored against every caption)
-  double learning_rate = 1e-3;     // Adam, after a linear warm-up, cosine-decayed to 10%
+  double learning_rate = 2e-3;     // Adam, after a linear warm-up, cosine-decayed to 10%
   double warmup_fraction = 0.05;   // share of steps with linear warm-up
   double weight_decay = 0.0;       // Adam's L2 term
   double pos_weight = 1.0;         // weight of positive pairs in the loss
