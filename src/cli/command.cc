@@ -1,5 +1,6 @@
 #include "cli/command.h"
 
+#include <cmath>
 #include <iostream>
 
 namespace lcagent::cli {
@@ -11,6 +12,8 @@ void PrintResult(const GlobalOptions& global, const nlohmann::json& result, cons
     std::cout << human << std::flush;
   }
 }
+
+nlohmann::json FiniteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 void AddJsonFlag(CLI::App& sub, const GlobalOptions& global) {
   sub.add_flag("--json", const_cast<GlobalOptions&>(global).json,

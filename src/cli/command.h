@@ -26,6 +26,9 @@ struct CommandEntry {
 // Prints a result: the JSON object on stdout with --json, otherwise `human` (if not empty).
 void PrintResult(const GlobalOptions& global, const nlohmann::json& result, const std::string& human);
 
+// A number for JSON output: null when infinite or NaN (JSON has neither).
+nlohmann::json FiniteOrNull(double x);
+
 // Adds the `--json` flag to a subcommand that measures something.
 void AddJsonFlag(CLI::App& sub, const GlobalOptions& global);
 

@@ -53,7 +53,7 @@ void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global) {
     progress.Finish("done in " + Sci(r.seconds) + " s");
     j["sparseness"] = {{"task", TaskText(sc.task)}, {"steps", r.steps}, {"successes", r.successes},
                        {"steps_per_success", r.steps_per_success}, {"ci95_low", r.interval.low},
-                       {"ci95_high", std::isfinite(r.interval.high) ? nlohmann::json(r.interval.high) : nlohmann::json(nullptr)}};
+                       {"ci95_high", FiniteOrNull(r.interval.high)}};
     nlohmann::json config = {{"command", "episode"}, {"task", TaskText(spec.task)}, {"seed", spec.seed},
                              {"horizon", spec.env.horizon}, {"workspace_half", spec.env.workspace_half},
                              {"sparseness_task", TaskText(sc.task)}, {"sparseness_steps", sc.step_budget}};

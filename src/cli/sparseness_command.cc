@@ -40,13 +40,12 @@ void RunSplitting(const Options& opt, const GlobalOptions& global) {
   cfg.progress = [&](int64_t steps, int64_t) { progress.Update(std::to_string(steps) + " steps"); };
   const SplittingResult r = EstimateSparsenessBySplitting(cfg, split, level1);
   progress.Finish("done in " + Sci(r.seconds) + " s");
-  auto finite = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
   nlohmann::json j = {{"task", TaskText(cfg.task)}, {"method", "split"}, {"level1", level1_text},
                       {"episodes", r.episodes}, {"level1_hits", r.level1_hits},
                       {"continuations", r.continuations}, {"continuation_successes", r.continuation_successes},
                       {"p_level1", r.p_level1}, {"p_success_given_level1", r.p_success_given_level1},
                       {"mean_episode_steps", r.mean_episode_steps}, {"steps_per_success", r.steps_per_success},
-                      {"ci95_low", r.interval.low}, {"ci95_high", finite(r.interval.high)},
+                      {"ci95_low", r.interval.low}, {"ci95_high", FiniteOrNull(r.interval.high)},
                       {"lower_bound_only", r.continuation_successes == 0},
                       {"log10_steps_per_success", std::log10(r.steps_per_success)},
                       {"total_steps", r.total_steps}, {"seed", cfg.seed}, {"horizon", cfg.env.horizon},
@@ -113,7 +112,7 @@ void AddSparsenessCommand(CLI::App& app, const GlobalOptions& global) {
                         {"successes", r.successes},
                         {"steps_per_success", r.steps_per_success},
                         {"ci95_low", r.interval.low},
-                        {"ci95_high", std::isfinite(r.interval.high) ? nlohmann::json(r.interval.high) : nlohmann::json(nullptr)},
+                        {"ci95_high", FiniteOrNull(r.interval.high)},
                         {"lower_bound_only", r.lower_bound_only},
                         {"log10_steps_per_success", std::log10(r.steps_per_success)},
                         {"seed", cfg.seed},

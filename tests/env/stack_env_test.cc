@@ -1,5 +1,7 @@
 #include "env/stack_env.h"
 
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -150,6 +152,25 @@ TEST(StackEnvSnapshotTest, RestoreReplaysTheSameFuture) {
   StackEnv other(env.model(), env.config(), TripleStackTask());
   other.Restore(snap);
   EXPECT_EQ(other.state().held, ColorIndex(Color::kRed));
+}
+
+}  // namespace
+}  // namespace lcagent
+
+namespace lcagent {
+namespace {
+
+// The scene is plain MJCF: Debian's stock MuJoCo tools must load it too.
+TEST(SceneFileTest, LoadsInStockMujocoCompile) {
+  if (std::system("command -v mujoco-compile > /dev/null 2>&1") != 0) GTEST_SKIP() << "mujoco-compile not installed";
+  const std::string out = ::testing::TempDir() + "/stack_scene.mjb";
+  const std::string cmd = "mujoco-compile '" + std::string(LCAGENT_ASSET_DIR) + "/stack_scene.xml' '" + out + "' > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  mjModel* m = mj_loadModel(out.c_str(), nullptr);
+  ASSERT_NE(m, nullptr) << "mujoco-compile wrote no loadable model";
+  EXPECT_EQ(m->ncam, 2);
+  EXPECT_EQ(m->neq, 3);
+  mj_deleteModel(m);
 }
 
 }  // namespace
