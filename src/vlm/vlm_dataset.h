@@ -37,6 +37,8 @@ struct VlmDataset {
 VlmDataset LoadVlmDataset(const std::string& path, int64_t limit = -1);
 
 // Appends samples to a new dataset file; the file is complete after Close() (or destruction).
+// Debian's HDF5 is the serial (non-thread-safe) build: call a writer, and LoadVlmDataset, from one
+// thread at a time (render in workers, write from the collecting thread).
 class VlmDatasetWriter {
  public:
   // Creates `path` (truncating) for views of `num_views` x height x width RGB and these captions.
