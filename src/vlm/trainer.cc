@@ -7,6 +7,7 @@
 #include <random>
 
 #include <fmt/format.h>
+#include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include "core/error.h"
@@ -57,6 +58,22 @@ torch::Tensor MultiLabelLoss(const torch::Tensor& cosines, const torch::Tensor& 
   auto opts = torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions();
   if (pos_weight != 1.0) opts = opts.pos_weight(torch::full({cosines.size(1)}, pos_weight));
   return torch::nn::functional::binary_cross_entropy_with_logits(z, y, opts);
+}
+
+torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Generator& generator) {
+  if (max_shift <= 0) return images;
+  const int64_t b = images.size(0), v = images.size(1), h = images.size(2), w = images.size(3);
+  const torch::Tensor offsets = torch::randint(-max_shift, max_shift + 1, {b, v, 2}, generator, torch::kInt64);
+  const auto acc = offsets.accessor<int64_t, 3>();
+  const torch::Tensor rows = torch::arange(h, torch::kInt64), cols = torch::arange(w, torch::kInt64);
+  torch::Tensor out = torch::empty_like(images);
+  for (int64_t i = 0; i < b; ++i) {
+    for (int64_t k = 0; k < v; ++k) {
+      const torch::Tensor r = (rows - acc[i][k][0]).clamp(0, h - 1), c = (cols - acc[i][k][1]).clamp(0, w - 1);
+      out[i][k].copy_(images[i][k].index_select(0, r).index_select(1, c));
+    }
+  }
+  return out;
 }
 
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens) {
@@ -125,6 +142,7 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
   const int64_t total_steps = steps_per_epoch * cfg.epochs;
   const int64_t warmup = std::max<int64_t>(1, std::llround(cfg.warmup_fraction * double(total_steps)));
 
+  torch::Generator augment = at::make_generator<at::CPUGeneratorImpl>(DeriveSeed(cfg.seed, 1u << 20));
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
   TrainResult result;
   result.train_samples = n;
@@ -144,7 +162,7 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       const auto t0 = std::chrono::steady_clock::now();
       const int64_t e = std::min(n, b + cfg.batch_size);
       const torch::Tensor idx = torch::tensor(std::vector<int64_t>(perm.begin() + b, perm.begin() + e), torch::kInt64);
-      const torch::Tensor images = train_split.images.index_select(0, idx);
+      const torch::Tensor images = RandomShift(train_split.images.index_select(0, idx), cfg.shift_pixels, augment);
       const torch::Tensor labels = train_split.labels.index_select(0, idx);
       // Warm-up then cosine decay to 10% of the base rate.
       const double progress_frac = double(step) / double(std::max<int64_t>(1, total_steps - 1));

@@ -31,6 +31,7 @@ struct TrainConfig {
   double weight_decay = 0.0;       // Adam's L2 term
   double pos_weight = 1.0;         // weight of positive pairs in the loss
   double holdout_fraction = 0.1;   // share held out when no eval set is given
+  int shift_pixels = 0;            // augmentation: shift each training view by up to this many pixels (edges replicated)
   double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
   uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
   int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)
@@ -71,6 +72,10 @@ torch::Tensor CaptionTokens(const Tokenizer& tokenizer, const std::vector<std::s
 // The objective above for a batch: cosines [B, C], labels [B, C] (0/1), learned logit_scale.
 torch::Tensor MultiLabelLoss(const torch::Tensor& cosines, const torch::Tensor& labels, const torch::Tensor& logit_scale,
                              double gamma, double pos_weight);
+
+// Shifts every view of uint8 images [B, V, H, W, 3] by a random offset in [-max_shift, max_shift]
+// per axis, replicating edge pixels (camera jitter; captions are invariant to it).
+torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Generator& generator);
 
 // Cosine matrix [B, C] of images (uint8 [B, V, H, W, 3]) against caption tokens [C, L].
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens);

@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include "core/error.h"
@@ -41,6 +42,27 @@ TEST(TrainerTest, LossBoundaryIsAtGamma) {
   const torch::Tensor hi = torch::full({1, 1}, 0.9);
   EXPECT_LT(MultiLabelLoss(hi, torch::ones({1, 1}), scale, 0.8, 1.0).item<double>(),
             MultiLabelLoss(hi, torch::zeros({1, 1}), scale, 0.8, 1.0).item<double>());
+}
+
+TEST(TrainerTest, RandomShiftMovesViewsWithinTheBound) {
+  torch::Tensor img = torch::zeros({4, 2, 16, 16, 3}, torch::kUInt8);
+  img.select(2, 8).select(2, 8).fill_(255);  // one white pixel at (8, 8) in every view
+  torch::Generator g1 = at::make_generator<at::CPUGeneratorImpl>(5), g2 = at::make_generator<at::CPUGeneratorImpl>(5);
+  const torch::Tensor a = RandomShift(img, 2, g1), b = RandomShift(img, 2, g2);
+  EXPECT_TRUE(torch::equal(a, b)) << "same generator seed, same shifts";
+  EXPECT_TRUE(torch::equal(RandomShift(img, 0, g1), img));
+  bool moved = false;
+  for (int i = 0; i < 4; ++i) {
+    for (int v = 0; v < 2; ++v) {
+      const torch::Tensor nz = a[i][v].select(2, 0).nonzero();
+      ASSERT_EQ(nz.size(0), 1);
+      const int64_t y = nz[0][0].item<int64_t>(), x = nz[0][1].item<int64_t>();
+      EXPECT_LE(std::abs(y - 8), 2);
+      EXPECT_LE(std::abs(x - 8), 2);
+      moved = moved || y != 8 || x != 8;
+    }
+  }
+  EXPECT_TRUE(moved);
 }
 
 TEST(TrainerTest, LearnsSyntheticSquaresAboveThreshold) {
