@@ -31,7 +31,8 @@ struct TrainConfig {
   double weight_decay = 0.0;       // Adam's L2 term
   double pos_weight = 1.0;         // weight of positive pairs in the loss
   double holdout_fraction = 0.1;   // share held out when no eval set is given
-  int shift_pixels = 0;            // augmentation: shift each training view by up to this many pixels (edges replicated)
+  int shift_pixels = 4;            // augmentation: shift each training view by up to this many pixels (edges replicated);
+                                   // 1,000 renders, 40 epochs: held-out P/R 0.945/0.937 with 4, 0.921/0.882 with 0
   double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
   uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
   int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)

@@ -75,6 +75,7 @@ TEST(TrainerTest, LearnsSyntheticSquaresAboveThreshold) {
   cfg.epochs = 16;
   cfg.batch_size = 16;
   cfg.learning_rate = 2e-3;
+  cfg.shift_pixels = 0;  // 16-pixel views: a 4-pixel shift would be a quarter of the view
   cfg.progress = false;
   const DetectionMetrics before = EvaluateVlm(model, tok, heldout, cfg.gamma);
   const TrainResult r = TrainVlm(model, tok, train, &heldout, cfg);
