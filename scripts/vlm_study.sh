@@ -22,7 +22,7 @@ echo "size,caption,tp,fp,fn,tn,precision,recall" > "$OUT/study_per_caption.csv"
 for n in $(echo "$SIZES" | tr ',' ' '); do
   start=$(date +%s)
   "$BIN" vlm-train --data "$OUT/train_$MAX.h5" --limit "$n" --eval "$OUT/heldout_$HELDOUT.h5" \
-      --epochs "$EPOCHS" --seed 0 --out "$OUT/model_$n" --json > "$OUT/train_$n.json"
+      --epochs "$EPOCHS" --eval-every "${EVAL_EVERY:-10}" --seed 0 --out "$OUT/model_$n" --json > "$OUT/train_$n.json"
   secs=$(( $(date +%s) - start ))
   python3 - "$OUT" "$n" "$secs" <<'PY'
 import json, sys

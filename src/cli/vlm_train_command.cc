@@ -40,6 +40,8 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--gamma", opt->train.gamma, "Cosine threshold (saved in the config)")->capture_default_str();
   sub->add_option("--shift", opt->train.shift_pixels, "Augmentation: random shift of each view, pixels")->capture_default_str();
   sub->add_option("--holdout", opt->train.holdout_fraction, "Held-out share when --eval is absent")->capture_default_str();
+  sub->add_option("--eval-every", opt->train.eval_every, "Evaluate the held-out set after every k-th epoch (and the last)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--seed", opt->train.seed, "Seed of the weights, the split and the shuffling")->capture_default_str();
   sub->add_option("--threads", opt->threads, "Torch intra-op threads (0: libtorch default)")->capture_default_str();
   AddJsonFlag(*sub, global);

@@ -190,6 +190,8 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       progress.Update(fmt::format("epoch {}/{} step {}/{} loss {:.4f} | {} | {:.0f} samples/s", epoch, cfg.epochs,
                                   step, total_steps, lv, last_eval, double(samples) / std::max(train_seconds, 1e-9)));
     }
+    // A 2,000-render held-out set costs more than an epoch on a small training set: allow skipping.
+    if (epoch % std::max(1, cfg.eval_every) != 0 && epoch != cfg.epochs) continue;
     EpochStats stats;
     stats.epoch = epoch;
     stats.train_loss = loss_sum / double(n);

@@ -36,6 +36,7 @@ struct TrainConfig {
   double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
   uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
   int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)
+  int eval_every = 1;              // evaluate after every k-th epoch (and the last); history holds those
   bool progress = true;            // progress line on stderr
 };
 
