@@ -8,6 +8,7 @@ const std::vector<CommandEntry>& AllCommands() {
       {"sparseness", AddSparsenessCommand},
       {"render", AddRenderCommand},
       {"vlm-data", AddVlmDataCommand},
+      {"vlm-eval", AddVlmEvalCommand},
       {"vlm-train", AddVlmTrainCommand},
       {"plan", AddPlanCommand},
       {"bench", AddBenchCommand},

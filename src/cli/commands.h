@@ -16,6 +16,7 @@ void AddRenderCommand(CLI::App& app, const GlobalOptions& global);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& global);
 void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global);
 void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global);
+void AddVlmEvalCommand(CLI::App& app, const GlobalOptions& global);
 void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global);
 void AddPlanCommand(CLI::App& app, const GlobalOptions& global);
 

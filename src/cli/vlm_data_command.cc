@@ -2,6 +2,7 @@
 // annotator says is true, and writes an HDF5 dataset for the VLM.
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -23,6 +24,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     int64_t pairs = 1000;
     std::string out;
     int threads = std::max(1u, std::thread::hardware_concurrency());
+    std::string kind;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("vlm-data", "Render labelled scenes (both cameras + true captions) into an HDF5 dataset");
@@ -31,9 +33,13 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--out", opt->out, "Output .h5 file")->required();
   sub->add_option("--threads", opt->threads, "Parallel renderers")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--kind", opt->kind,
+                  "Only this scene kind (e.g. random_policy: states a random policy visits); default: the mix");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     const StackEnvConfig cfg = opt->env.Config();
+    const std::optional<SceneKind> only =
+        opt->kind.empty() ? std::nullopt : std::optional<SceneKind>(ParseSceneKind(opt->kind));
     StackEnv prototype(cfg, GraspTask(Color::kRed));
     std::vector<std::string> captions;
     for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
@@ -47,6 +53,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
         {"workspace_half", std::to_string(cfg.workspace_half)},
         {"spawn_half", std::to_string(cfg.spawn_half)},
         {"cameras", "front_left,front_right"},
+        {"kinds", opt->kind.empty() ? "mix" : opt->kind},
         {"generator", "lcagent vlm-data (SceneSampler: scripted scenes + random policy, annotator labels)"}};
     vlm::VlmDatasetWriter writer(opt->out, captions, views, rc.height, rc.width, attrs);
 
@@ -79,7 +86,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
             }
             for (int64_t i = t; i < n; i += opt->threads) {
               const uint64_t index = first + i;
-              const SceneKind kind = SceneKindFor(opt->env.seed, index);
+              const SceneKind kind = only ? *only : SceneKindFor(opt->env.seed, index);
               const WorldState& s = w.sampler->Sample(kind, DeriveSeed(opt->env.seed, index));
               const auto truth = CaptionLabels(s);
               for (int c = 0; c < kNumCaptions; ++c) labels[i][c] = truth[c];

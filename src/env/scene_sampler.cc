@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/error.h"
 #include "core/rng.h"
 #include "env/sparseness.h"
 
@@ -33,6 +34,15 @@ std::string SceneKindName(SceneKind k) {
     case SceneKind::kRandomPolicy: return "random_policy";
   }
   return "?";
+}
+
+SceneKind ParseSceneKind(const std::string& name) {
+  std::string names;
+  for (int k = 0; k < kNumSceneKinds; ++k) {
+    if (SceneKindName(static_cast<SceneKind>(k)) == name) return static_cast<SceneKind>(k);
+    names += (k ? ", " : "") + SceneKindName(static_cast<SceneKind>(k));
+  }
+  throw Error("unknown scene kind '" + name + "'; kinds: " + names);
 }
 
 SceneKind SceneKindFor(uint64_t seed, uint64_t index) {

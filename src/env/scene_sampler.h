@@ -32,6 +32,9 @@ std::string SceneKindName(SceneKind k);
 // The kind of sample `index` of a dataset with seed `seed` (a fixed mix that gives every caption positives).
 SceneKind SceneKindFor(uint64_t seed, uint64_t index);
 
+// Parses a kind name ("random_policy", ...); throws lcagent::Error listing the names.
+SceneKind ParseSceneKind(const std::string& name);
+
 // Builds scenes in its own env (one sampler per thread).
 class SceneSampler {
  public:

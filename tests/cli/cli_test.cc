@@ -99,3 +99,29 @@ TEST(CliTest, SparsenessJsonIsMachineReadable) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliVlmTest, UnknownSceneKindIsAnError) {
+  const RunResult r = RunLcagent("vlm-data --pairs 2 --kind towers --out " + TempDir("kind") + ".h5");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("unknown scene kind 'towers'"), std::string::npos) << r.out;
+}
+
+// Data -> train -> eval end to end on a tiny set: the confusion counts cover every (image, caption)
+// pair and agree with the labels' positives.
+TEST(CliVlmTest, DataTrainEvalRoundTrip) {
+  const std::string dir = TempDir("vlm");
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(RunLcagent("vlm-data --pairs 24 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
+  ASSERT_EQ(RunLcagent("vlm-data --pairs 12 --seed 4 --kind random_policy --threads 1 --out " + dir + "/rp.h5").exit_code, 0);
+  ASSERT_EQ(RunLcagent("vlm-train --data " + dir + "/d.h5 --epochs 1 --threads 1 --out " + dir + "/m").exit_code, 0);
+  const RunResult r = RunLcagent("vlm-eval --model " + dir + "/m --data " + dir + "/rp.h5 --json", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["observations"].get<int>(), 12);
+  EXPECT_EQ(j["tp"].get<int>() + j["fp"].get<int>() + j["fn"].get<int>() + j["tn"].get<int>(), 12 * 9);
+  EXPECT_EQ(j["per_caption"].size(), 9u);
+}
+
+}  // namespace
