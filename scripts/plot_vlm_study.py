@@ -18,7 +18,7 @@ def main(csv_path: str, png_path: str) -> None:
     ax.set_xscale("log")
     ax.set_xlabel("image-caption pairs used for training")
     ax.set_ylabel("held-out score at $\\gamma$ = 0.8")
-    ax.set_title("VLM captioning vs dataset size (%s held-out renders)" % rows[0]["heldout_samples"])
+    ax.set_title("VLM vs dataset size (%s held-out renders)" % rows[0]["heldout_samples"], fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
