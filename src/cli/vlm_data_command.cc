@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/env_options.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/progress.h"
 #include "core/rng.h"
 #include "env/annotator.h"
@@ -73,39 +74,27 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     ProgressLine progress("vlm-data");
     for (int64_t first = 0; first < opt->pairs; first += batch) {
       const int64_t n = std::min(batch, opt->pairs - first);
-      std::vector<std::thread> pool;
-      std::exception_ptr failure;
-      std::mutex mu;
-      for (int t = 0; t < opt->threads; ++t) {
-        pool.emplace_back([&, t] {
-          try {
-            Worker& w = workers[t];
-            if (!w.sampler) {
-              w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
-              w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc);
-            }
-            for (int64_t i = t; i < n; i += opt->threads) {
-              const uint64_t index = first + i;
-              const SceneKind kind = only ? *only : SceneKindFor(opt->env.seed, index);
-              const WorldState& s = w.sampler->Sample(kind, DeriveSeed(opt->env.seed, index));
-              const auto truth = CaptionLabels(s);
-              for (int c = 0; c < kNumCaptions; ++c) labels[i][c] = truth[c];
-              kinds[i] = SceneKindName(kind);
-              const auto views_rgb = w.renderer->Render(w.sampler->env().model(), w.sampler->env().data());
-              for (int v = 0; v < views; ++v) {
-                std::memcpy(images.data() + i * sample_bytes + v * views_rgb[v].pixels.size(),
-                            views_rgb[v].pixels.data(), views_rgb[v].pixels.size());
-              }
-            }
-            w.renderer->Release();  // the next batch runs on a new thread
-          } catch (...) {
-            std::lock_guard<std::mutex> lock(mu);
-            if (!failure) failure = std::current_exception();
+      RunParallel(opt->threads, [&](int t, const std::atomic<bool>&) {
+        Worker& w = workers[t];
+        if (!w.sampler) {
+          w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
+          w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc);
+        }
+        for (int64_t i = t; i < n; i += opt->threads) {
+          const uint64_t index = first + i;
+          const SceneKind kind = only ? *only : SceneKindFor(opt->env.seed, index);
+          const WorldState& s = w.sampler->Sample(kind, DeriveSeed(opt->env.seed, index));
+          const auto truth = CaptionLabels(s);
+          for (int c = 0; c < kNumCaptions; ++c) labels[i][c] = truth[c];
+          kinds[i] = SceneKindName(kind);
+          const auto views_rgb = w.renderer->Render(w.sampler->env().model(), w.sampler->env().data());
+          for (int v = 0; v < views; ++v) {
+            std::memcpy(images.data() + i * sample_bytes + v * views_rgb[v].pixels.size(),
+                        views_rgb[v].pixels.data(), views_rgb[v].pixels.size());
           }
-        });
-      }
-      for (auto& th : pool) th.join();
-      if (failure) std::rethrow_exception(failure);
+        }
+        w.renderer->Release();  // the next batch runs on a new thread
+      });
       for (int64_t i = 0; i < n; ++i) {
         writer.Append(images.data() + i * sample_bytes, labels[i]);
         for (int c = 0; c < kNumCaptions; ++c) positives[c] += labels[i][c];

@@ -8,10 +8,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/rng.h"
 
 namespace lcagent {
@@ -38,44 +38,33 @@ SparsenessResult MeasureSparseness(const SparsenessConfig& config) {
   std::atomic<int64_t> next_episode{0}, finished_steps{0}, finished_successes{0};
   std::mutex mu;
   std::vector<EpisodeOutcome> outcomes;
-  std::exception_ptr failure;
-  auto worker = [&] {
-    try {
-      StackEnv env(prototype.model(), prototype.config(), config.task);
-      while (finished_steps.load() < config.step_budget) {
-        const int64_t k = next_episode.fetch_add(1);
-        const uint64_t s = DeriveSeed(config.seed, static_cast<uint64_t>(k));
-        // Separate streams for the scene and the actions: the same seed for both would make the
-        // random actions land where the cubes spawn.
-        std::mt19937_64 rng(DeriveSeed(s, 1));
-        env.Reset(s);
-        EpisodeOutcome out{k, 0, false};
-        while (!env.done()) {
-          const StepResult r = env.Step(RandomAction(env.config(), rng));
-          ++out.steps;
-          out.success = r.solved;
+  RunParallel(
+      config.threads,
+      [&](int, const std::atomic<bool>& failed) {
+        StackEnv env(prototype.model(), prototype.config(), config.task);
+        while (finished_steps.load() < config.step_budget && !failed) {
+          const int64_t k = next_episode.fetch_add(1);
+          const uint64_t s = DeriveSeed(config.seed, static_cast<uint64_t>(k));
+          // Separate streams for the scene and the actions: the same seed for both would make the
+          // random actions land where the cubes spawn.
+          std::mt19937_64 rng(DeriveSeed(s, 1));
+          env.Reset(s);
+          EpisodeOutcome out{k, 0, false};
+          while (!env.done()) {
+            const StepResult r = env.Step(RandomAction(env.config(), rng));
+            ++out.steps;
+            out.success = r.solved;
+          }
+          finished_steps += out.steps;
+          finished_successes += out.success;
+          std::lock_guard<std::mutex> lock(mu);
+          outcomes.push_back(out);
         }
-        finished_steps += out.steps;
-        finished_successes += out.success;
-        std::lock_guard<std::mutex> lock(mu);
-        outcomes.push_back(out);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!failure) failure = std::current_exception();
-      finished_steps = std::numeric_limits<int64_t>::max() / 2;
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < config.threads; ++t) threads.emplace_back(worker);
-  if (config.progress) {
-    while (finished_steps.load() < config.step_budget) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      config.progress(std::min(finished_steps.load(), config.step_budget), finished_successes.load());
-    }
-  }
-  for (auto& t : threads) t.join();
-  if (failure) std::rethrow_exception(failure);
+      },
+      config.progress ? std::function<void()>([&] {
+        config.progress(std::min(finished_steps.load(), config.step_budget), finished_successes.load());
+      })
+                      : nullptr);
 
   std::sort(outcomes.begin(), outcomes.end(),
             [](const EpisodeOutcome& a, const EpisodeOutcome& b) { return a.index < b.index; });
@@ -118,7 +107,7 @@ SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, co
     int hit_successes = 0;
   };
   std::vector<Level1> episodes(split.episodes);
-  std::atomic<int64_t> done_count{0}, steps_spent{0};
+  std::atomic<int64_t> steps_spent{0};
   // Phase 1 (episodes) then phase 2 (continuations), each thread taking indices t, t+T, ...
   auto worker = [&](int t) {
     StackEnv env(prototype.model(), prototype.config(), config.task);
@@ -134,7 +123,6 @@ SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, co
         if (!e.hit && !env.done() && level1(env.state())) e.hit = env.Snapshot();
       }
       steps_spent += e.steps;
-      ++done_count;
     }
   };
   auto continue_worker = [&](int t) {
@@ -154,29 +142,9 @@ SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, co
       }
     }
   };
-  auto run = [&](auto&& fn, bool show_progress) {
-    std::vector<std::thread> pool;
-    std::exception_ptr failure;
-    std::mutex mu;
-    for (int t = 0; t < threads; ++t) {
-      pool.emplace_back([&, t] {
-        try {
-          fn(t);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(mu);
-          if (!failure) failure = std::current_exception();
-        }
-      });
-    }
-    while (show_progress && config.progress && done_count.load() < split.episodes) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      config.progress(steps_spent.load(), 0);
-    }
-    for (auto& th : pool) th.join();
-    if (failure) std::rethrow_exception(failure);
-  };
-  run(worker, true);
-  run(continue_worker, false);
+  RunParallel(threads, [&](int t, const std::atomic<bool>&) { worker(t); },
+              config.progress ? std::function<void()>([&] { config.progress(steps_spent.load(), 0); }) : nullptr);
+  RunParallel(threads, [&](int t, const std::atomic<bool>&) { continue_worker(t); });
 
   SplittingResult r;
   r.episodes = split.episodes;
