@@ -3,16 +3,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <random>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "nn/optim_state.h"
+#include "nn/state_dict_loader.h"
+#include "nn/tensor_file.h"
 
 namespace lcagent::vlm {
 namespace {
@@ -37,6 +42,131 @@ void CheckCompatible(const ClipModel& model, const VlmDataset& data, const std::
 
 std::string MetricsText(const DetectionMetrics& m) {
   return fmt::format("P {:.4f} R {:.4f} loss {:.4f}", m.Precision(), m.Recall(), m.loss);
+}
+
+// ---- checkpoints (format in trainer.h) ----
+
+constexpr const char* kCheckpointFormat = "lcagent-vlm-checkpoint";
+
+nlohmann::json MetricsToJson(const DetectionMetrics& m) {
+  return {{"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn}, {"tn", m.tn}, {"loss", m.loss}, {"per_caption", m.per_caption}};
+}
+
+DetectionMetrics MetricsFromJson(const nlohmann::json& j) {
+  DetectionMetrics m;
+  m.tp = j.at("tp"), m.fp = j.at("fp"), m.fn = j.at("fn"), m.tn = j.at("tn"), m.loss = j.at("loss");
+  m.per_caption = j.at("per_caption").get<std::vector<std::array<int64_t, 4>>>();
+  return m;
+}
+
+// The settings and data that the rest of a run depends on; a resumed run must match all of them.
+nlohmann::json RunFingerprint(const TrainConfig& c, const VlmDataset& train, const VlmDataset& heldout, bool eval_given) {
+  return {{"epochs", c.epochs},
+          {"batch_size", c.batch_size},
+          {"learning_rate", c.learning_rate},
+          {"warmup_fraction", c.warmup_fraction},
+          {"weight_decay", c.weight_decay},
+          {"pos_weight", c.pos_weight},
+          {"holdout_fraction", eval_given ? 0.0 : c.holdout_fraction},
+          {"shift_pixels", c.shift_pixels},
+          {"gamma", c.gamma},
+          {"seed", c.seed},
+          {"eval_set_given", eval_given},
+          {"train_samples", train.size()},
+          {"train_positives", train.labels.sum().item<int64_t>()},
+          {"heldout_samples", heldout.size()},
+          {"heldout_positives", heldout.labels.sum().item<int64_t>()}};
+}
+
+// "key: a (checkpoint) vs b (this run)" for every key that differs.
+std::string Differences(const nlohmann::json& saved, const nlohmann::json& now) {
+  std::string out;
+  for (auto it = now.begin(); it != now.end(); ++it) {
+    const nlohmann::json s = saved.contains(it.key()) ? saved.at(it.key()) : nlohmann::json();
+    if (s != it.value()) out += (out.empty() ? "" : "; ") + it.key() + " " + s.dump() + " (checkpoint) vs " + it.value().dump() + " (this run)";
+  }
+  return out;
+}
+
+// The training state besides the model and the optimiser.
+struct RunState {
+  int epoch = 0;
+  int64_t step = 0, samples = 0;
+  double train_seconds = 0.0;
+  std::vector<EpochStats> history;
+};
+
+void SaveCheckpoint(const std::string& dir, ClipModel& model, const torch::optim::Adam& opt,
+                    const torch::Generator& augment, const std::vector<int64_t>& perm, const RunState& state,
+                    const nlohmann::json& fingerprint) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("VLM training: cannot create checkpoint directory '" + dir + "': " + ec.message());
+  NamedTensors tensors = NamedStateTensors(*model, [](const std::string& n) { return "model/" + n; });
+  AppendAdamState(opt, *model, "adam/", tensors);
+  tensors.emplace_back("rng/augment", GeneratorState(augment));
+  tensors.emplace_back("order/permutation", torch::tensor(perm, torch::kInt64));
+  nlohmann::json history = nlohmann::json::array();
+  for (const EpochStats& e : state.history) {
+    history.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss}, {"logit_scale_exp", e.logit_scale_exp},
+                       {"heldout", MetricsToJson(e.heldout)}});
+  }
+  const nlohmann::json counters = {{"epoch", state.epoch}, {"step", state.step}, {"samples", state.samples},
+                                   {"train_seconds", state.train_seconds}};
+  const std::string path = dir + "/" + kCheckpointFile, tmp = path + ".tmp";
+  SaveTensorFile(tmp, tensors,
+                 {{"format", kCheckpointFormat},
+                  {"counters", counters.dump()},
+                  {"history", history.dump()},
+                  {"run", fingerprint.dump()},
+                  {"model_config", ClipConfigToJson(model->config).dump()}});
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error("VLM training: cannot move checkpoint '" + tmp + "' to '" + path + "': " + ec.message());
+}
+
+RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim::Adam& opt, torch::Generator& augment,
+                        std::vector<int64_t>& perm, const nlohmann::json& fingerprint) {
+  std::error_code ec;
+  const std::string path = std::filesystem::is_directory(where, ec) ? where + "/" + kCheckpointFile : where;
+  const std::string pre = "VLM training: checkpoint '" + path + "': ";
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(pre + "not found (resume from a directory that training wrote with checkpoints on)");
+  std::map<std::string, std::string> meta;
+  const TensorMap tensors = LoadTensorFile(path, &meta);
+  if (meta["format"] != kCheckpointFormat) throw Error(pre + "not a VLM training checkpoint (format '" + meta["format"] + "')");
+  RunState state;
+  try {
+    const nlohmann::json model_config = nlohmann::json::parse(meta.at("model_config"));
+    const std::string model_diff = Differences(model_config, ClipConfigToJson(model->config));
+    if (!model_diff.empty()) throw Error(pre + "written for a different model: " + model_diff);
+    const std::string run_diff = Differences(nlohmann::json::parse(meta.at("run")), fingerprint);
+    if (!run_diff.empty()) throw Error(pre + "written by a run with other settings or data: " + run_diff);
+    const nlohmann::json counters = nlohmann::json::parse(meta.at("counters"));
+    state.epoch = counters.at("epoch"), state.step = counters.at("step"), state.samples = counters.at("samples");
+    state.train_seconds = counters.at("train_seconds");
+    for (const nlohmann::json& e : nlohmann::json::parse(meta.at("history"))) {
+      EpochStats s;
+      s.epoch = e.at("epoch"), s.train_loss = e.at("train_loss"), s.logit_scale_exp = e.at("logit_scale_exp");
+      s.heldout = MetricsFromJson(e.at("heldout"));
+      state.history.push_back(s);
+    }
+  } catch (const std::out_of_range& e) {
+    throw Error(pre + "incomplete metadata (" + e.what() + ")");
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(pre + "bad metadata: " + e.what());
+  }
+  for (const char* name : {"rng/augment", "order/permutation"}) {
+    if (!tensors.count(name)) throw Error(pre + "no tensor '" + name + "'");
+  }
+  const torch::Tensor order = tensors.at("order/permutation");
+  if (order.scalar_type() != torch::kInt64 || order.dim() != 1 || order.size(0) != static_cast<int64_t>(perm.size()) ||
+      (order.numel() > 0 && (order.min().item<int64_t>() < 0 || order.max().item<int64_t>() >= order.numel()))) {
+    throw Error(pre + "'order/permutation' is not a permutation of the " + std::to_string(perm.size()) + " training samples");
+  }
+  LoadStateDict(*model, WithPrefix(tensors, "model/"), path);
+  RestoreAdamState(opt, *model, tensors, "adam/", path);
+  RestoreGeneratorState(augment, tensors.at("rng/augment"), path);
+  std::copy(order.data_ptr<int64_t>(), order.data_ptr<int64_t>() + order.numel(), perm.begin());
+  return state;
 }
 
 }  // namespace
@@ -148,12 +278,18 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
   result.train_samples = n;
   result.heldout_samples = heldout_split.size();
   ProgressLine progress("vlm-train", cfg.progress);
-  double train_seconds = 0.0;
-  int64_t step = 0, samples = 0;
   std::vector<int64_t> perm(static_cast<std::size_t>(n));
   std::iota(perm.begin(), perm.end(), 0);
-  std::string last_eval = "held-out: -";
-  for (int epoch = 1; epoch <= cfg.epochs; ++epoch) {
+  const nlohmann::json fingerprint = RunFingerprint(cfg, train_split, heldout_split, eval != nullptr);
+  RunState state;
+  if (!cfg.resume_from.empty()) {
+    state = LoadCheckpoint(cfg.resume_from, model, opt, augment, perm, fingerprint);
+    result.resumed_from_epoch = state.epoch;
+    progress.Update(fmt::format("resumed from {} at epoch {}/{}", cfg.resume_from, state.epoch, cfg.epochs), true);
+  }
+  const int last = cfg.stop_after_epoch > 0 ? std::min(cfg.epochs, cfg.stop_after_epoch) : cfg.epochs;
+  std::string last_eval = state.history.empty() ? "held-out: -" : "held-out " + MetricsText(state.history.back().heldout);
+  for (int epoch = state.epoch + 1; epoch <= last; ++epoch) {
     model->train();
     std::mt19937_64 epoch_rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     std::shuffle(perm.begin(), perm.end(), epoch_rng);
@@ -165,6 +301,7 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       const torch::Tensor images = RandomShift(train_split.images.index_select(0, idx), cfg.shift_pixels, augment);
       const torch::Tensor labels = train_split.labels.index_select(0, idx);
       // Warm-up then cosine decay to 10% of the base rate.
+      const int64_t step = state.step;
       const double progress_frac = double(step) / double(std::max<int64_t>(1, total_steps - 1));
       const double lr = step < warmup ? cfg.learning_rate * double(step + 1) / double(warmup)
                                       : cfg.learning_rate * (0.1 + 0.9 * 0.5 * (1 + std::cos(M_PI * progress_frac)));
@@ -183,28 +320,43 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
         torch::NoGradGuard no_grad;
         model->logit_scale.clamp_(0.0, kMaxLogitScale);
       }
-      train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      state.train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       loss_sum += lv * double(e - b);
-      samples += e - b;
-      ++step;
+      state.samples += e - b;
+      ++state.step;
       progress.Update(fmt::format("epoch {}/{} step {}/{} loss {:.4f} | {} | {:.0f} samples/s", epoch, cfg.epochs,
-                                  step, total_steps, lv, last_eval, double(samples) / std::max(train_seconds, 1e-9)));
+                                  state.step, total_steps, lv, last_eval,
+                                  double(state.samples) / std::max(state.train_seconds, 1e-9)));
     }
+    state.epoch = epoch;
     // A 2,000-render held-out set costs more than an epoch on a small training set: allow skipping.
-    if (epoch % std::max(1, cfg.eval_every) != 0 && epoch != cfg.epochs) continue;
-    EpochStats stats;
-    stats.epoch = epoch;
-    stats.train_loss = loss_sum / double(n);
-    stats.heldout = EvaluateVlm(model, tokenizer, heldout_split, cfg.gamma, cfg.eval_batch_size);
-    stats.logit_scale_exp = model->logit_scale.exp().item<double>();
-    last_eval = "held-out " + MetricsText(stats.heldout);
-    result.history.push_back(stats);
-    progress.Update(fmt::format("epoch {}/{} train loss {:.4f} | {}", epoch, cfg.epochs, stats.train_loss, last_eval),
-                    true);
+    if (epoch % std::max(1, cfg.eval_every) == 0 || epoch == cfg.epochs) {
+      EpochStats stats;
+      stats.epoch = epoch;
+      stats.train_loss = loss_sum / double(n);
+      stats.heldout = EvaluateVlm(model, tokenizer, heldout_split, cfg.gamma, cfg.eval_batch_size);
+      stats.logit_scale_exp = model->logit_scale.exp().item<double>();
+      last_eval = "held-out " + MetricsText(stats.heldout);
+      state.history.push_back(stats);
+      progress.Update(fmt::format("epoch {}/{} train loss {:.4f} | {}", epoch, cfg.epochs, stats.train_loss, last_eval),
+                      true);
+    }
+    if (!cfg.checkpoint_dir.empty() && (epoch % std::max(1, cfg.checkpoint_every) == 0 || epoch == last)) {
+      SaveCheckpoint(cfg.checkpoint_dir, model, opt, augment, perm, state, fingerprint);
+    }
   }
-  result.heldout = result.history.back().heldout;
-  result.samples_per_second = double(samples) / std::max(train_seconds, 1e-9);
-  progress.Finish(fmt::format("done: {} epochs, {} | {:.0f} samples/s", cfg.epochs, last_eval, result.samples_per_second));
+  result.history = state.history;
+  result.epochs_done = state.epoch;
+  // The final metrics are those of the weights returned (evaluated now when the last epoch was not).
+  if (result.history.empty() || result.history.back().epoch != state.epoch) {
+    result.heldout = EvaluateVlm(model, tokenizer, heldout_split, cfg.gamma, cfg.eval_batch_size);
+    last_eval = "held-out " + MetricsText(result.heldout);
+  } else {
+    result.heldout = result.history.back().heldout;
+  }
+  result.samples_per_second = double(state.samples) / std::max(state.train_seconds, 1e-9);
+  progress.Finish(fmt::format("done: {} of {} epochs, {} | {:.0f} samples/s", state.epoch, cfg.epochs, last_eval,
+                              result.samples_per_second));
   model->eval();
   return result;
 }

@@ -38,6 +38,11 @@ struct TrainConfig {
   int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)
   int eval_every = 1;              // evaluate after every k-th epoch (and the last); history holds those
   bool progress = true;            // progress line on stderr
+  std::string checkpoint_dir;      // write checkpoint.safetensors here after every checkpoint_every-th epoch and
+                                   // the last one run (see TrainVlm); empty: no checkpoints
+  int checkpoint_every = 1;        // epochs between checkpoints
+  std::string resume_from;         // continue from this checkpoint (the file or its directory); empty: start fresh
+  int stop_after_epoch = 0;        // end this call after that epoch (evaluated, checkpointed); 0: run all epochs
 };
 
 // Detection quality at a threshold, pooled over captions and per caption.
@@ -66,7 +71,12 @@ struct TrainResult {
   int64_t train_samples = 0;    // size of the training split
   int64_t heldout_samples = 0;  // size of the held-out split
   double samples_per_second = 0.0;  // training throughput (images per second, excluding evaluation)
+  int epochs_done = 0;              // last epoch trained (config.epochs unless stopped early)
+  int resumed_from_epoch = 0;       // epoch of the checkpoint this run continued from; 0: started fresh
 };
+
+// File name of a training checkpoint inside TrainConfig::checkpoint_dir.
+inline constexpr const char* kCheckpointFile = "checkpoint.safetensors";
 
 // The caption texts of a dataset as token rows [C, context_length] for the model.
 torch::Tensor CaptionTokens(const Tokenizer& tokenizer, const std::vector<std::string>& captions, int context_length);
@@ -89,6 +99,20 @@ DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const
 // Trains `model` on `train`; measures on `eval` when given, else on a seeded held-out split of
 // `train`. Deterministic for a given seed, data and thread count. Throws lcagent::Error on an
 // empty or inconsistent dataset, captions the tokenizer cannot encode, or a non-finite loss.
+//
+// Checkpoints (config.checkpoint_dir/checkpoint.safetensors, written to a temporary file and
+// renamed, so a kill leaves the previous one) hold everything the rest of the run depends on:
+//   model/<name>        the weights (OpenAI state-dict names)
+//   adam/<name>/...     Adam's step, exp_avg, exp_avg_sq per parameter (nn/optim_state.h)
+//   rng/augment         the shift-augmentation generator's state
+//   order/permutation   the sample order (each epoch reshuffles the previous epoch's order)
+//   metadata            format, epoch, step, samples, train_seconds, history (JSON), the training
+//                       settings and data sizes that must match on resume (JSON), the model config
+// The epoch shuffles are drawn from DeriveSeed(seed, epoch) and the learning rate is a function of
+// the step, so neither needs more state. Resuming (config.resume_from) checks the settings, data
+// sizes and model config against the checkpoint (an error names what differs), restores all of
+// the above into `model` and the optimiser, and continues after the checkpoint's epoch: N epochs
+// in one call and N/2 + resume + N/2 give the same weights (same thread count).
 TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& train, const VlmDataset* eval,
                      const TrainConfig& config);
 

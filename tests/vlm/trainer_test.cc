@@ -1,11 +1,16 @@
 #include "vlm/trainer.h"
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "nn/tensor_file.h"
 #include "vlm/synthetic_data.h"
 #include "vlm/word_tokenizer.h"
 
@@ -129,6 +134,116 @@ TEST(TrainerTest, BadDataIsRejected) {
   VlmDataset oov = data;
   oov.captions[0] = "The robot is grasping the purple object";
   EXPECT_THROW(TrainVlm(m, tok, oov, nullptr, cfg), Error);
+}
+
+
+// A fresh directory under the test temp dir, removed at the end.
+struct TempDir {
+  explicit TempDir(const std::string& name)
+      : path((std::filesystem::path(::testing::TempDir()) / ("lcagent_" + name + "_" + std::to_string(::getpid()))).string()) {
+    std::filesystem::remove_all(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+  std::string path;
+};
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
+  const VlmDataset data = SyntheticSquares(80, 16, 11);
+  const VlmDataset heldout = SyntheticSquares(24, 16, 12);
+  const WordTokenizer tok = WordTokenizer::FromTexts(data.captions);
+  TrainConfig cfg;
+  cfg.epochs = 4;
+  cfg.batch_size = 16;
+  cfg.shift_pixels = 2;  // the augmentation generator's state must survive the checkpoint
+  cfg.eval_every = 3;
+  cfg.progress = false;
+  cfg.seed = 3;
+  auto fresh = [&] {
+    torch::manual_seed(21);
+    return ClipModel(TinyConfig(tok));
+  };
+  ClipModel straight = fresh();
+  const TrainResult full = TrainVlm(straight, tok, data, &heldout, cfg);
+
+  TempDir dir("vlm_resume");
+  TrainConfig first = cfg;
+  first.checkpoint_dir = dir.path;
+  first.stop_after_epoch = 2;
+  ClipModel part = fresh();
+  const TrainResult half = TrainVlm(part, tok, data, &heldout, first);
+  EXPECT_EQ(half.epochs_done, 2);
+  ASSERT_TRUE(std::filesystem::exists(dir.path + "/" + kCheckpointFile));
+  std::map<std::string, std::string> meta;
+  const TensorMap saved = LoadTensorFile(dir.path + "/" + kCheckpointFile, &meta);
+  EXPECT_EQ(meta.at("format"), "lcagent-vlm-checkpoint");
+  EXPECT_TRUE(saved.count("model/visual.proj") && saved.count("adam/visual.proj/exp_avg_sq") &&
+              saved.count("adam/visual.proj/step") && saved.count("rng/augment") && saved.count("order/permutation"));
+  EXPECT_EQ(saved.at("adam/visual.proj/step").item<int64_t>(), 2 * 5);  // 2 epochs of 5 steps
+
+  // A different model (new random weights) continues from the checkpoint: weights, Adam, RNG restored.
+  TrainConfig second = cfg;
+  second.resume_from = dir.path;
+  torch::manual_seed(99);
+  ClipModel resumed(TinyConfig(tok));
+  const TrainResult rest = TrainVlm(resumed, tok, data, &heldout, second);
+  EXPECT_EQ(rest.resumed_from_epoch, 2);
+  EXPECT_EQ(rest.epochs_done, 4);
+  const auto a = straight->named_parameters(), b = resumed->named_parameters();
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    worst = std::max(worst, (a[i].value() - b[i].value()).abs().max().item<double>());
+  }
+  EXPECT_LE(worst, 1e-6);
+  EXPECT_EQ(worst, 0.0) << "same thread count: expected bit-identical weights";
+  // The history (epochs 3 and 4 evaluated) and the final metrics agree too.
+  ASSERT_EQ(rest.history.size(), full.history.size());
+  for (std::size_t i = 0; i < rest.history.size(); ++i) {
+    EXPECT_EQ(rest.history[i].epoch, full.history[i].epoch);
+    EXPECT_EQ(rest.history[i].heldout.tp, full.history[i].heldout.tp);
+    EXPECT_DOUBLE_EQ(rest.history[i].train_loss, full.history[i].train_loss);
+  }
+  EXPECT_EQ(rest.heldout.fp, full.heldout.fp);
+}
+
+TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
+  const VlmDataset data = SyntheticSquares(32, 16, 13);
+  const WordTokenizer tok = WordTokenizer::FromTexts(data.captions);
+  TempDir dir("vlm_resume_bad");
+  TrainConfig cfg;
+  cfg.epochs = 2;
+  cfg.batch_size = 16;
+  cfg.progress = false;
+  cfg.checkpoint_dir = dir.path;
+  cfg.stop_after_epoch = 1;
+  ClipModel m(TinyConfig(tok));
+  TrainVlm(m, tok, data, nullptr, cfg);
+  TrainConfig other = cfg;
+  other.checkpoint_dir.clear();
+  other.stop_after_epoch = 0;
+  other.resume_from = dir.path;
+  other.learning_rate = 1e-3;
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }),
+              ::testing::AllOf(HasSubstr("other settings or data"), HasSubstr("learning_rate 0.002 (checkpoint) vs 0.001")));
+  other.learning_rate = cfg.learning_rate;
+  const VlmDataset more = SyntheticSquares(40, 16, 13);
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, more, nullptr, other); }), HasSubstr("train_samples"));
+  ClipConfig wider = TinyConfig(tok);
+  wider.vision_width = 48;
+  ClipModel w(wider);
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(w, tok, data, nullptr, other); }),
+              ::testing::AllOf(HasSubstr("different model"), HasSubstr("vision_width")));
+  other.resume_from = dir.path + "/nothing_here";
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }), HasSubstr("not found"));
 }
 
 }  // namespace
