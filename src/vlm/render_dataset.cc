@@ -1,0 +1,138 @@
+#include "vlm/render_dataset.h"
+
+#include <array>
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "core/caption.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "core/text.h"
+#include "env/annotator.h"
+#include "env/renderer.h"
+#include "io/hdf5_file.h"
+#include "vlm/vlm_dataset.h"
+
+namespace lcagent::vlm {
+namespace {
+
+std::vector<std::string> CaptionTexts() {
+  std::vector<std::string> captions;
+  for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
+  return captions;
+}
+
+}  // namespace
+
+std::map<std::string, std::string> VlmDataAttributes(const VlmDataSpec& spec) {
+  return {{"seed", std::to_string(spec.seed)},
+          {"pairs", std::to_string(spec.pairs)},
+          {"scene", spec.env.scene_path.empty() ? "assets/stack_scene.xml" : spec.env.scene_path},
+          {"workspace_half", std::to_string(spec.env.workspace_half)},
+          {"spawn_half", std::to_string(spec.env.spawn_half)},
+          {"cameras", "front_left,front_right"},
+          {"kinds", spec.kind ? SceneKindName(*spec.kind) : "mix"},
+          {"generator", "lcagent vlm-data (SceneSampler: scripted scenes + random policy, annotator labels)"}};
+}
+
+VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec) {
+  if (spec.pairs <= 0) throw Error("VLM data: pairs must be positive, got " + std::to_string(spec.pairs));
+  const int threads = std::max(1, spec.threads);
+  StackEnv prototype(spec.env, GraspTask(Color::kRed));
+  VlmDataSummary summary;
+  summary.captions = CaptionTexts();
+  const RenderConfig rc;
+  const int views = static_cast<int>(rc.cameras.size());
+  const size_t sample_bytes = static_cast<size_t>(views) * rc.height * rc.width * 3;
+  VlmDatasetWriter writer(path, summary.captions, views, rc.height, rc.width, VlmDataAttributes(spec));
+
+  // Batches: each thread renders samples t, t+T, ... of the batch into its slot; the calling thread
+  // writes the batch in index order (HDF5 is not thread-safe), so the file does not depend on T.
+  const int64_t batch = 128;
+  std::vector<uint8_t> images(batch * sample_bytes);
+  std::vector<std::vector<uint8_t>> labels(batch, std::vector<uint8_t>(kNumCaptions));
+  std::vector<std::string> kinds(batch);
+  summary.positives.assign(kNumCaptions, 0);
+  struct Worker {
+    std::unique_ptr<SceneSampler> sampler;
+    std::unique_ptr<Renderer> renderer;
+  };
+  std::vector<Worker> workers(threads);
+  ProgressLine progress("vlm-data", spec.progress);
+  for (int64_t first = 0; first < spec.pairs; first += batch) {
+    const int64_t n = std::min(batch, spec.pairs - first);
+    RunParallel(threads, [&](int t, const std::atomic<bool>&) {
+      Worker& w = workers[t];
+      if (!w.sampler) {
+        w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
+        w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc);
+      }
+      for (int64_t i = t; i < n; i += threads) {
+        const uint64_t index = first + i;
+        const SceneKind kind = spec.kind ? *spec.kind : SceneKindFor(spec.seed, index);
+        const WorldState& s = w.sampler->Sample(kind, DeriveSeed(spec.seed, index));
+        const auto truth = CaptionLabels(s);
+        for (int c = 0; c < kNumCaptions; ++c) labels[i][c] = truth[c];
+        kinds[i] = SceneKindName(kind);
+        const auto views_rgb = w.renderer->Render(w.sampler->env().model(), w.sampler->env().data());
+        for (int v = 0; v < views; ++v) {
+          std::memcpy(images.data() + i * sample_bytes + v * views_rgb[v].pixels.size(), views_rgb[v].pixels.data(),
+                      views_rgb[v].pixels.size());
+        }
+      }
+      w.renderer->Release();  // the next batch runs on a new thread
+    });
+    for (int64_t i = 0; i < n; ++i) {
+      writer.Append(images.data() + i * sample_bytes, labels[i]);
+      for (int c = 0; c < kNumCaptions; ++c) summary.positives[c] += labels[i][c];
+      ++summary.kind_counts[kinds[i]];
+    }
+    progress.Update(std::to_string(first + n) + "/" + std::to_string(spec.pairs) + " samples, " +
+                    std::to_string(static_cast<int64_t>((first + n) / std::max(progress.Elapsed(), 1e-9))) + " /s");
+  }
+  writer.Close();
+  summary.pairs = spec.pairs;
+  summary.seconds = progress.Elapsed();
+  progress.Finish(std::to_string(spec.pairs) + " samples in " + std::to_string(static_cast<int>(summary.seconds)) + " s");
+  return summary;
+}
+
+bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::string* why) {
+  auto fail = [&](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return fail("missing");
+  try {
+    const H5File f = H5File::Open(path);
+    auto attr = [&](const std::string& key) {
+      return f.HasAttribute("/", key) ? std::optional<std::string>(f.GetStringAttribute("/", key)) : std::nullopt;
+    };
+    if (attr("format") != std::optional<std::string>("lcagent-vlm-data")) return fail("not an lcagent-vlm-data file");
+    if (attr("captions") != std::optional<std::string>(Join(CaptionTexts(), "\n"))) return fail("different captions");
+    for (const auto& [key, want] : VlmDataAttributes(spec)) {
+      if (key == "generator") continue;  // a description, not a parameter
+      const std::optional<std::string> have = attr(key);
+      if (!have) return fail("no attribute '" + key + "'");
+      if (*have != want) return fail(key + " " + *have + ", wanted " + want);
+    }
+    for (const char* ds : {"images", "labels"}) {
+      if (!f.HasDataset(ds)) return fail(std::string("no dataset '") + ds + "'");
+      const int64_t rows = f.Rows(ds);
+      if (rows != spec.pairs) {
+        return fail(std::string(ds) + " has " + std::to_string(rows) + " rows, wanted " + std::to_string(spec.pairs) +
+                    " (incomplete file?)");
+      }
+    }
+  } catch (const Error& e) {
+    return fail(std::string("unreadable: ") + e.what());
+  }
+  return true;
+}
+
+}  // namespace lcagent::vlm
