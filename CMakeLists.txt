@@ -102,7 +102,7 @@ lcagent_layer(planner TORCH DEPS lcagent_nn PkgConfig::HTTPLIB ${CMAKE_DL_LIBS})
 add_dependencies(lcagent_planner lcagent_sentencepiece)
 target_compile_definitions(lcagent_planner PRIVATE
     LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
-lcagent_layer(policy TORCH DEPS lcagent_env lcagent_nn)
+lcagent_layer(policy TORCH DEPS lcagent_core lcagent_nn)
 get_property(lower_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 lcagent_layer(agent TORCH DEPS ${lower_layers})
 get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)

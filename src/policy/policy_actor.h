@@ -1,0 +1,62 @@
+// An immutable, frozen copy of the policy for actor threads: one action cell per call.
+//
+// Built once per published weight snapshot (a deep copy in eval mode, never trained) and shared
+// by every actor thread; Act and Logits are const and safe to call concurrently (they only read
+// the weights; NoGradGuard is thread-local). The cell keys of the output head are computed once
+// at construction, so a batch-1 call costs the encoder and one [1, W] x [W, K*K] product.
+// Callers set torch::set_num_threads(1) in their own threads; nothing here changes threading.
+//
+// Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread, Release, the
+// shared 2-core dev machine at load ~4): Act 0.57 ms per call (PolicyActorTest.ActLatency).
+//
+// Sampling (deterministic in the caller's rng; no torch RNG):
+//   greedy              argmax of the logits (lowest index on ties)
+//   else, prob epsilon  a uniform cell
+//   else                a sample from softmax(logits / temperature)
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+
+#include <torch/types.h>
+
+#include "policy/policy_net.h"
+
+namespace lcagent::policy {
+
+// How an actor turns logits into an action.
+struct ActConfig {
+  double temperature = 1.0;  // softmax temperature (> 0)
+  double epsilon = 0.1;      // probability of a uniform cell instead of a policy sample
+  bool greedy = false;       // argmax, ignoring temperature and epsilon (evaluation)
+};
+
+// A frozen policy snapshot for actors.
+class PolicyActor {
+ public:
+  // Deep copy (clone) of `net`, put in eval mode; the original is never touched again.
+  explicit PolicyActor(const PolicyNet& net);
+
+  // One action cell for one state; thread-safe (const, NoGradGuard). Deterministic in rng.
+  // goal: [goal_dim] float. Throws lcagent::Error on a wrong goal shape or a bad ActConfig.
+  int Act(const torch::Tensor& goal, const std::array<float, kPolicyStateSize>& state, const ActConfig& act,
+          std::mt19937_64& rng) const;
+
+  // Batched logits: goals [B, goal_dim], states [B, 15] -> [B, K*K]; thread-safe.
+  torch::Tensor Logits(const torch::Tensor& goals, const torch::Tensor& states) const;
+
+  // The snapshot's architecture.
+  const PolicyConfig& config() const;
+
+ private:
+  std::shared_ptr<PolicyNetImpl> net_;
+  torch::Tensor cell_keys_t_;  // [W, K*K], cell_proj(cell_features)^T, cached
+};
+
+// A cell drawn from logits (float, K*K values) by the ActConfig rule above; exposed for tests and
+// for callers that batch their own forwards.
+int SampleCell(const float* logits, int cells, const ActConfig& act, std::mt19937_64& rng);
+
+}  // namespace lcagent::policy

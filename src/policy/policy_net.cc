@@ -1,0 +1,247 @@
+#include "policy/policy_net.h"
+
+#include <cmath>
+#include <set>
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "policy/action_grid.h"
+
+namespace lcagent::policy {
+namespace {
+
+namespace F = torch::nn::functional;
+
+std::string Shape(const torch::Tensor& t) {
+  std::string s = "[";
+  for (int64_t i = 0; i < t.dim(); ++i) s += (i ? ", " : "") + std::to_string(t.size(i));
+  return s + "]";
+}
+
+// Checks forward's inputs and returns them as float32.
+std::pair<torch::Tensor, torch::Tensor> CheckInputs(const PolicyConfig& c, const torch::Tensor& goal,
+                                                    const torch::Tensor& state) {
+  if (!goal.defined() || goal.dim() != 2 || goal.size(1) != c.goal_dim) {
+    throw Error("policy: goal must be [B, " + std::to_string(c.goal_dim) + "], got " +
+                (goal.defined() ? Shape(goal) : std::string("undefined")));
+  }
+  if (!state.defined() || state.dim() != 2 || state.size(1) != kPolicyStateSize) {
+    throw Error("policy: state must be [B, " + std::to_string(kPolicyStateSize) + "], got " +
+                (state.defined() ? Shape(state) : std::string("undefined")));
+  }
+  if (goal.size(0) != state.size(0)) {
+    throw Error("policy: goal batch " + std::to_string(goal.size(0)) + " != state batch " +
+                std::to_string(state.size(0)));
+  }
+  if (!torch::isFloatingType(goal.scalar_type()) || !torch::isFloatingType(state.scalar_type())) {
+    throw Error("policy: goal and state must be floating tensors");
+  }
+  return {goal.to(torch::kFloat32), state.to(torch::kFloat32)};
+}
+
+// x y z -> x/h, y/h, z/kPolicyZScale on the last axis.
+torch::Tensor ScaledXyz(const torch::Tensor& p, double half) {
+  return torch::cat({p.narrow(-1, 0, 2) / half, p.narrow(-1, 2, 1) / kPolicyZScale}, -1);
+}
+
+template <typename T>
+void ReadKey(const nlohmann::json& j, const char* key, T& out, const std::string& source) {
+  if (!j.contains(key)) return;
+  const nlohmann::json& v = j[key];
+  const bool ok = std::is_integral_v<T> ? v.is_number_integer() : v.is_number();
+  if (!ok) {
+    throw Error("policy config " + source + ": \"" + key + "\" must be " +
+                (std::is_integral_v<T> ? "an integer" : "a number") + ", got " + v.dump());
+  }
+  out = v.get<T>();
+}
+
+}  // namespace
+
+void PolicyConfig::Validate() const {
+  auto fail = [](const std::string& what) { throw Error("policy config: " + what); };
+  if (goal_dim <= 0) fail("goal_dim must be positive, got " + std::to_string(goal_dim));
+  if (width <= 0) fail("width must be positive, got " + std::to_string(width));
+  if (layers < 0) fail("layers must be >= 0, got " + std::to_string(layers));
+  if (heads <= 0 || width % heads != 0) {
+    fail("heads (" + std::to_string(heads) + ") must be positive and divide width (" + std::to_string(width) + ")");
+  }
+  if (grid <= 0 || grid > 1024) fail("grid must lie in [1, 1024], got " + std::to_string(grid));
+  if (!(workspace_half > 0.0 && std::isfinite(workspace_half))) {
+    fail("workspace_half must be a positive length in metres, got " + std::to_string(workspace_half));
+  }
+  if (fourier_bands <= 0 || fourier_bands > 64) fail("fourier_bands must lie in [1, 64], got " + std::to_string(fourier_bands));
+}
+
+nlohmann::json PolicyConfigToJson(const PolicyConfig& c) {
+  return {{"goal_dim", c.goal_dim}, {"width", c.width}, {"layers", c.layers}, {"heads", c.heads},
+          {"grid", c.grid}, {"workspace_half", c.workspace_half}, {"fourier_bands", c.fourier_bands}};
+}
+
+PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw Error("policy config " + source + ": expected a JSON object, got " + j.dump());
+  static const std::set<std::string> known = {"goal_dim", "width", "layers", "heads",
+                                              "grid", "workspace_half", "fourier_bands"};
+  for (const auto& item : j.items()) {
+    if (!known.count(item.key())) {
+      throw Error("policy config " + source + ": unknown key \"" + item.key() +
+                  "\" (known: goal_dim, width, layers, heads, grid, workspace_half, fourier_bands)");
+    }
+  }
+  PolicyConfig c;
+  ReadKey(j, "goal_dim", c.goal_dim, source);
+  ReadKey(j, "width", c.width, source);
+  ReadKey(j, "layers", c.layers, source);
+  ReadKey(j, "heads", c.heads, source);
+  ReadKey(j, "grid", c.grid, source);
+  ReadKey(j, "workspace_half", c.workspace_half, source);
+  ReadKey(j, "fourier_bands", c.fourier_bands, source);
+  try {
+    c.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + " (in " + source + ")");
+  }
+  return c;
+}
+
+torch::Tensor FourierFrequencies(const PolicyConfig& c) {
+  const int b = c.fourier_bands;
+  const double top = std::max(1.0, c.grid / 2.0);
+  std::vector<float> f(static_cast<std::size_t>(b));
+  for (int i = 0; i < b; ++i) f[static_cast<std::size_t>(i)] = float(M_PI * std::pow(top, b > 1 ? double(i) / (b - 1) : 0.0));
+  return torch::tensor(f, torch::kFloat32);
+}
+
+torch::Tensor FourierFeatures(const torch::Tensor& xy, double workspace_half, const torch::Tensor& freqs) {
+  // [..., 2, 1] * [B] -> [..., 2, B]; features grouped per coordinate: sin x (B), cos x (B), sin y, cos y.
+  const torch::Tensor ang = (xy / workspace_half).unsqueeze(-1) * freqs;
+  return torch::cat({ang.sin(), ang.cos()}, -1).flatten(-2);
+}
+
+PolicyBlockImpl::PolicyBlockImpl(int width, int heads_, int tokens_) : heads(heads_), tokens(tokens_) {
+  // Additive mask: 0 within a head's L x L block, -1e9 across heads (not a parameter or buffer).
+  head_mask = torch::full({heads * tokens, heads * tokens}, -1e9);
+  for (int h = 0; h < heads; ++h) head_mask.narrow(0, h * tokens, tokens).narrow(1, h * tokens, tokens).zero_();
+  ln_1 = register_module("ln_1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
+  qkv = register_module("qkv", torch::nn::Linear(width, 3 * width));
+  out = register_module("out", torch::nn::Linear(width, width));
+  ln_2 = register_module("ln_2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
+  fc1 = register_module("fc1", torch::nn::Linear(width, 4 * width));
+  fc2 = register_module("fc2", torch::nn::Linear(4 * width, width));
+}
+
+torch::Tensor PolicyBlockImpl::forward(const torch::Tensor& x) {
+  const int64_t b = x.size(0), l = x.size(1), w = x.size(2), d = w / heads;
+  // [B, L, 3W] -> [3, B*H, L, D]
+  const torch::Tensor qkv_t = qkv(ln_1(x)).view({b, l, 3, heads, d}).permute({2, 0, 3, 1, 4}).reshape({3, b * heads, l, d});
+  // libtorch 1.13's CPU bmm computes a batch of matrices with (contraction x rows x cols) < 400 in
+  // one fast inline kernel but otherwise loops over the batch one select + gemm at a time (90% of
+  // a training step for B*H = 1024 products of 5 x 16 x 5 = 400). So the head dimension is cut
+  // into chunks small enough for the fast kernel, forward and backward: the sums are the same.
+  const int64_t chunk = std::max<int64_t>(1, std::min<int64_t>(d, 399 / std::max<int64_t>(1, l * l)));
+  const torch::Tensor q = qkv_t[0] * (1.0 / std::sqrt(double(d))), k = qkv_t[1], v = qkv_t[2];
+  torch::Tensor scores;
+  for (int64_t c0 = 0; c0 < d; c0 += chunk) {
+    const int64_t n = std::min(chunk, d - c0);
+    const torch::Tensor part = torch::bmm(q.narrow(2, c0, n), k.narrow(2, c0, n).transpose(1, 2));
+    scores = scores.defined() ? scores + part : part;
+  }
+  const torch::Tensor att = torch::softmax(scores, -1);  // [B*H, L, L]
+  std::vector<torch::Tensor> parts;
+  for (int64_t c0 = 0; c0 < d; c0 += chunk) parts.push_back(torch::bmm(att, v.narrow(2, c0, std::min(chunk, d - c0))));
+  const torch::Tensor mixed = torch::cat(parts, 2).view({b, heads, l, d}).transpose(1, 2).reshape({b, l, w});
+  torch::Tensor y = x + out(mixed);
+  return y + fc2(F::gelu(fc1(ln_2(y))));
+}
+
+PolicyNetImpl::PolicyNetImpl(const PolicyConfig& c, uint64_t seed) : config(c) {
+  config.Validate();
+  const int w = c.width, nf = 4 * c.fourier_bands;
+  goal_proj = register_module("goal_proj", torch::nn::Linear(c.goal_dim, w));
+  effector_proj = register_module("effector_proj", torch::nn::Linear(nf + 3 + 3, w));
+  object_proj = register_module("object_proj", torch::nn::Linear(nf + 3 + 1, w));
+  type_embedding = register_parameter("type_embedding", torch::zeros({kPolicyTokens, w}));
+  blocks = register_module("blocks", torch::nn::ModuleList());
+  for (int i = 0; i < c.layers; ++i) blocks->push_back(PolicyBlock(w, c.heads, kPolicyTokens));
+  ln_final = register_module("ln_final", torch::nn::LayerNorm(torch::nn::LayerNormOptions({w})));
+  query_proj = register_module("query_proj", torch::nn::Linear(w, w));
+  cell_proj = register_module("cell_proj", torch::nn::Linear(nf, w));
+  cell_bias = register_parameter("cell_bias", torch::zeros({c.grid * c.grid}));
+  // Fixed features of the cell centres (ActionGrid::CenterOf), row-major.
+  const ActionGrid grid{c.grid, c.workspace_half};
+  std::vector<float> centres;
+  centres.reserve(static_cast<std::size_t>(2 * grid.cells()));
+  for (int cell = 0; cell < grid.cells(); ++cell) {
+    const auto xy = grid.CenterOf(cell);
+    centres.push_back(float(xy[0]));
+    centres.push_back(float(xy[1]));
+  }
+  fourier_freqs = register_buffer("fourier_freqs", FourierFrequencies(c));
+  cell_features = register_buffer(
+      "cell_features",
+      FourierFeatures(torch::tensor(centres, torch::kFloat32).view({grid.cells(), 2}), c.workspace_half, fourier_freqs));
+  InitParameters(seed);
+}
+
+void PolicyNetImpl::InitParameters(uint64_t seed) {
+  torch::NoGradGuard no_grad;
+  torch::Generator gen = at::make_generator<at::CPUGeneratorImpl>(seed);
+  for (const auto& m : modules(/*include_self=*/false)) {
+    if (auto* lin = m->as<torch::nn::Linear>()) {
+      const double bound = 1.0 / std::sqrt(double(lin->weight.size(1)));
+      lin->weight.uniform_(-bound, bound, gen);
+      if (lin->bias.defined()) lin->bias.uniform_(-bound, bound, gen);
+    } else if (auto* ln = m->as<torch::nn::LayerNorm>()) {
+      ln->weight.fill_(1.0);
+      ln->bias.zero_();
+    }
+  }
+  type_embedding.normal_(0.0, 0.02, gen);
+  cell_bias.zero_();
+}
+
+torch::Tensor PolicyNetImpl::Encode(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
+  const auto [goal, state] = CheckInputs(config, goal_in, state_in);
+  const int64_t b = state.size(0);
+  const double h = config.workspace_half;
+  const torch::Tensor objects = state.narrow(1, 0, 9).view({b, 3, 3});
+  const torch::Tensor ee = state.narrow(1, 9, 3);
+  const torch::Tensor held = state.narrow(1, 12, 3);
+  const torch::Tensor obj_in = torch::cat(
+      {FourierFeatures(objects.narrow(-1, 0, 2), h, fourier_freqs), ScaledXyz(objects, h), held.unsqueeze(-1)}, -1);
+  const torch::Tensor ee_in = torch::cat({FourierFeatures(ee.narrow(-1, 0, 2), h, fourier_freqs), ScaledXyz(ee, h), held}, -1);
+  torch::Tensor x = torch::cat({goal_proj(goal).unsqueeze(1), effector_proj(ee_in).unsqueeze(1), object_proj(obj_in)}, 1) +
+                    type_embedding;
+  for (const auto& block : *blocks) x = block->as<PolicyBlock>()->forward(x);
+  return query_proj(ln_final(x.select(1, 0)));
+}
+
+torch::Tensor PolicyNetImpl::CellKeys() { return cell_proj(cell_features); }
+
+torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal, const torch::Tensor& state) {
+  return torch::addmm(cell_bias, Encode(goal, state), CellKeys().t());
+}
+
+PolicyNet MakePolicyNet(const PolicyConfig& config, uint64_t seed) { return PolicyNet(config, seed); }
+
+PolicyNet ClonePolicyNet(const PolicyNet& net) {
+  PolicyNet copy(net->config, 0);
+  torch::NoGradGuard no_grad;
+  const auto src_p = net->named_parameters(true), src_b = net->named_buffers(true);
+  auto dst_p = copy->named_parameters(true), dst_b = copy->named_buffers(true);
+  for (const auto& p : src_p) dst_p[p.key()].copy_(p.value());
+  for (const auto& b : src_b) dst_b[b.key()].copy_(b.value());
+  copy->train(net->is_training());
+  return copy;
+}
+
+int64_t ParameterCount(const PolicyNet& net) {
+  int64_t n = 0;
+  for (const auto& p : net->parameters()) n += p.numel();
+  return n;
+}
+
+}  // namespace lcagent::policy

@@ -1,0 +1,126 @@
+// The policy f_theta(goal, state) -> logits over the K x K action grid (policy/action_grid.h).
+//
+// Tokens (5, each projected to `width`, plus a learned type embedding, one row per type):
+//   0 goal        goal_proj(goal embedding)
+//   1 effector    effector_proj([F(ee xy), ee x/h, ee y/h, ee z/0.1, held r, g, b])
+//   2-4 objects   object_proj([F(obj xy), x/h, y/h, z/0.1, held flag of that object]) (one shared
+//                 projection for red, green, blue; the type embedding tells them apart)
+// with h = workspace_half and F the fixed Fourier features of a position normalised to u = xy / h:
+//   F(xy) = [sin(pi f_b u_x), cos(pi f_b u_x), sin(pi f_b u_y), cos(pi f_b u_y)] for b = 0..B-1,
+//   f_b = (grid/2)^(b / (B-1)) geometric from 1 to grid/2 cycles across the workspace (B = fourier_bands),
+// so F has 4 B entries. Then `layers` pre-LN residual blocks
+//   x += out(MHA(ln_1(x)));  x += fc2(GELU(fc1(ln_2(x))))   (MLP 4 x width, no mask)
+// and the head: a dot product of a projection of the final goal token with a learned projection
+// of the SAME Fourier features of every cell centre, plus a learned per-cell bias:
+//   logits[b, c] = query_proj(ln_final(x[b, 0])) . cell_proj(F(centre_c)) + cell_bias[c].
+// An attention head that copies an object's token into token 0 thus yields a logit map peaked at
+// that object's cell: "pick the red cube" and "place on the blue cube" are easy to represent.
+//
+// State vector layout (kPolicyStateSize floats; env/world_state.h StateVector writes it):
+//   index  0- 2  red object position   (x, y, z)
+//   index  3- 5  green object position (x, y, z)
+//   index  6- 8  blue object position  (x, y, z)
+//   index  9-11  end-effector position (x, y, z)
+//   index 12-14  held object, one-hot  (red, green, blue); all zero when nothing is held
+//
+// Parameter names (what SavePolicy writes): goal_proj.*, effector_proj.*, object_proj.*,
+// type_embedding [5, W], blocks.{i}.{ln_1,qkv,out,ln_2,fc1,fc2}.*, ln_final.*, query_proj.*,
+// cell_proj.*, cell_bias [K*K]; buffers fourier_freqs [B] (pi f_b) and cell_features [K*K, 4B].
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+#include <torch/nn/module.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/modules/normalization.h>
+#include <torch/nn/pimpl.h>
+
+namespace lcagent::policy {
+
+// Architecture of the policy; JSON keys are the field names.
+struct PolicyConfig {
+  int goal_dim = 128;            // goal embedding size (the VLM's joint space)
+  int width = 64;                // token width
+  int layers = 2;                // residual blocks
+  int heads = 4;                 // attention heads (divide width)
+  int grid = 32;                 // K: the action grid is K x K
+  double workspace_half = 0.17;  // half side of the action workspace in metres (ActionGrid::half)
+  int fourier_bands = 8;         // B: Fourier frequencies per coordinate
+
+  // Throws lcagent::Error naming the first bad field.
+  void Validate() const;
+};
+
+// The JSON object {"goal_dim": ..., ...} with every field.
+nlohmann::json PolicyConfigToJson(const PolicyConfig& c);
+
+// Reads a config object; absent keys keep their defaults; an unknown key, a wrongly typed value or
+// an invalid config throws lcagent::Error naming `source` and the key. Validates.
+PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& source);
+
+// Length of the state vector the policy reads (== env's kStateSize; layout in the file comment).
+inline constexpr int kPolicyStateSize = 15;
+
+// Number of token types (goal, effector, red, green, blue).
+inline constexpr int kPolicyTokens = 5;
+
+// Height scale: z enters the tokens as z / kPolicyZScale.
+inline constexpr double kPolicyZScale = 0.1;
+
+// The fixed Fourier features F of positions xy [..., 2] (metres) -> [..., 4 B] (see the file comment);
+// `freqs` holds pi f_b ([B], FourierFrequencies).
+torch::Tensor FourierFeatures(const torch::Tensor& xy, double workspace_half, const torch::Tensor& freqs);
+
+// pi f_b for b = 0..B-1, float [B].
+torch::Tensor FourierFrequencies(const PolicyConfig& c);
+
+// A pre-LN residual block: ln_1, qkv (fused q, k, v), out, ln_2, fc1, fc2.
+struct PolicyBlockImpl : torch::nn::Module {
+  PolicyBlockImpl(int width, int heads, int tokens);
+  // x [B, tokens, W] -> [B, tokens, W] (full attention among the tokens).
+  torch::Tensor forward(const torch::Tensor& x);
+  int heads, tokens;
+  torch::Tensor head_mask;  // [H*L, H*L] additive, blocks the attention across heads (see forward)
+  torch::nn::LayerNorm ln_1{nullptr}, ln_2{nullptr};
+  torch::nn::Linear qkv{nullptr}, out{nullptr}, fc1{nullptr}, fc2{nullptr};
+};
+TORCH_MODULE(PolicyBlock);
+
+// The policy network (architecture in the file comment). `seed` makes the initialisation
+// deterministic (a local generator; torch's global generator is not used for the values).
+struct PolicyNetImpl : torch::nn::Module {
+  explicit PolicyNetImpl(const PolicyConfig& config, uint64_t seed = 0);
+  // goal [B, goal_dim] float, state [B, 15] float -> logits [B, grid * grid]; throws lcagent::Error on bad shapes.
+  torch::Tensor forward(const torch::Tensor& goal, const torch::Tensor& state);
+  // The head's query for each row: query_proj(ln_final(token 0)), [B, width]. Same checks as forward.
+  torch::Tensor Encode(const torch::Tensor& goal, const torch::Tensor& state);
+  // The head's cell keys cell_proj(cell_features), [grid * grid, width] (constant in eval: cache it).
+  torch::Tensor CellKeys();
+  // Re-initialises every parameter from `seed` (Linear: U(+-1/sqrt(fan_in)); LayerNorm 1, 0;
+  // type_embedding N(0, 0.02); cell_bias 0).
+  void InitParameters(uint64_t seed);
+
+  PolicyConfig config;
+  torch::nn::Linear goal_proj{nullptr}, effector_proj{nullptr}, object_proj{nullptr};
+  torch::Tensor type_embedding;
+  torch::nn::ModuleList blocks{nullptr};
+  torch::nn::LayerNorm ln_final{nullptr};
+  torch::nn::Linear query_proj{nullptr}, cell_proj{nullptr};
+  torch::Tensor cell_bias;
+  torch::Tensor fourier_freqs, cell_features;  // buffers
+};
+TORCH_MODULE(PolicyNet);
+
+// A freshly initialised policy; the same (config, seed) always gives the same weights.
+PolicyNet MakePolicyNet(const PolicyConfig& config, uint64_t seed);
+
+// A deep copy (same config, copied parameters and buffers, same train/eval mode), sharing no storage.
+PolicyNet ClonePolicyNet(const PolicyNet& net);
+
+// Number of scalar parameters.
+int64_t ParameterCount(const PolicyNet& net);
+
+}  // namespace lcagent::policy

@@ -1,0 +1,187 @@
+#include "policy/bc_trainer.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "nn/state_dict_loader.h"
+#include "nn/tensor_file.h"
+#include "policy/policy_actor.h"
+#include "policy/policy_data.h"
+
+namespace lcagent::policy {
+namespace {
+
+using ::testing::HasSubstr;
+
+template <typename Fn>
+std::string ErrorOf(Fn&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A small config for the checkpoint tests (fast steps).
+PolicyConfig SmallConfig() {
+  PolicyConfig c;
+  c.goal_dim = 16, c.width = 32, c.heads = 2, c.grid = 12, c.fourier_bands = 4;
+  return c;
+}
+
+// Runs `n` steps on the seeded batches first_batch, first_batch + 1, ...; returns the last loss.
+double Train(BcTrainer& t, int first_batch, int n) {
+  double loss = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const PickBatch b = MakePickBatch(t.net()->config, 64, 1000 + uint64_t(first_batch + i));
+    loss = t.Step(b.goals, b.states, b.cells);
+  }
+  return loss;
+}
+
+// The held-out top-1 accuracy within `tolerance` cells of `trainer`'s policy on `batch`.
+double HeldOut(BcTrainer& trainer, const PickBatch& batch, int tolerance) {
+  torch::NoGradGuard no_grad;
+  trainer.net()->eval();
+  const torch::Tensor logits = trainer.net()->forward(batch.goals, batch.states);
+  trainer.net()->train();
+  return CellAccuracy(logits, batch.cells, trainer.net()->config.grid, tolerance);
+}
+
+TEST(BcTrainerTest, LearnsToPickTheNamedObject) {
+  // Goal "pick red" or "pick blue" (two fixed unit vectors), target = the cell of that cube, on the
+  // default architecture (32 x 32 grid of 10.6 mm cells), default BcConfig, batches of 256 fresh
+  // random scenes. Training stops once a monitoring set reaches 95% within one cell (checked every
+  // 25 steps, at most kMaxSteps); the verdict is on a separate fresh test set.
+  const PolicyConfig c;
+  BcTrainer trainer(MakePolicyNet(c, 11), BcConfig{});
+  constexpr int kMaxSteps = 300, kEvery = 25;
+  const PickBatch monitor = MakePickBatch(c, 1000, 555555), test = MakePickBatch(c, 2000, 777777);
+  const auto t0 = std::chrono::steady_clock::now();
+  double loss = 0.0, train_secs = 0.0;
+  int steps = 0;
+  while (steps < kMaxSteps) {
+    const auto s0 = std::chrono::steady_clock::now();
+    const PickBatch b = MakePickBatch(c, 256, uint64_t(steps));
+    loss = trainer.Step(b.goals, b.states, b.cells);
+    train_secs += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+    ++steps;
+    if (steps % kEvery == 0) {
+      const double m = HeldOut(trainer, monitor, 1);
+      std::printf("[ info ] step %d loss %.3f monitor within-1 %.3f\n", steps, loss, m);
+      if (m >= 0.95) break;
+    }
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double exact = HeldOut(trainer, test, 0), near = HeldOut(trainer, test, 1);
+  EXPECT_NEAR(trainer.Accuracy(test.goals, test.states, test.cells), exact, 1e-12);
+  std::printf("[ info ] BC pick red/blue: %d steps x 256 in %.1f s (%.0f samples/s in Step, %d thread(s)); loss %.3f; "
+              "held-out top-1 exact %.3f, within 1 cell %.3f\n",
+              steps, secs, steps * 256 / train_secs, torch::get_num_threads(), loss, exact, near);
+  EXPECT_GE(near, 0.90);
+  EXPECT_EQ(trainer.steps(), steps);
+}
+
+TEST(BcTrainerTest, RejectsBadCellsAndNonFiniteLoss) {
+  BcTrainer trainer(MakePolicyNet(SmallConfig(), 1), BcConfig{});
+  PickBatch b = MakePickBatch(SmallConfig(), 8, 1);
+  EXPECT_THAT(ErrorOf([&] { trainer.Step(b.goals, b.states, b.cells.to(torch::kFloat32)); }), HasSubstr("int64"));
+  EXPECT_THAT(ErrorOf([&] { trainer.Step(b.goals, b.states, b.cells.narrow(0, 0, 4)); }), HasSubstr("cells"));
+  EXPECT_THAT(ErrorOf([&] { trainer.Step(b.goals, b.states, b.cells + 144); }), HasSubstr("[0, 144)"));
+  const torch::Tensor before = trainer.net()->goal_proj->weight.clone();
+  b.states[0][0] = std::nanf("");
+  EXPECT_THAT(ErrorOf([&] { trainer.Step(b.goals, b.states, b.cells); }), HasSubstr("loss is"));
+  EXPECT_TRUE(torch::equal(before, trainer.net()->goal_proj->weight));  // nothing applied
+  EXPECT_EQ(trainer.steps(), 0);
+}
+
+TEST(BcTrainerTest, CheckpointResumesExactly) {
+  const std::string path = ::testing::TempDir() + "/bc_resume.safetensors";
+  BcTrainer a(MakePolicyNet(SmallConfig(), 21), BcConfig{});
+  Train(a, 0, 20);
+  a.Save(path);
+  const double uninterrupted = Train(a, 20, 20);
+  BcTrainer b(MakePolicyNet(SmallConfig(), 99), BcConfig{});  // different initial weights, no Adam state
+  b.Load(path);
+  EXPECT_EQ(b.steps(), 20);
+  const double resumed = Train(b, 20, 20);
+  EXPECT_NEAR(resumed, uninterrupted, 1e-6);
+  EXPECT_EQ(resumed, uninterrupted) << "not bit-for-bit";
+  EXPECT_EQ(b.steps(), 40);
+  for (const auto& p : a.net()->named_parameters()) {
+    EXPECT_TRUE(torch::equal(p.value(), b.net()->named_parameters()[p.key()])) << p.key();
+  }
+  // Without the Adam state the continuation differs: the test would catch a lost optimiser.
+  BcTrainer c(MakePolicyNet(SmallConfig(), 21), BcConfig{});
+  {
+    BcTrainer tmp(MakePolicyNet(SmallConfig(), 99), BcConfig{});
+    tmp.Load(path);
+    SavePolicy(path + ".w", tmp.net());
+  }
+  c.net() = LoadPolicy(path + ".w");
+  BcTrainer fresh_adam(c.net(), BcConfig{});
+  EXPECT_NE(Train(fresh_adam, 20, 20), uninterrupted);
+}
+
+TEST(BcTrainerTest, PolicyFileRoundTripsAndFeedsAnActor) {
+  const std::string path = ::testing::TempDir() + "/policy.safetensors";
+  BcTrainer t(MakePolicyNet(SmallConfig(), 5), BcConfig{});
+  Train(t, 0, 3);
+  SavePolicy(path, t.net());
+  PolicyNet loaded = LoadPolicy(path);
+  EXPECT_EQ(PolicyConfigToJson(loaded->config), PolicyConfigToJson(SmallConfig()));
+  const PickBatch x = MakePickBatch(SmallConfig(), 5, 3);
+  const PolicyActor from_file(loaded), from_trainer(t.net());
+  EXPECT_TRUE(torch::equal(from_file.Logits(x.goals, x.states), from_trainer.Logits(x.goals, x.states)));
+  // A trainer checkpoint also serves as a weights file; a weights file is no trainer checkpoint.
+  t.Save(path + ".bc");
+  EXPECT_NO_THROW(LoadPolicy(path + ".bc"));
+  EXPECT_THAT(ErrorOf([&] { t.Load(path); }), AllOf(HasSubstr(path), HasSubstr("LoadPolicy")));
+}
+
+TEST(BcTrainerTest, MismatchedOrTruncatedCheckpointsNameTheFile) {
+  const std::string path = ::testing::TempDir() + "/bc_check.safetensors";
+  BcTrainer t(MakePolicyNet(SmallConfig(), 5), BcConfig{});
+  Train(t, 0, 2);
+  t.Save(path);
+  // Another architecture.
+  PolicyConfig wide = SmallConfig();
+  wide.width = 64;
+  BcTrainer other(MakePolicyNet(wide, 5), BcConfig{});
+  EXPECT_THAT(ErrorOf([&] { other.Load(path); }), AllOf(HasSubstr(path), HasSubstr("config")));
+  // Truncated copy.
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string cut = path + ".cut";
+  {
+    std::ofstream out(cut, std::ios::binary);
+    out.write(bytes.data(), std::streamsize(bytes.size() * 2 / 3));
+  }
+  BcTrainer fresh(MakePolicyNet(SmallConfig(), 6), BcConfig{});
+  const torch::Tensor before = fresh.net()->cell_bias.clone();
+  EXPECT_THAT(ErrorOf([&] { fresh.Load(cut); }), HasSubstr(cut));
+  EXPECT_THAT(ErrorOf([&] { LoadPolicy(cut); }), HasSubstr(cut));
+  EXPECT_TRUE(torch::equal(before, fresh.net()->cell_bias));
+  EXPECT_EQ(fresh.steps(), 0);
+  // A tensor of the wrong shape is named (weights file written for a different grid, same metadata).
+  std::vector<std::pair<std::string, torch::Tensor>> tensors = NamedStateTensors(*t.net());
+  for (auto& [name, tensor] : tensors)
+    if (name == "cell_bias") tensor = torch::zeros({7});
+  SaveTensorFile(path + ".bad", tensors,
+                 {{"format", "lcagent-policy"}, {"format_version", "1"},
+                  {"config", PolicyConfigToJson(SmallConfig()).dump()}});
+  EXPECT_THAT(ErrorOf([&] { LoadPolicy(path + ".bad"); }), AllOf(HasSubstr(path + ".bad"), HasSubstr("cell_bias")));
+}
+
+}  // namespace
+}  // namespace lcagent::policy

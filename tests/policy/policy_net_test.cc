@@ -1,0 +1,206 @@
+#include "policy/policy_net.h"
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "policy/policy_actor.h"
+#include "policy/policy_data.h"
+
+namespace lcagent::policy {
+namespace {
+
+using ::testing::HasSubstr;
+
+// The error message of f() ("" if it does not throw lcagent::Error).
+template <typename Fn>
+std::string ErrorOf(Fn&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::array<float, kPolicyStateSize> Row(const torch::Tensor& states, int64_t i) {
+  std::array<float, kPolicyStateSize> s{};
+  for (int j = 0; j < kPolicyStateSize; ++j) s[static_cast<std::size_t>(j)] = states[i][j].item<float>();
+  return s;
+}
+
+TEST(PolicyConfigTest, JsonRoundTrip) {
+  PolicyConfig c;
+  c.goal_dim = 32, c.width = 48, c.layers = 3, c.heads = 6, c.grid = 20, c.workspace_half = 0.15, c.fourier_bands = 5;
+  const PolicyConfig r = PolicyConfigFromJson(nlohmann::json::parse(PolicyConfigToJson(c).dump()), "test");
+  EXPECT_EQ(PolicyConfigToJson(r), PolicyConfigToJson(c));
+  EXPECT_EQ(r.heads, 6);
+  EXPECT_DOUBLE_EQ(r.workspace_half, 0.15);
+  // Absent keys keep the defaults.
+  EXPECT_EQ(PolicyConfigFromJson(nlohmann::json::object(), "empty").grid, 32);
+}
+
+TEST(PolicyConfigTest, UnknownKeyWrongTypeAndInvalidValuesThrow) {
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"width", 64}, {"widht", 32}}, "cfg.json"); }),
+              AllOf(HasSubstr("cfg.json"), HasSubstr("unknown key \"widht\"")));
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"grid", "32"}}, "cfg.json"); }), HasSubstr("\"grid\""));
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"width", 64}, {"heads", 5}}, "cfg.json"); }),
+              AllOf(HasSubstr("heads"), HasSubstr("cfg.json")));
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"workspace_half", -1.0}}, "c"); }), HasSubstr("workspace_half"));
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson(nlohmann::json::array(), "c"); }), HasSubstr("object"));
+}
+
+TEST(PolicyNetTest, ForwardShapesAndBadInputs) {
+  const PolicyConfig c;
+  PolicyNet net = MakePolicyNet(c, 1);
+  const PickBatch b = MakePickBatch(c, 3, 2);
+  const torch::Tensor logits = net->forward(b.goals, b.states);
+  EXPECT_EQ(logits.sizes(), (std::vector<int64_t>{3, 1024}));
+  EXPECT_TRUE(torch::isfinite(logits).all().item<bool>());
+  EXPECT_EQ(net->cell_features.sizes(), (std::vector<int64_t>{1024, 32}));
+  EXPECT_THAT(ErrorOf([&] { net->forward(b.goals.narrow(1, 0, 100), b.states); }), HasSubstr("goal must be [B, 128]"));
+  EXPECT_THAT(ErrorOf([&] { net->forward(b.goals, b.states.narrow(1, 0, 14)); }), HasSubstr("state must be [B, 15]"));
+  EXPECT_THAT(ErrorOf([&] { net->forward(b.goals, b.states.narrow(0, 0, 2)); }), HasSubstr("batch"));
+  EXPECT_THAT(ErrorOf([&] { net->forward(b.goals[0], b.states); }), HasSubstr("goal must be"));
+}
+
+TEST(PolicyNetTest, CellFeaturesAreTheFourierFeaturesOfTheCellCentres) {
+  PolicyConfig c;
+  c.grid = 8;
+  PolicyNet net = MakePolicyNet(c, 0);
+  const ActionGrid g{c.grid, c.workspace_half};
+  const auto xy = g.CenterOf(19);
+  const torch::Tensor f =
+      FourierFeatures(torch::tensor({float(xy[0]), float(xy[1])}), c.workspace_half, net->fourier_freqs);
+  EXPECT_TRUE(torch::allclose(f, net->cell_features[19], 1e-6, 1e-6));
+  // Frequencies run from 1 to grid/2 cycles across the workspace.
+  EXPECT_NEAR(net->fourier_freqs[0].item<double>(), M_PI, 1e-6);
+  EXPECT_NEAR(net->fourier_freqs[c.fourier_bands - 1].item<double>(), M_PI * 4, 1e-5);
+}
+
+TEST(PolicyNetTest, InitIsDeterministicInTheSeed) {
+  const PolicyConfig c;
+  torch::manual_seed(1);
+  PolicyNet a = MakePolicyNet(c, 42);
+  torch::manual_seed(2);  // the global generator does not matter
+  PolicyNet b = MakePolicyNet(c, 42);
+  PolicyNet d = MakePolicyNet(c, 43);
+  const PickBatch x = MakePickBatch(c, 4, 5);
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(torch::equal(a->forward(x.goals, x.states), b->forward(x.goals, x.states)));
+  EXPECT_FALSE(torch::equal(a->forward(x.goals, x.states), d->forward(x.goals, x.states)));
+  EXPECT_GT(ParameterCount(a), 50000);
+}
+
+TEST(PolicyActorTest, IsADeepFrozenCopy) {
+  const PolicyConfig c;
+  PolicyNet net = MakePolicyNet(c, 3);
+  const PolicyActor actor(net);
+  const PickBatch x = MakePickBatch(c, 4, 6);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor before = actor.Logits(x.goals, x.states);
+  EXPECT_TRUE(torch::allclose(before, net->forward(x.goals, x.states), 1e-5, 1e-5));
+  for (auto& p : net->parameters()) p.add_(1.0);  // training the original later
+  EXPECT_TRUE(torch::equal(actor.Logits(x.goals, x.states), before));
+  EXPECT_EQ(actor.config().grid, 32);
+}
+
+TEST(PolicyActorTest, GreedyIsArgmaxAndSameSeedSameActions) {
+  const PolicyConfig c;
+  const PolicyActor actor(MakePolicyNet(c, 4));
+  const PickBatch x = MakePickBatch(c, 16, 7);
+  const torch::Tensor argmax = actor.Logits(x.goals, x.states).argmax(1);
+  std::mt19937_64 rng(1);
+  for (int64_t i = 0; i < 16; ++i) {
+    EXPECT_EQ(actor.Act(x.goals[i], Row(x.states, i), ActConfig{1.0, 0.5, true}, rng), argmax[i].item<int64_t>());
+  }
+  std::vector<int> first, second, other;
+  std::mt19937_64 r1(99), r2(99), r3(100);
+  for (int64_t i = 0; i < 16; ++i) {
+    first.push_back(actor.Act(x.goals[i], Row(x.states, i), ActConfig{}, r1));
+    second.push_back(actor.Act(x.goals[i], Row(x.states, i), ActConfig{}, r2));
+    other.push_back(actor.Act(x.goals[i], Row(x.states, i), ActConfig{}, r3));
+  }
+  EXPECT_EQ(first, second);
+  EXPECT_NE(first, other);
+  EXPECT_THAT(ErrorOf([&] { actor.Act(x.goals, Row(x.states, 0), ActConfig{}, r1); }), HasSubstr("goal must be [128]"));
+}
+
+TEST(PolicyActorTest, EpsilonOneIsUniformAndTemperatureSamplesTheSoftmax) {
+  // Peaked logits: epsilon = 1 must ignore them. Chi-square over 64 cells (63 dof: mean 63,
+  // sd 11.2); 140 is ~7 sd out.
+  constexpr int kCells = 64, kDraws = 64000;
+  std::vector<float> logits(kCells, 0.0f);
+  logits[5] = 50.0f;
+  std::vector<int> count(kCells, 0);
+  std::mt19937_64 rng(3);
+  for (int i = 0; i < kDraws; ++i) ++count[SampleCell(logits.data(), kCells, ActConfig{1.0, 1.0, false}, rng)];
+  double chi2 = 0.0;
+  const double expect = double(kDraws) / kCells;
+  for (int n : count) chi2 += (n - expect) * (n - expect) / expect;
+  EXPECT_LT(chi2, 140.0);
+  // epsilon = 0: softmax of [0, log 3] / T=1 -> 1/4, 3/4; at T = 2 -> 1/(1+sqrt 3).
+  const std::vector<float> two = {0.0f, float(std::log(3.0))};
+  for (double t : {1.0, 2.0}) {
+    int ones = 0;
+    for (int i = 0; i < 20000; ++i) ones += SampleCell(two.data(), 2, ActConfig{t, 0.0, false}, rng);
+    const double p1 = 1.0 - 1.0 / (1.0 + std::pow(3.0, 1.0 / t));
+    EXPECT_NEAR(ones / 20000.0, p1, 0.015) << "T " << t;
+  }
+  // Greedy picks the peak; epsilon 0 at a low temperature too.
+  EXPECT_EQ(SampleCell(logits.data(), kCells, ActConfig{1.0, 0.0, true}, rng), 5);
+  EXPECT_EQ(SampleCell(logits.data(), kCells, ActConfig{0.1, 0.0, false}, rng), 5);
+  EXPECT_THROW(SampleCell(logits.data(), kCells, ActConfig{0.0, 0.1, false}, rng), Error);
+  EXPECT_THROW(SampleCell(logits.data(), kCells, ActConfig{1.0, 1.5, false}, rng), Error);
+}
+
+TEST(PolicyActorTest, ConcurrentActsMatchSequentialOnes) {
+  const PolicyConfig c;
+  const PolicyActor actor(MakePolicyNet(c, 5));
+  const PickBatch x = MakePickBatch(c, 40, 8);
+  std::vector<std::array<float, kPolicyStateSize>> rows;
+  for (int64_t i = 0; i < 40; ++i) rows.push_back(Row(x.states, i));
+  const auto run = [&](int thread, std::vector<int>& out) {
+    std::mt19937_64 rng(1000 + thread);
+    for (int rep = 0; rep < 3; ++rep)
+      for (int64_t i = 0; i < 40; ++i) out.push_back(actor.Act(x.goals[i], rows[std::size_t(i)], ActConfig{}, rng));
+  };
+  std::vector<std::vector<int>> sequential(4), concurrent(4);
+  for (int t = 0; t < 4; ++t) run(t, sequential[std::size_t(t)]);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      torch::set_num_threads(1);
+      run(t, concurrent[std::size_t(t)]);
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(concurrent, sequential);
+}
+
+TEST(PolicyActorTest, ActLatency) {
+  const PolicyConfig c;
+  const PolicyActor actor(MakePolicyNet(c, 6));
+  const PickBatch x = MakePickBatch(c, 1, 9);
+  const torch::Tensor goal = x.goals[0].contiguous();
+  const auto row = Row(x.states, 0);
+  std::mt19937_64 rng(0);
+  for (int i = 0; i < 50; ++i) actor.Act(goal, row, ActConfig{}, rng);  // warm-up
+  constexpr int kCalls = 1000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < kCalls; ++i) actor.Act(goal, row, ActConfig{}, rng);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / kCalls;
+  std::printf("[ info ] PolicyActor::Act: %.3f ms per call (batch 1, default config, %d thread(s))\n", ms,
+              torch::get_num_threads());
+  EXPECT_LT(ms, 20.0);  // generous: only catches a pathological regression on a loaded machine
+}
+
+}  // namespace
+}  // namespace lcagent::policy
