@@ -12,7 +12,7 @@
 // if it had never stopped (same losses bit for bit at the same thread count and batches).
 //
 // Measured (default PolicyConfig, batch 256, one thread, Release, the shared 2-core dev machine
-// at load ~4): 3,900-5,000 samples/s for Step (forward + backward + Adam); the pick test of
+// at load ~4): 5,000-5,400 samples/s for Step (forward + backward + Adam); the pick test of
 // bc_trainer_test.cc reaches 100% within one cell (93% exact) on fresh scenes after 75 steps.
 #pragma once
 
@@ -48,7 +48,7 @@ class BcTrainer {
   // Top-1 accuracy on a batch (eval mode, no grad; restores the mode). Not concurrent with Step.
   double Accuracy(const torch::Tensor& goals, const torch::Tensor& states, const torch::Tensor& cells) const;
 
-  // The trained policy.
+  // The trained policy (train it only through Step; do not assign a new net to it).
   PolicyNet& net();
   // Steps taken (restored by Load).
   int64_t steps() const;

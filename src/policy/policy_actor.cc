@@ -68,9 +68,13 @@ int PolicyActor::Act(const torch::Tensor& goal, const std::array<float, kPolicyS
   if (!goal.defined() || goal.dim() != 1 || goal.size(0) != c.goal_dim) {
     throw Error("policy actor: goal must be [" + std::to_string(c.goal_dim) + "]");
   }
+  // InferenceMode (thread-local like NoGradGuard) skips autograd and version-counter bookkeeping;
+  // the logits never leave this function.
+  c10::InferenceMode inference;
   std::array<float, kPolicyStateSize> copy = state;
   const torch::Tensor s = torch::from_blob(copy.data(), {1, kPolicyStateSize}, torch::kFloat32);
-  const torch::Tensor logits = Logits(goal.unsqueeze(0), s).contiguous();
+  const torch::Tensor logits =
+      torch::addmm(net_->cell_bias, net_->Encode(goal.unsqueeze(0), s), cell_keys_t_).contiguous();
   return SampleCell(logits.data_ptr<float>(), c.grid * c.grid, act, rng);
 }
 

@@ -7,7 +7,8 @@
 // Callers set torch::set_num_threads(1) in their own threads; nothing here changes threading.
 //
 // Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread, Release, the
-// shared 2-core dev machine at load ~4): Act 0.57 ms per call (PolicyActorTest.ActLatency).
+// shared 2-core dev machine at load ~4; PolicyActorTest.ActLatency): Act 0.28-0.30 ms wall,
+// 0.19 ms thread CPU per call (forward under c10::InferenceMode, then sampling).
 //
 // Sampling (deterministic in the caller's rng; no torch RNG):
 //   greedy              argmax of the logits (lowest index on ties)

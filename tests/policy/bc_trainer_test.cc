@@ -122,14 +122,12 @@ TEST(BcTrainerTest, CheckpointResumesExactly) {
     EXPECT_TRUE(torch::equal(p.value(), b.net()->named_parameters()[p.key()])) << p.key();
   }
   // Without the Adam state the continuation differs: the test would catch a lost optimiser.
-  BcTrainer c(MakePolicyNet(SmallConfig(), 21), BcConfig{});
   {
     BcTrainer tmp(MakePolicyNet(SmallConfig(), 99), BcConfig{});
     tmp.Load(path);
     SavePolicy(path + ".w", tmp.net());
   }
-  c.net() = LoadPolicy(path + ".w");
-  BcTrainer fresh_adam(c.net(), BcConfig{});
+  BcTrainer fresh_adam(LoadPolicy(path + ".w"), BcConfig{});
   EXPECT_NE(Train(fresh_adam, 20, 20), uninterrupted);
 }
 
