@@ -10,7 +10,9 @@ const std::vector<CommandEntry>& AllCommands() {
       {"vlm-data", AddVlmDataCommand},
       {"vlm-eval", AddVlmEvalCommand},
       {"vlm-train", AddVlmTrainCommand},
+      {"vlm-study", AddVlmStudyCommand},
       {"plan", AddPlanCommand},
+      {"train", AddTrainCommand},
       {"bench", AddBenchCommand},
   };
   return commands;

@@ -18,6 +18,8 @@ void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global);
 void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global);
 void AddVlmEvalCommand(CLI::App& app, const GlobalOptions& global);
 void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global);
+void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global);
 void AddPlanCommand(CLI::App& app, const GlobalOptions& global);
+void AddTrainCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace lcagent::cli

@@ -1,0 +1,45 @@
+// Settings of one Collect & Infer run (`lcagent train`), saved as RUN/config.json.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "agent/subgoal_rewards.h"
+#include "env/stack_env.h"
+#include "planner/planner_registry.h"
+#include "policy/bc_trainer.h"
+#include "policy/policy_actor.h"
+#include "policy/policy_net.h"
+
+namespace lcagent::agent {
+
+// Everything a run depends on; the same config and seed give the same curve on the same machine.
+struct AgentConfig {
+  std::string task;                         // the instruction, e.g. "Stack the red object on the blue object"
+  RewardSource rewards = RewardSource::kVlm;
+  uint64_t seed = 0;                        // training episodes, policy init and BC batches derive from it
+  int64_t max_env_steps = 20000;            // training env steps (evaluation steps are not counted)
+  int episodes_per_round = 100;             // N of the paper (1000 there), episodes per Collect
+  int actors = 2;                           // actor threads
+  int bc_steps = 32;                        // BC minibatch steps after each round
+  int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
+  uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)
+  double target_success = 0;                // stop once the greedy success rate reaches this (0: never)
+  std::string vlm_dir;                      // VLM model directory; "" = the embedded default
+  policy::PolicyConfig policy;
+  policy::BcConfig bc;
+  policy::ActConfig act;                    // exploration while collecting
+  PlannerOptions planner;                   // the sub-goal planner (default: template)
+  StackEnvConfig env;
+};
+
+// The JSON form (every field); the inverse rejects unknown keys, naming `source` and the key.
+nlohmann::json AgentConfigToJson(const AgentConfig& c);
+AgentConfig AgentConfigFromJson(const nlohmann::json& j, const std::string& source);
+
+// The VLM directory a config uses: vlm_dir, or assets/models/vlm.
+std::string ResolvedVlmDir(const AgentConfig& c);
+
+}  // namespace lcagent::agent

@@ -1,0 +1,397 @@
+#include "agent/collect_infer.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "agent/relabel.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "core/task.h"
+#include "planner/planner_registry.h"
+#include "vlm/detector.h"
+
+namespace lcagent::agent {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+constexpr uint64_t kTrainStream = 3, kPolicyInitStream = 7, kBcStream = 11;
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+double Nan() { return std::numeric_limits<double>::quiet_NaN(); }
+
+// Writes a file via a temporary and a rename, so a reader (or a resume) never sees half of it.
+void WriteFileAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.flush();
+    if (!f) throw Error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot read " + path.string());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+json ReadJson(const fs::path& path) {
+  try {
+    return json::parse(ReadFile(path));
+  } catch (const json::exception& e) {
+    throw Error(path.string() + " is not valid JSON (" + e.what() + "); the file is corrupt");
+  }
+}
+
+std::string CheckpointName(int round) {
+  std::ostringstream s;
+  s << "round_" << std::setw(6) << std::setfill('0') << round;
+  return s.str();
+}
+
+std::string Num(double v) {
+  if (std::isnan(v)) return "nan";
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+// Parses a metrics.csv row back (the columns MetricsCsvRow writes).
+RoundMetrics ParseRow(const std::string& line, const std::string& source) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+  if (f.size() != 17) throw Error(source + ": a metrics row with " + std::to_string(f.size()) + " columns, expected 17");
+  auto d = [](const std::string& s) { return s == "nan" ? Nan() : std::stod(s); };
+  RoundMetrics m;
+  try {
+    m.round = std::stoi(f[0]);
+    m.env_steps = std::stoll(f[1]);
+    m.episodes = std::stoll(f[2]);
+    m.buffer_samples = std::stoll(f[3]);
+    m.buffer_prefixes = std::stoll(f[4]);
+    m.env_rewards = std::stoll(f[5]);
+    m.subgoal_rewards = std::stoll(f[6]);
+    m.subgoal_rewards_true = std::stoll(f[7]);
+    m.subgoal_missed = std::stoll(f[8]);
+    m.reward_precision = d(f[9]);
+    m.eval_success = d(f[10]);
+    m.bc_loss = d(f[11]);
+    m.collect_s = d(f[12]);
+    m.infer_s = d(f[13]);
+    m.bc_s = d(f[14]);
+    m.eval_s = d(f[15]);
+    m.wall_s = d(f[16]);
+  } catch (const std::exception&) {
+    throw Error(source + ": cannot parse the metrics row '" + line + "'");
+  }
+  return m;
+}
+
+}  // namespace
+
+std::string MetricsCsvHeader() {
+  return "round,env_steps,episodes,buffer_samples,buffer_prefixes,env_rewards,subgoal_rewards,"
+         "subgoal_rewards_true,subgoal_missed,reward_precision,eval_success,bc_loss,collect_s,infer_s,bc_s,"
+         "eval_s,wall_s";
+}
+
+std::string MetricsCsvRow(const RoundMetrics& m) {
+  std::ostringstream s;
+  s << m.round << ',' << m.env_steps << ',' << m.episodes << ',' << m.buffer_samples << ',' << m.buffer_prefixes << ','
+    << m.env_rewards << ',' << m.subgoal_rewards << ',' << m.subgoal_rewards_true << ',' << m.subgoal_missed << ','
+    << Num(m.reward_precision) << ',' << Num(m.eval_success) << ',' << Num(m.bc_loss) << ',' << Num(m.collect_s)
+    << ',' << Num(m.infer_s) << ',' << Num(m.bc_s) << ',' << Num(m.eval_s) << ',' << Num(m.wall_s);
+  return s.str();
+}
+
+CollectInferRun::CollectInferRun(AgentConfig config, std::string dir, CollectorFactory factory)
+    : config_(std::move(config)), dir_(std::move(dir)), factory_(std::move(factory)) {}
+
+CollectInferRun::~CollectInferRun() = default;
+
+std::unique_ptr<CollectInferRun> CollectInferRun::Create(const AgentConfig& config, const std::string& dir,
+                                                         CollectorFactory factory) {
+  if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir))) {
+    throw Error("run directory " + dir + " already exists; continue it with --resume " + dir +
+                " or choose another --out (nothing was overwritten)");
+  }
+  std::unique_ptr<CollectInferRun> run(new CollectInferRun(config, dir, std::move(factory)));
+  run->Init();  // plans, loads the VLM: fails before anything is written
+  fs::create_directories(dir);
+  WriteFileAtomically(fs::path(dir) / "config.json", AgentConfigToJson(run->config_).dump(2) + "\n");
+  json plan = json::array();
+  for (const auto& c : run->subgoals_.captions) plan.push_back(CaptionText(c));
+  WriteFileAtomically(fs::path(dir) / "plan.json",
+                      json{{"task", config.task}, {"planner", config.planner.backend}, {"subgoals", plan}}.dump(2) + "\n");
+  WriteFileAtomically(fs::path(dir) / "metrics.csv", MetricsCsvHeader() + "\n");
+  return run;
+}
+
+std::unique_ptr<CollectInferRun> CollectInferRun::Resume(const std::string& dir, int64_t max_env_steps,
+                                                         CollectorFactory factory) {
+  const fs::path config_path = fs::path(dir) / "config.json";
+  if (!fs::exists(config_path)) {
+    throw Error(dir + " is not a run directory (no config.json); start a run there with lcagent train --out " + dir);
+  }
+  AgentConfig config = AgentConfigFromJson(ReadJson(config_path), config_path.string());
+  if (max_env_steps > 0) config.max_env_steps = max_env_steps;
+  std::unique_ptr<CollectInferRun> run(new CollectInferRun(config, dir, std::move(factory)));
+  run->Init();
+  run->LoadCheckpoint();
+  return run;
+}
+
+void CollectInferRun::Init() {
+  if (config_.episodes_per_round < 1) throw Error("episodes per round must be at least 1");
+  if (config_.eval_episodes < 1) throw Error("evaluation episodes must be at least 1");
+  if (config_.bc_steps < 0) throw Error("BC steps per round must not be negative");
+  const Task task = ParseTask(config_.task);
+  auto planner = MakePlanner(config_.planner);
+  const PlanResult plan = planner->Plan(config_.task);
+  if (plan.subgoals.empty()) throw Error("the planner gave no sub-goals for '" + config_.task + "'");
+  const std::string vlm_dir = ResolvedVlmDir(config_);
+  try {
+    detector_ = std::make_shared<const vlm::Detector>(vlm::Detector::Load(vlm_dir));
+  } catch (const Error& e) {
+    throw Error("cannot load the VLM from " + vlm_dir + ": " + e.what() +
+                " (pass --vlm DIR with a model directory written by lcagent vlm-train)");
+  }
+  subgoals_.captions = plan.subgoals;
+  subgoals_.gamma = detector_->gamma();
+  std::vector<std::string> texts;
+  for (const auto& c : plan.subgoals) texts.push_back(CaptionText(c));
+  const torch::Tensor text = detector_->Embed(texts).contiguous();
+  const int d = static_cast<int>(text.size(1));
+  if (d != config_.policy.goal_dim) {
+    throw Error("the VLM at " + vlm_dir + " embeds into " + std::to_string(d) + " dimensions, the policy expects " +
+                std::to_string(config_.policy.goal_dim) + " (policy.goal_dim)");
+  }
+  // The goal: the normalised mean of the sub-goal embeddings (distinct per plan; the word-level
+  // VLM tokenizer knows caption words only, so the instruction itself cannot be embedded).
+  goal_.assign(d, 0.f);
+  for (int g = 0; g < text.size(0); ++g) {
+    const float* row = text.data_ptr<float>() + g * d;
+    subgoals_.text.emplace_back(row, row + d);
+    for (int i = 0; i < d; ++i) goal_[i] += row[i];
+  }
+  double norm = 0;
+  for (float v : goal_) norm += v * v;
+  for (float& v : goal_) v = static_cast<float>(v / std::sqrt(norm));
+
+  StackEnvConfig env = config_.env;
+  prototype_ = std::make_unique<StackEnv>(env, task);
+  config_.policy.workspace_half = config_.env.workspace_half;
+  policy::PolicyNet net = policy::MakePolicyNet(config_.policy, DeriveSeed(config_.seed, kPolicyInitStream));
+  trainer_ = std::make_unique<policy::BcTrainer>(net, config_.bc);
+  buffer_ = std::make_unique<TaskBuffer>(d);
+  goal_id_ = buffer_->AddGoal(goal_);
+  const policy::ActionGrid grid{config_.policy.grid, config_.env.workspace_half};
+  if (factory_) {
+    collector_ = factory_(prototype_->model(), config_, detector_);
+  } else {
+    collector_ = std::make_unique<ThreadCollector>(prototype_->model(), config_.env, grid, config_.actors,
+                                                   NeedsImages(config_.rewards) ? detector_ : nullptr);
+  }
+}
+
+RoundMetrics CollectInferRun::Evaluate(RoundMetrics m) {
+  const auto t0 = Clock::now();
+  CollectRequest req;
+  req.task = prototype_->task();
+  req.goal = goal_;
+  req.act.greedy = true;
+  req.stream_seed = config_.eval_seed;
+  req.first_episode = 0;
+  req.episodes = config_.eval_episodes;
+  const policy::PolicyActor actor(trainer_->net());
+  const auto episodes = collector_->Collect(actor, req);
+  int solved = 0;
+  for (const auto& e : episodes) solved += e.solved();
+  m.eval_success = static_cast<double>(solved) / episodes.size();
+  m.eval_s = Seconds(t0);
+  return m;
+}
+
+RoundMetrics CollectInferRun::Step() {
+  const auto start = Clock::now();
+  RoundMetrics m = totals_;
+  m.collect_s = m.infer_s = m.bc_s = 0;
+  m.bc_loss = Nan();
+  if (!started_) started_ = true;
+  if (history_.empty()) {
+    m.round = 0;  // the untrained policy
+  } else {
+    m.round = history_.back().round + 1;
+    // Collect.
+    auto t0 = Clock::now();
+    CollectRequest req;
+    req.task = prototype_->task();
+    req.goal = goal_;
+    req.act = config_.act;
+    req.stream_seed = DeriveSeed(config_.seed, kTrainStream);
+    req.first_episode = m.episodes;
+    req.episodes = config_.episodes_per_round;
+    req.embed = NeedsImages(config_.rewards);
+    std::vector<Episode> episodes;
+    {
+      const policy::PolicyActor actor(trainer_->net());
+      episodes = collector_->Collect(actor, req);
+    }
+    m.collect = collector_->last_stats();
+    m.collect_s = Seconds(t0);
+    // Infer: rewards -> prefixes -> task buffer.
+    t0 = Clock::now();
+    for (const Episode& e : episodes) {
+      m.env_steps += e.actions();
+      ++m.episodes;
+      m.env_rewards += e.solved();
+      const auto detections = DetectSubgoals(e, config_.rewards, subgoals_);
+      const auto rewards = FindRewards(detections, e.reward_step);
+      std::vector<bool> rewarded(subgoals_.captions.size(), false);
+      for (const PrefixReward& r : rewards) {
+        if (r.subgoal < 0) continue;
+        rewarded[r.subgoal] = true;
+        ++m.subgoal_rewards;
+        ++per_subgoal_[CaptionText(subgoals_.captions[r.subgoal])];
+        m.subgoal_rewards_true += e.truth[r.length][CaptionIndex(subgoals_.captions[r.subgoal])];
+      }
+      if (config_.rewards != RewardSource::kEnv) {
+        for (size_t g = 0; g < subgoals_.captions.size(); ++g) {
+          if (rewarded[g]) continue;
+          const int c = CaptionIndex(subgoals_.captions[g]);
+          bool first_seen_later = false;
+          for (size_t t = 1; t < e.truth.size() && !first_seen_later; ++t) first_seen_later = e.truth[t][c] && !e.truth[0][c];
+          m.subgoal_missed += first_seen_later;
+        }
+      }
+      for (int length : RewardedPrefixLengths(rewards)) buffer_->AddPrefix(e, length, goal_id_);
+    }
+    m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
+    m.buffer_samples = buffer_->size();
+    m.buffer_prefixes = buffer_->prefixes();
+    m.infer_s = Seconds(t0);
+    // BC on the whole task buffer.
+    t0 = Clock::now();
+    if (buffer_->size() > 0 && config_.bc_steps > 0) {
+      torch::set_num_threads(config_.actors);  // the learner has the cores between collections
+      std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), m.round));
+      double loss = 0;
+      for (int s = 0; s < config_.bc_steps; ++s) {
+        const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng);
+        loss += trainer_->Step(b.goals, b.states, b.cells);
+      }
+      m.bc_loss = loss / config_.bc_steps;
+    }
+    m.bc_s = Seconds(t0);
+    const double busy = m.collect_s + m.infer_s + m.bc_s;
+    m.steps_per_s = busy > 0 ? (m.env_steps - totals_.env_steps) / busy : 0;
+  }
+  m = Evaluate(m);
+  const double round_s = Seconds(start);
+  session_s_ += round_s;
+  m.wall_s = totals_.wall_s + round_s;
+  totals_ = m;
+  history_.push_back(m);
+  Persist(m);
+  return m;
+}
+
+bool CollectInferRun::Finished() const {
+  if (history_.empty()) return false;
+  const RoundMetrics& last = history_.back();
+  if (config_.target_success > 0 && last.eval_success >= config_.target_success) return true;
+  return last.env_steps >= config_.max_env_steps;
+}
+
+void CollectInferRun::Persist(const RoundMetrics& m) {
+  const fs::path dir(dir_);
+  {
+    std::ofstream f(dir / "metrics.csv", std::ios::app);
+    f << MetricsCsvRow(m) << "\n";
+    f.flush();
+    if (!f) throw Error("cannot append to " + (dir / "metrics.csv").string());
+  }
+  const fs::path ckpts = dir / "checkpoints";
+  const std::string name = CheckpointName(m.round);
+  const fs::path tmp = ckpts / (name + ".tmp");
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  trainer_->Save((tmp / "trainer.safetensors").string());
+  buffer_->Save((tmp / "buffer.safetensors").string());
+  json per = json::object();
+  for (const auto& [k, v] : per_subgoal_) per[k] = v;
+  const json state = {{"round", m.round}, {"env_steps", m.env_steps}, {"episodes", m.episodes},
+                      {"env_rewards", m.env_rewards}, {"subgoal_rewards", m.subgoal_rewards},
+                      {"subgoal_rewards_true", m.subgoal_rewards_true}, {"subgoal_missed", m.subgoal_missed},
+                      {"wall_s", m.wall_s}, {"bc_steps_total", trainer_->steps()},
+                      {"rewards_per_subgoal", per},
+                      {"rng", "all streams derive from config.seed, the episode counter and the round"}};
+  WriteFileAtomically(tmp / "state.json", state.dump(2) + "\n");
+  fs::remove_all(ckpts / name);
+  fs::rename(tmp, ckpts / name);
+  const std::string previous = fs::exists(ckpts / "LATEST") ? ReadFile(ckpts / "LATEST") : "";
+  WriteFileAtomically(ckpts / "LATEST", name);
+  if (!previous.empty() && previous != name) fs::remove_all(ckpts / previous);
+  const fs::path policy_tmp = dir / "policy.safetensors.tmp";
+  policy::SavePolicy(policy_tmp.string(), trainer_->net());
+  fs::rename(policy_tmp, dir / "policy.safetensors");
+}
+
+void CollectInferRun::LoadCheckpoint() {
+  const fs::path dir(dir_);
+  const fs::path latest = dir / "checkpoints" / "LATEST";
+  const fs::path metrics = dir / "metrics.csv";
+  if (!fs::exists(latest)) {
+    // Killed before the first checkpoint: nothing to keep but the config; start over.
+    WriteFileAtomically(metrics, MetricsCsvHeader() + "\n");
+    return;
+  }
+  const fs::path ckpt = dir / "checkpoints" / ReadFile(latest);
+  const json state = ReadJson(ckpt / "state.json");
+  trainer_->Load((ckpt / "trainer.safetensors").string());
+  *buffer_ = TaskBuffer::Load((ckpt / "buffer.safetensors").string());
+  goal_id_ = buffer_->AddGoal(goal_);
+  const int round = state.at("round").get<int>();
+  for (const auto& [k, v] : state.at("rewards_per_subgoal").items()) per_subgoal_[k] = v.get<int64_t>();
+  // Keep the metrics rows up to the checkpoint's round; later ones belong to a lost round.
+  std::stringstream lines(fs::exists(metrics) ? ReadFile(metrics) : "");
+  std::string line, kept = MetricsCsvHeader() + "\n";
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    if (line.empty()) continue;
+    RoundMetrics m;
+    try {
+      m = ParseRow(line, metrics.string());
+    } catch (const Error&) {
+      break;  // a row cut short by the kill
+    }
+    if (m.round > round) break;
+    history_.push_back(m);
+    kept += line + "\n";
+  }
+  if (history_.empty() || history_.back().round != round) {
+    throw Error(metrics.string() + " lacks the row of round " + std::to_string(round) +
+                " that the checkpoint " + ckpt.string() + " holds; the run directory is corrupt");
+  }
+  WriteFileAtomically(metrics, kept);
+  totals_ = history_.back();
+  started_ = true;
+}
+
+}  // namespace lcagent::agent

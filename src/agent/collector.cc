@@ -1,0 +1,133 @@
+#include "agent/collector.h"
+
+#include <chrono>
+#include <cstring>
+#include <mutex>
+
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/rng.h"
+#include "env/annotator.h"
+#include "vlm/detector.h"
+
+namespace lcagent::agent {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+}  // namespace
+
+CollectStats& CollectStats::operator+=(const CollectStats& o) {
+  env_steps += o.env_steps;
+  wall_s += o.wall_s;
+  env_s += o.env_s;
+  policy_s += o.policy_s;
+  render_s += o.render_s;
+  embed_s += o.embed_s;
+  return *this;
+}
+
+struct ThreadCollector::Worker {
+  std::unique_ptr<StackEnv> env;
+  std::unique_ptr<Renderer> renderer;  // created on first use (only embedding requests render)
+  std::vector<uint8_t> views;          // rendered views of the current episode, [T+1, V, H, W, 3]
+};
+
+ThreadCollector::ThreadCollector(const mjModel* scene, StackEnvConfig env, policy::ActionGrid grid, int actors,
+                                 std::shared_ptr<const vlm::Detector> detector, RenderConfig render)
+    : scene_(scene), env_config_(std::move(env)), grid_(grid), detector_(std::move(detector)),
+      render_config_(std::move(render)) {
+  if (actors < 1) throw Error("the number of actors must be at least 1, got " + std::to_string(actors));
+  if (grid_.half > env_config_.workspace_half + 1e-9) {
+    throw Error("the action grid (half side " + std::to_string(grid_.half) + " m) is larger than the workspace (" +
+                std::to_string(env_config_.workspace_half) + " m)");
+  }
+  for (int a = 0; a < actors; ++a) workers_.push_back(std::make_unique<Worker>());
+}
+
+ThreadCollector::~ThreadCollector() = default;
+
+Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor, const CollectRequest& request,
+                                    int64_t k, CollectStats& stats) {
+  Episode e;
+  e.index = k;
+  e.reset_seed = DeriveSeed(request.stream_seed, static_cast<uint64_t>(k));
+  std::mt19937_64 rng(DeriveSeed(e.reset_seed, 1));
+  const torch::Tensor goal = torch::from_blob(const_cast<float*>(request.goal.data()),
+                                              {static_cast<int64_t>(request.goal.size())}, torch::kFloat32);
+  StackEnv& env = *w.env;
+  env.set_task(request.task);
+  const size_t view_bytes = static_cast<size_t>(render_config_.width) * render_config_.height * 3;
+  const size_t obs_bytes = view_bytes * render_config_.cameras.size();
+  w.views.clear();
+  auto observe = [&] {
+    e.states.push_back(StateVector(env.state()));
+    e.truth.push_back(CaptionLabels(env.state(), env_config_.on_top));
+    if (request.embed) {
+      const auto t0 = Clock::now();
+      const auto images = w.renderer->Render(env.model(), env.data());
+      for (const RgbImage& im : images) w.views.insert(w.views.end(), im.pixels.begin(), im.pixels.end());
+      stats.render_s += Seconds(t0);
+    }
+  };
+  auto t0 = Clock::now();
+  env.Reset(e.reset_seed);
+  stats.env_s += Seconds(t0);
+  observe();
+  while (!env.done()) {
+    t0 = Clock::now();
+    const int cell = actor.Act(goal, e.states.back(), request.act, rng);
+    stats.policy_s += Seconds(t0);
+    const auto xy = grid_.CenterOf(cell);
+    t0 = Clock::now();
+    const StepResult r = env.Step(Action{xy[0], xy[1]});
+    stats.env_s += Seconds(t0);
+    ++stats.env_steps;
+    e.cells.push_back(cell);
+    if (r.solved && e.reward_step == 0) e.reward_step = env.steps();
+    observe();
+  }
+  if (request.embed) {
+    t0 = Clock::now();
+    const int64_t obs = static_cast<int64_t>(e.states.size());
+    const torch::Tensor views = torch::from_blob(w.views.data(),
+                                                 {obs, static_cast<int64_t>(render_config_.cameras.size()),
+                                                  render_config_.height, render_config_.width, 3},
+                                                 torch::kUInt8);
+    const torch::Tensor emb = detector_->Embed(views).contiguous();
+    e.embed_dim = static_cast<int>(emb.size(1));
+    e.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
+    stats.embed_s += Seconds(t0);
+    (void)obs_bytes;
+  }
+  return e;
+}
+
+std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, const CollectRequest& request) {
+  if (request.embed && !detector_) throw Error("this collector has no VLM, so it cannot embed observations");
+  if (request.episodes < 0) throw Error("a negative number of episodes was requested");
+  const auto start = Clock::now();
+  std::vector<Episode> episodes(request.episodes);
+  std::vector<CollectStats> per_actor(workers_.size());
+  std::atomic<int64_t> next{0};
+  RunParallel(actors(), [&](int a, const std::atomic<bool>& failed) {
+    torch::set_num_threads(1);  // actors share the cores; no intra-op threads inside an actor
+    Worker& w = *workers_[a];
+    if (!w.env) w.env = std::make_unique<StackEnv>(scene_, env_config_, request.task);
+    if (request.embed && !w.renderer) w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
+    for (int64_t i = next++; i < request.episodes && !failed; i = next++) {
+      episodes[i] = RunEpisode(w, actor, request, request.first_episode + i, per_actor[a]);
+    }
+    if (w.renderer) w.renderer->Release();  // the next Collect runs on new threads
+  });
+  stats_ = CollectStats{};
+  for (const auto& s : per_actor) stats_ += s;
+  stats_.wall_s = Seconds(start);
+  return episodes;
+}
+
+}  // namespace lcagent::agent

@@ -1,0 +1,118 @@
+#include "agent/task_buffer.h"
+
+#include <cstring>
+#include <map>
+
+#include "core/error.h"
+#include "nn/tensor_file.h"
+
+namespace lcagent::agent {
+
+TaskBuffer::TaskBuffer(int goal_dim) : goal_dim_(goal_dim) {
+  if (goal_dim <= 0) throw Error("TaskBuffer: goal_dim must be positive, got " + std::to_string(goal_dim));
+}
+
+int TaskBuffer::AddGoal(const std::vector<float>& embedding) {
+  if (static_cast<int>(embedding.size()) != goal_dim_) {
+    throw Error("TaskBuffer: a goal embedding of " + std::to_string(embedding.size()) + " floats, the buffer holds " +
+                std::to_string(goal_dim_) + "-d goals");
+  }
+  for (size_t i = 0; i < goal_table_.size(); ++i) {
+    if (goal_table_[i] == embedding) return static_cast<int>(i);
+  }
+  goal_table_.push_back(embedding);
+  return static_cast<int>(goal_table_.size()) - 1;
+}
+
+void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal) {
+  if (goal < 0 || goal >= goals()) throw Error("TaskBuffer: unknown goal id " + std::to_string(goal));
+  if (length < 0 || length > episode.actions()) {
+    throw Error("TaskBuffer: prefix of " + std::to_string(length) + " samples from an episode of " +
+                std::to_string(episode.actions()) + " actions");
+  }
+  for (int t = 0; t < length; ++t) {
+    states_.push_back(episode.states[t]);
+    cells_.push_back(episode.cells[t]);
+    goal_ids_.push_back(goal);
+  }
+  ++prefixes_;
+}
+
+BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng) const {
+  if (cells_.empty()) throw Error("TaskBuffer: cannot sample from an empty buffer");
+  std::uniform_int_distribution<int64_t> pick(0, size() - 1);
+  BcBatch b;
+  b.goals = torch::empty({batch, goal_dim_});
+  b.states = torch::empty({batch, kStateSize});
+  b.cells = torch::empty({batch}, torch::kInt64);
+  float* g = b.goals.data_ptr<float>();
+  float* s = b.states.data_ptr<float>();
+  int64_t* c = b.cells.data_ptr<int64_t>();
+  for (int i = 0; i < batch; ++i) {
+    const int64_t k = pick(rng);
+    std::memcpy(g + i * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
+    std::memcpy(s + i * kStateSize, states_[k].data(), kStateSize * sizeof(float));
+    c[i] = cells_[k];
+  }
+  return b;
+}
+
+void TaskBuffer::Save(const std::string& path) const {
+  const int64_t n = size();
+  const int64_t goal_rows = static_cast<int64_t>(goal_table_.size());
+  torch::Tensor table = torch::zeros({goal_rows, static_cast<int64_t>(goal_dim_)});
+  for (int64_t i = 0; i < goal_rows; ++i) {
+    std::memcpy(table.data_ptr<float>() + i * goal_dim_, goal_table_[i].data(), goal_dim_ * sizeof(float));
+  }
+  torch::Tensor states = torch::empty({n, kStateSize});
+  if (n) std::memcpy(states.data_ptr<float>(), states_.data(), n * kStateSize * sizeof(float));
+  torch::Tensor cells = torch::empty({n}, torch::kInt32);
+  torch::Tensor ids = torch::empty({n}, torch::kInt32);
+  if (n) {
+    std::memcpy(cells.data_ptr<int32_t>(), cells_.data(), n * sizeof(int32_t));
+    std::memcpy(ids.data_ptr<int32_t>(), goal_ids_.data(), n * sizeof(int32_t));
+  }
+  SaveTensorFile(path, {{"goal_table", table}, {"states", states}, {"cells", cells}, {"goal_ids", ids}},
+                 {{"format", "lcagent-task-buffer"}, {"prefixes", std::to_string(prefixes_)}});
+}
+
+TaskBuffer TaskBuffer::Load(const std::string& path) {
+  std::map<std::string, std::string> meta;
+  const TensorMap t = LoadTensorFile(path, &meta);
+  auto need = [&](const std::string& name, torch::ScalarType type, int64_t dim) -> const torch::Tensor& {
+    auto it = t.find(name);
+    if (it == t.end()) throw Error(path + ": not a task buffer (tensor '" + name + "' missing)");
+    if (it->second.scalar_type() != type || it->second.dim() != dim) {
+      throw Error(path + ": tensor '" + name + "' has the wrong dtype or rank");
+    }
+    return it->second;
+  };
+  const torch::Tensor& goals = need("goal_table", torch::kFloat32, 2);
+  const torch::Tensor& states = need("states", torch::kFloat32, 2);
+  const torch::Tensor& cells = need("cells", torch::kInt32, 1);
+  const torch::Tensor& ids = need("goal_ids", torch::kInt32, 1);
+  const int64_t n = cells.size(0);
+  if (states.size(0) != n || states.size(1) != kStateSize || ids.size(0) != n || goals.size(1) <= 0) {
+    throw Error(path + ": task buffer tensors disagree in length (states " + std::to_string(states.size(0)) +
+                ", cells " + std::to_string(n) + ", goal ids " + std::to_string(ids.size(0)) + ")");
+  }
+  TaskBuffer b(static_cast<int>(goals.size(1)));
+  for (int64_t i = 0; i < goals.size(0); ++i) {
+    const float* row = goals.data_ptr<float>() + i * b.goal_dim_;
+    b.goal_table_.emplace_back(row, row + b.goal_dim_);
+  }
+  b.states_.resize(n);
+  if (n) std::memcpy(b.states_.data(), states.data_ptr<float>(), n * kStateSize * sizeof(float));
+  b.cells_.assign(cells.data_ptr<int32_t>(), cells.data_ptr<int32_t>() + n);
+  b.goal_ids_.assign(ids.data_ptr<int32_t>(), ids.data_ptr<int32_t>() + n);
+  for (int64_t i = 0; i < n; ++i) {
+    if (b.goal_ids_[i] < 0 || b.goal_ids_[i] >= b.goals() || b.cells_[i] < 0) {
+      throw Error(path + ": sample " + std::to_string(i) + " has an invalid goal id or cell");
+    }
+  }
+  auto it = meta.find("prefixes");
+  b.prefixes_ = it == meta.end() ? 0 : std::stoll(it->second);
+  return b;
+}
+
+}  // namespace lcagent::agent

@@ -1,0 +1,60 @@
+// The task buffer: behavioural-cloning samples from rewarded episode prefixes (paper: the
+// experience buffer, or "new task buffer" of section 5.2).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <torch/types.h>
+
+#include "agent/episode.h"
+
+namespace lcagent::agent {
+
+// A minibatch for BcTrainer::Step.
+struct BcBatch {
+  torch::Tensor goals;   // float [B, goal_dim]
+  torch::Tensor states;  // float [B, kStateSize]
+  torch::Tensor cells;   // int64 [B]
+};
+
+// (goal, state, action-cell) samples; goals are rows of a small table (one per task or sub-goal).
+class TaskBuffer {
+ public:
+  explicit TaskBuffer(int goal_dim);
+
+  // Adds a goal embedding row (or finds an identical one) and returns its id.
+  int AddGoal(const std::vector<float>& embedding);
+  // Appends the first `length` samples (s_t, a_t), t < length, of an episode, conditioned on `goal`.
+  void AddPrefix(const Episode& episode, int length, int goal);
+
+  // Samples held.
+  int64_t size() const { return static_cast<int64_t>(cells_.size()); }
+  // Prefixes added.
+  int64_t prefixes() const { return prefixes_; }
+  // Goal embedding size.
+  int goal_dim() const { return goal_dim_; }
+  // Goals in the table.
+  int goals() const { return static_cast<int>(goal_table_.size()); }
+
+  // `batch` samples drawn uniformly with replacement; throws lcagent::Error when empty.
+  BcBatch Sample(int batch, std::mt19937_64& rng) const;
+
+  // Saves to one safetensors file; Load checks every tensor and throws lcagent::Error naming the
+  // file and the problem (truncated file, wrong shapes, an out-of-range goal or cell id).
+  void Save(const std::string& path) const;
+  static TaskBuffer Load(const std::string& path);
+
+ private:
+  int goal_dim_;
+  int64_t prefixes_ = 0;
+  std::vector<std::vector<float>> goal_table_;
+  std::vector<std::array<float, kStateSize>> states_;
+  std::vector<int32_t> cells_;
+  std::vector<int32_t> goal_ids_;
+};
+
+}  // namespace lcagent::agent

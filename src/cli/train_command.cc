@@ -1,0 +1,118 @@
+// `lcagent train`: the Collect & Infer agent on one task, in a run directory (agent/collect_infer.h).
+#include <cmath>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "agent/collect_infer.h"
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/progress.h"
+
+namespace lcagent::cli {
+namespace {
+
+std::string Percent(double v) { return std::isnan(v) ? "-" : fmt::format("{:.0f}%", 100 * v); }
+
+nlohmann::json RowJson(const agent::RoundMetrics& m) {
+  auto f = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"round", m.round}, {"env_steps", m.env_steps}, {"episodes", m.episodes},
+          {"buffer_samples", m.buffer_samples}, {"env_rewards", m.env_rewards},
+          {"subgoal_rewards", m.subgoal_rewards}, {"reward_precision", f(m.reward_precision)},
+          {"eval_success", f(m.eval_success)}, {"wall_s", m.wall_s}};
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
+  struct Options {
+    agent::AgentConfig config;
+    std::string rewards = "vlm";
+    std::string out, resume;
+    int64_t steps = 0;
+    bool quiet = false;
+  };
+  auto opt = std::make_shared<Options>();
+  agent::AgentConfig& c = opt->config;
+  c.task = "Stack the red object on the blue object";
+  CLI::App* sub = app.add_subcommand(
+      "train", "Train the language-conditioned policy with Collect & Infer (VLM sub-goal rewards or a baseline)");
+  sub->add_option("--task", c.task, "Instruction, in the paper's wording")->capture_default_str();
+  sub->add_option("--rewards", opt->rewards, "vlm (ours), env (env reward only: the baseline) or oracle (annotator)")
+      ->capture_default_str();
+  sub->add_option("--steps", opt->steps, "Training env-step budget (default 20000; with --resume: the new budget)");
+  sub->add_option("--actors", c.actors, "Actor threads")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--episodes-per-round", c.episodes_per_round, "Episodes collected between BC phases (paper: 1000)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--bc-steps", c.bc_steps, "BC minibatch steps per round")->capture_default_str();
+  sub->add_option("--batch", c.bc.batch_size, "BC minibatch size")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--lr", c.bc.learning_rate, "BC Adam learning rate")->capture_default_str();
+  sub->add_option("--epsilon", c.act.epsilon, "Exploration: share of uniform random actions")->capture_default_str();
+  sub->add_option("--temperature", c.act.temperature, "Exploration: softmax temperature")->capture_default_str();
+  sub->add_option("--grid", c.policy.grid, "K of the K x K action grid")->capture_default_str();
+  sub->add_option("--eval-episodes", c.eval_episodes, "Greedy evaluation episodes per round (fixed seeds)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")
+      ->capture_default_str();
+  sub->add_option("--vlm", c.vlm_dir, "VLM model directory (default: the embedded assets/models/vlm)");
+  sub->add_option("--planner", c.planner.backend, "Planner backend: template, t5 or http")->capture_default_str();
+  sub->add_option("--planner-model", c.planner.model_dir, "t5: model directory");
+  sub->add_option("--seed", c.seed, "Seed of the run")->capture_default_str();
+  sub->add_option("--out", opt->out, "Run directory to create (must not exist)");
+  sub->add_option("--resume", opt->resume, "Continue the run in this directory from its last checkpoint");
+  sub->add_flag("--quiet", opt->quiet, "No progress line");
+  AddJsonFlag(*sub, global);
+  sub->callback([opt, &global] {
+    if (opt->out.empty() == opt->resume.empty()) {
+      throw Error("give exactly one of --out RUN (a new run) or --resume RUN (continue one)");
+    }
+    std::unique_ptr<agent::CollectInferRun> run;
+    if (!opt->resume.empty()) {
+      run = agent::CollectInferRun::Resume(opt->resume, opt->steps);
+    } else {
+      opt->config.rewards = agent::ParseRewardSource(opt->rewards);
+      if (opt->steps > 0) opt->config.max_env_steps = opt->steps;
+      run = agent::CollectInferRun::Create(opt->config, opt->out);
+    }
+    const agent::AgentConfig& cfg = run->config();
+    std::string plan;
+    for (const auto& s : run->subgoals().captions) plan += "\n  - " + CaptionText(s);
+    std::fprintf(stderr, "train: %s | rewards %s | seed %llu | %d actors | run %s\nsub-goals:%s\n", cfg.task.c_str(),
+                 agent::RewardSourceName(cfg.rewards).c_str(), static_cast<unsigned long long>(cfg.seed), cfg.actors,
+                 run->dir().c_str(), plan.c_str());
+    ProgressLine progress("train", !opt->quiet);
+    while (!run->Finished()) {
+      const agent::RoundMetrics m = run->Step();
+      progress.Update(fmt::format("round {} | {} env steps | buffer {} | env rewards {} | sub-goal rewards {} "
+                                  "(precision {}) | success {} | {:.0f} steps/s",
+                                  m.round, m.env_steps, m.buffer_samples, m.env_rewards, m.subgoal_rewards,
+                                  Percent(m.reward_precision), Percent(m.eval_success), m.steps_per_s),
+                      true);
+    }
+    const agent::RoundMetrics& last = run->history().back();
+    progress.Finish(fmt::format("done: round {}, {} env steps, success {}", last.round, last.env_steps,
+                                Percent(last.eval_success)));
+    double best = 0;
+    int64_t steps_to_target = -1;
+    for (const auto& m : run->history()) {
+      best = std::max(best, m.eval_success);
+      if (steps_to_target < 0 && cfg.target_success > 0 && m.eval_success >= cfg.target_success) {
+        steps_to_target = m.env_steps;
+      }
+    }
+    nlohmann::json per = nlohmann::json::object();
+    for (const auto& [k, v] : run->rewards_per_subgoal()) per[k] = v;
+    const nlohmann::json j = {{"run", run->dir()}, {"task", cfg.task}, {"rewards", agent::RewardSourceName(cfg.rewards)},
+                              {"seed", cfg.seed}, {"final", RowJson(last)}, {"best_success", best},
+                              {"steps_to_target", steps_to_target}, {"rewards_per_subgoal", per},
+                              {"session_seconds", run->session_seconds()}};
+    PrintResult(global, j,
+                fmt::format("train: {} env steps, greedy success {} (best {}), {} env rewards, {} sub-goal rewards; "
+                            "metrics in {}/metrics.csv\n",
+                            last.env_steps, Percent(last.eval_success), Percent(best), last.env_rewards,
+                            last.subgoal_rewards, run->dir()));
+  });
+}
+
+}  // namespace lcagent::cli

@@ -1,0 +1,176 @@
+#include "agent/collect_infer.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+namespace lcagent::agent {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CollectInferTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            ("lcagent_agent_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+             std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  static AgentConfig GraspConfig() {
+    AgentConfig c;
+    c.task = "Grasp the red object";
+    c.rewards = RewardSource::kOracle;
+    c.seed = 3;
+    c.actors = 2;
+    c.episodes_per_round = 100;
+    c.bc_steps = 40;
+    c.eval_episodes = 50;
+    c.max_env_steps = 3000;
+    return c;
+  }
+
+  static std::string ReadAll(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+
+  // metrics.csv without the timing columns (the last five), which differ between runs.
+  static std::vector<std::string> CurveRows(const fs::path& run) {
+    std::stringstream s(ReadAll(run / "metrics.csv"));
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(s, line);) {
+      for (int i = 0; i < 5; ++i) line = line.substr(0, line.rfind(','));
+      rows.push_back(line);
+    }
+    return rows;
+  }
+
+  fs::path root_;
+};
+
+TEST_F(CollectInferTest, LearnsToGraspFromOracleSubgoalRewards) {
+  auto run = CollectInferRun::Create(GraspConfig(), (root_ / "run").string());
+  while (!run->Finished()) run->Step();
+  const auto& h = run->history();
+  ASSERT_GE(h.size(), 3u);
+  EXPECT_EQ(h.front().round, 0);
+  EXPECT_EQ(h.front().env_steps, 0);
+  EXPECT_GT(h.back().buffer_samples, 0);
+  EXPECT_GE(h.back().eval_success, 0.7) << "greedy grasp success after " << h.back().env_steps << " env steps";
+  EXPECT_GT(h.back().eval_success, h.front().eval_success + 0.4);
+  EXPECT_DOUBLE_EQ(h.back().reward_precision, 1.0);  // the annotator never lies
+  // Files a run leaves.
+  for (const char* f : {"config.json", "plan.json", "metrics.csv", "policy.safetensors", "checkpoints/LATEST"}) {
+    EXPECT_TRUE(fs::exists(root_ / "run" / f)) << f;
+  }
+  EXPECT_EQ(CurveRows(root_ / "run").size(), h.size() + 1);
+}
+
+TEST_F(CollectInferTest, SameSeedSameCurveAndResumeContinuesIt) {
+  AgentConfig c = GraspConfig();
+  c.max_env_steps = 2000;
+  c.eval_episodes = 20;
+  {
+    auto straight = CollectInferRun::Create(c, (root_ / "straight").string());
+    while (!straight->Finished()) straight->Step();
+  }
+  {
+    auto first = CollectInferRun::Create(c, (root_ / "split").string());
+    first->Step();
+    first->Step();
+  }
+  auto resumed = CollectInferRun::Resume((root_ / "split").string());
+  EXPECT_EQ(resumed->history().size(), 2u);
+  while (!resumed->Finished()) resumed->Step();
+  EXPECT_EQ(CurveRows(root_ / "straight"), CurveRows(root_ / "split"));
+}
+
+TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
+  AgentConfig c = GraspConfig();
+  c.eval_episodes = 10;
+  {
+    auto run = CollectInferRun::Create(c, (root_ / "run").string());
+    run->Step();
+    run->Step();
+  }
+  // A kill after the row of round 2 was appended but before its checkpoint: fake the row.
+  {
+    std::ofstream f(root_ / "run" / "metrics.csv", std::ios::app);
+    f << "2,1000,200,5,5,1,1,1,0,1,0.5,1,0.1,0.1,0.1,0.1,9\n3,12";
+  }
+  auto resumed = CollectInferRun::Resume((root_ / "run").string());
+  EXPECT_EQ(resumed->history().size(), 2u);
+  EXPECT_EQ(CurveRows(root_ / "run").size(), 3u);
+  const RoundMetrics m = resumed->Step();
+  EXPECT_EQ(m.round, 2);
+}
+
+TEST_F(CollectInferTest, RefusesAnExistingRunDirectoryWithoutTouchingIt) {
+  fs::create_directories(root_ / "run");
+  std::ofstream(root_ / "run" / "notes.txt") << "keep me";
+  try {
+    CollectInferRun::Create(GraspConfig(), (root_ / "run").string());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(ReadAll(root_ / "run" / "notes.txt"), "keep me");
+}
+
+TEST_F(CollectInferTest, RefusedTaskAndMismatchedVlmLeaveNoDirectory) {
+  AgentConfig c = GraspConfig();
+  c.task = "Juggle the red object";
+  EXPECT_THROW(CollectInferRun::Create(c, (root_ / "a").string()), Error);
+  EXPECT_FALSE(fs::exists(root_ / "a"));
+  c = GraspConfig();
+  c.vlm_dir = (root_ / "no_such_vlm").string();
+  try {
+    CollectInferRun::Create(c, (root_ / "b").string());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--vlm"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(root_ / "b"));
+  c = GraspConfig();
+  c.policy.goal_dim = 64;  // the VLM embeds into 128
+  EXPECT_THROW(CollectInferRun::Create(c, (root_ / "c").string()), Error);
+}
+
+TEST_F(CollectInferTest, ResumeOfSomethingElseIsAClearError) {
+  EXPECT_THROW(CollectInferRun::Resume((root_ / "nothing").string()), Error);
+  fs::create_directories(root_ / "bad");
+  std::ofstream(root_ / "bad" / "config.json") << "{\"task\": \"Grasp the red object\", \"colour\": 1}";
+  try {
+    CollectInferRun::Resume((root_ / "bad").string());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("colour"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AgentConfigJson, RoundTripsAndRejectsUnknownKeys) {
+  AgentConfig c;
+  c.task = "Stack all three objects";
+  c.rewards = RewardSource::kEnv;
+  c.seed = 77;
+  c.act.epsilon = 0.25;
+  c.env.horizon = 12;
+  const AgentConfig back = AgentConfigFromJson(AgentConfigToJson(c), "test");
+  EXPECT_EQ(AgentConfigToJson(back), AgentConfigToJson(c));
+  auto j = AgentConfigToJson(c);
+  j["env"]["horizn"] = 3;
+  EXPECT_THROW(AgentConfigFromJson(j, "test"), Error);
+}
+
+}  // namespace
+}  // namespace lcagent::agent

@@ -1,0 +1,71 @@
+#include "agent/task_buffer.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+namespace lcagent::agent {
+namespace {
+
+Episode ThreeSteps() {
+  Episode e;
+  for (int t = 0; t <= 3; ++t) {
+    std::array<float, kStateSize> s{};
+    s[0] = static_cast<float>(t);
+    e.states.push_back(s);
+    e.truth.push_back({});
+  }
+  e.cells = {10, 11, 12};
+  return e;
+}
+
+TEST(TaskBuffer, PrefixesSamplingAndRoundTrip) {
+  TaskBuffer b(2);
+  const int g = b.AddGoal({0.6f, 0.8f});
+  EXPECT_EQ(b.AddGoal({0.6f, 0.8f}), g);
+  b.AddPrefix(ThreeSteps(), 2, g);
+  b.AddPrefix(ThreeSteps(), 3, g);
+  EXPECT_EQ(b.size(), 5);
+  EXPECT_EQ(b.prefixes(), 2);
+  std::mt19937_64 rng(1);
+  const BcBatch batch = b.Sample(64, rng);
+  ASSERT_EQ(batch.cells.size(0), 64);
+  for (int i = 0; i < 64; ++i) {
+    const int64_t cell = batch.cells[i].item<int64_t>();
+    EXPECT_EQ(batch.states[i][0].item<float>(), static_cast<float>(cell - 10));  // state and action stay paired
+    EXPECT_FLOAT_EQ(batch.goals[i][1].item<float>(), 0.8f);
+  }
+  const auto path = std::filesystem::temp_directory_path() / ("buffer_" + std::to_string(::getpid()) + ".safetensors");
+  b.Save(path.string());
+  const TaskBuffer back = TaskBuffer::Load(path.string());
+  EXPECT_EQ(back.size(), 5);
+  EXPECT_EQ(back.prefixes(), 2);
+  std::mt19937_64 r1(9), r2(9);
+  EXPECT_TRUE(torch::equal(b.Sample(16, r1).states, back.Sample(16, r2).states));
+  // A truncated file is an error naming it.
+  const auto size = std::filesystem::file_size(path);
+  std::filesystem::resize_file(path, size - 8);
+  try {
+    TaskBuffer::Load(path.string());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(TaskBuffer, RejectsBadInput) {
+  TaskBuffer b(2);
+  std::mt19937_64 rng(1);
+  EXPECT_THROW(b.Sample(4, rng), Error);
+  EXPECT_THROW(b.AddGoal({1.f}), Error);
+  EXPECT_THROW(b.AddPrefix(ThreeSteps(), 1, 0), Error);  // no goal 0 yet
+  const int g = b.AddGoal({1.f, 0.f});
+  EXPECT_THROW(b.AddPrefix(ThreeSteps(), 4, g), Error);
+}
+
+}  // namespace
+}  // namespace lcagent::agent
