@@ -1,5 +1,5 @@
 // `lcagent vlm-train`: trains the VLM on a `vlm-data` file and saves a model directory.
-#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 
@@ -7,22 +7,21 @@
 #include <torch/torch.h>
 
 #include "cli/commands.h"
+#include "cli/vlm_model_options.h"
 #include "core/error.h"
-#include "vlm/clip_init.h"
-#include "vlm/clip_tokenizer.h"
 #include "vlm/detector.h"
 #include "vlm/trainer.h"
 #include "vlm/vlm_dataset.h"
-#include "vlm/word_tokenizer.h"
 
 namespace lcagent::cli {
 
 void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
-    std::string data, eval, out;
-    std::string init, init_config, tokenizer_file;
+    std::string data, eval, out, resume;
+    VlmModelOptions model;
     int64_t limit = -1;
     int threads = 0;
+    int checkpoint_every = 1;
     vlm::TrainConfig train;
   };
   auto opt = std::make_shared<Options>();
@@ -31,9 +30,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--out", opt->out, "Model directory to write (model.safetensors, config.json, tokenizer)")->required();
   sub->add_option("--eval", opt->eval, "Held-out data (.h5); default: a seeded split of --data");
   sub->add_option("--limit", opt->limit, "Use only the first N samples of --data");
-  sub->add_option("--init", opt->init, "Start from OpenAI CLIP weights (.safetensors, OpenAI names)");
-  sub->add_option("--init-config", opt->init_config, "config.json with the CLIP constructor arguments (with --init)");
-  sub->add_option("--tokenizer-file", opt->tokenizer_file, "bpe_simple_vocab_16e6.txt.gz (with --init)");
+  opt->model.Add(*sub);
   sub->add_option("--epochs", opt->train.epochs, "Passes over the data")->capture_default_str();
   sub->add_option("--batch", opt->train.batch_size, "Images per step")->capture_default_str();
   sub->add_option("--lr", opt->train.learning_rate, "Adam learning rate")->capture_default_str();
@@ -44,6 +41,14 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--seed", opt->train.seed, "Seed of the weights, the split and the shuffling")->capture_default_str();
   sub->add_option("--threads", opt->threads, "Torch intra-op threads (0: libtorch default)")->capture_default_str();
+  sub->add_option("--checkpoint-every", opt->checkpoint_every,
+                  "Save OUT/checkpoint/ (weights, Adam, RNG, epoch) after every k-th epoch and the last; 0: never")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--resume", opt->resume,
+                  "Continue an interrupted run from its checkpoint (its --out directory or the checkpoint directory); "
+                  "same data, options and --threads give the weights of an uninterrupted run");
+  sub->add_option("--stop-after", opt->train.stop_after_epoch,
+                  "Stop after this epoch (checkpointed; continue later with --resume)")->check(CLI::PositiveNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     if (opt->threads > 0) torch::set_num_threads(opt->threads);
@@ -51,33 +56,17 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
     std::unique_ptr<vlm::VlmDataset> eval;
     if (!opt->eval.empty()) eval = std::make_unique<vlm::VlmDataset>(vlm::LoadVlmDataset(opt->eval));
     torch::manual_seed(opt->train.seed);
-    std::shared_ptr<const vlm::Tokenizer> tok;
-    vlm::ClipModel model{nullptr};
-    if (opt->init.empty()) {
-      auto word = std::make_shared<vlm::WordTokenizer>(vlm::WordTokenizer::FromTexts(data.captions));
-      vlm::ClipConfig c;
-      c.num_views = static_cast<int>(data.images.size(1));
-      c.image_resolution = static_cast<int>(data.images.size(2));
-      c.vocab_size = static_cast<int>(word->VocabSize());
-      c.eot_id = word->EotId();
-      c.gamma = opt->train.gamma;
-      model = vlm::ClipModel(c);
-      tok = word;
-    } else {
-      if (opt->init_config.empty() || opt->tokenizer_file.empty()) {
-        throw Error("--init needs --init-config (the CLIP config.json) and --tokenizer-file (bpe_simple_vocab_16e6.txt.gz)");
-      }
-      std::ifstream in(opt->init_config);
-      if (!in) throw Error("cannot open --init-config '" + opt->init_config + "'");
-      vlm::ClipConfig c = vlm::ClipConfigFromJson(nlohmann::json::parse(in), opt->init_config);
-      c.num_views = static_cast<int>(data.images.size(1));
-      c.image_resolution = static_cast<int>(data.images.size(2));
-      c.gamma = opt->train.gamma;
-      tok = std::make_shared<vlm::ClipTokenizer>(vlm::ClipTokenizer::Load(opt->tokenizer_file));
-      model = vlm::ClipModel(c);
-      const StateDictLoadReport r = vlm::InitFromClipWeights(model, opt->init);
-      std::fprintf(stderr, "vlm-train: initialised %d tensors from %s\n", r.loaded, opt->init.c_str());
+    if (!opt->resume.empty()) {
+      const std::string nested = opt->resume + "/checkpoint";
+      opt->train.resume_from = std::filesystem::is_directory(nested) ? nested : opt->resume;
     }
+    if (opt->checkpoint_every > 0) {
+      opt->train.checkpoint_dir = opt->out + "/checkpoint";
+      opt->train.checkpoint_every = opt->checkpoint_every;
+    }
+    const VlmModelChoice built = opt->model.Build(data, opt->train.gamma, /*load_weights=*/opt->resume.empty());
+    vlm::ClipModel model = built.model;
+    const std::shared_ptr<const vlm::Tokenizer> tok = built.tokenizer;
     const vlm::TrainResult r = vlm::TrainVlm(model, *tok, data, eval.get(), opt->train);
     vlm::SaveModelDir(opt->out, model, *tok);
     nlohmann::json per_caption = nlohmann::json::array();
@@ -95,6 +84,9 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
                          {"logit_scale_exp", e.logit_scale_exp}});
     }
     const nlohmann::json j = {{"out", opt->out},
+                              {"epochs", opt->train.epochs},
+                              {"epochs_done", r.epochs_done},
+                              {"resumed_from_epoch", r.resumed_from_epoch},
                               {"train_samples", r.train_samples},
                               {"heldout_samples", r.heldout_samples},
                               {"gamma", opt->train.gamma},
@@ -106,10 +98,10 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
                               {"history", history}};
     std::ofstream(opt->out + "/metrics.json") << j.dump(1) << "\n";
     PrintResult(global, j,
-                fmt::format("vlm-train: {} train / {} held-out samples; held-out precision {:.4f}, recall {:.4f} at "
-                            "gamma {}; model in {}\n",
-                            r.train_samples, r.heldout_samples, r.heldout.Precision(), r.heldout.Recall(),
-                            opt->train.gamma, opt->out));
+                fmt::format("vlm-train: {} train / {} held-out samples, epoch {}/{}; held-out precision {:.4f}, "
+                            "recall {:.4f} at gamma {}; model in {}\n",
+                            r.train_samples, r.heldout_samples, r.epochs_done, opt->train.epochs, r.heldout.Precision(),
+                            r.heldout.Recall(), opt->train.gamma, opt->out));
   });
 }
 

@@ -1,6 +1,7 @@
 // End-to-end tests of the lcagent binary: exit codes, error lines, files written, --json output.
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -122,6 +123,90 @@ TEST(CliVlmTest, DataTrainEvalRoundTrip) {
   EXPECT_EQ(j["observations"].get<int>(), 12);
   EXPECT_EQ(j["tp"].get<int>() + j["fp"].get<int>() + j["fn"].get<int>() + j["tn"].get<int>(), 12 * 9);
   EXPECT_EQ(j["per_caption"].size(), 9u);
+}
+
+}  // namespace
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "";
+  std::string s;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+
+// vlm-train --stop-after + --resume gives the same weights file as one uninterrupted run.
+TEST(CliVlmTest, TrainResumesFromItsCheckpoint) {
+  const std::string dir = TempDir("vlm_resume");
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(RunLcagent("vlm-data --pairs 24 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
+  const std::string train = "vlm-train --data " + dir + "/d.h5 --epochs 2 --threads 1 ";
+  ASSERT_EQ(RunLcagent(train + "--out " + dir + "/full").exit_code, 0);
+  const RunResult half = RunLcagent(train + "--stop-after 1 --out " + dir + "/part --json", "", false);
+  ASSERT_EQ(half.exit_code, 0) << half.out;
+  EXPECT_EQ(nlohmann::json::parse(half.out)["epochs_done"].get<int>(), 1);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/part/checkpoint/checkpoint.safetensors"));
+  const RunResult rest = RunLcagent(train + "--resume " + dir + "/part --out " + dir + "/part --json", "", false);
+  ASSERT_EQ(rest.exit_code, 0) << rest.out;
+  const auto j = nlohmann::json::parse(rest.out);
+  EXPECT_EQ(j["resumed_from_epoch"].get<int>(), 1);
+  EXPECT_EQ(j["epochs_done"].get<int>(), 2);
+  const std::string a = ReadFile(dir + "/full/model.safetensors"), b = ReadFile(dir + "/part/model.safetensors");
+  EXPECT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "resumed weights differ from the uninterrupted run's";
+  // A checkpoint of other settings is refused with the reason.
+  const RunResult bad = RunLcagent(train + "--lr 0.01 --resume " + dir + "/part --out " + dir + "/x");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.out.find("learning_rate"), std::string::npos) << bad.out;
+}
+
+// A tiny data-size study: CSV columns, one row per size, per-caption rows, the plot, the models,
+// and a --resume that reuses the data and reads the finished sizes back.
+TEST(CliVlmTest, StudyWritesCsvPlotAndModels) {
+  const std::string dir = TempDir("vlm_study");
+  const std::string args = "vlm-study --sizes 40,20 --heldout 40 --min-epochs 1 --min-samples 200 --evals 1 --threads 1 "
+                           "--out " + dir;
+  const RunResult r = RunLcagent(args + " --json", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  EXPECT_EQ(j["rows"][0]["size"].get<int>(), 20);
+  EXPECT_EQ(j["rows"][0]["epochs"].get<int>(), 10);  // ceil(200 / 20)
+  EXPECT_EQ(j["rows"][1]["samples_seen"].get<int>(), 200);
+  const std::string csv = ReadFile(dir + "/study.csv");
+  EXPECT_EQ(csv.rfind("size,epochs,samples_seen,precision,recall,tp,fp,fn,tn,heldout_samples,train_samples_per_s,"
+                      "train_seconds,wall_seconds\n20,10,200,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\n40,5,200,"), std::string::npos) << csv;
+  const std::string per = ReadFile(dir + "/study_per_caption.csv");
+  EXPECT_EQ(std::count(per.begin(), per.end(), '\n'), 1 + 2 * 9) << per;
+  EXPECT_EQ(per.rfind("size,caption,tp,fp,fn,tn,precision,recall\n", 0), 0u);
+  EXPECT_EQ(ReadFile(dir + "/study.png").rfind("\x89PNG", 0), 0u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/model_20/model.safetensors"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/model_40/config.json"));
+  const auto config = nlohmann::json::parse(ReadFile(dir + "/config.json"));
+  EXPECT_EQ(config["seed"].get<int>(), 7);
+  EXPECT_EQ(config["heldout_seed"].get<int>(), 101);
+  // Again with --resume: nothing is rendered or trained, the figures are the same.
+  const RunResult again = RunLcagent(args + " --resume");
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_NE(again.out.find("reusing held-out set"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("reusing training set"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("finished before"), std::string::npos) << again.out;
+  EXPECT_EQ(ReadFile(dir + "/study.csv"), csv);
+}
+
+TEST(CliVlmTest, StudyRejectsBadSizes) {
+  for (const char* sizes : {"20,abc", "0", "20,,40", "20,-5", "1e3"}) {
+    const RunResult r = RunLcagent(std::string("vlm-study --sizes ") + sizes + " --out " + TempDir("vlm_study_bad"));
+    EXPECT_EQ(r.exit_code, 1) << sizes;
+    EXPECT_EQ(r.out.rfind("lcagent vlm-study: error: --sizes: '", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("is not a positive integer"), std::string::npos) << r.out;
+  }
 }
 
 }  // namespace
