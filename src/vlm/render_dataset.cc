@@ -117,7 +117,8 @@ bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::st
     if (attr("captions") != std::optional<std::string>(Join(CaptionTexts(), "\n"))) return fail("different captions");
     for (const auto& [key, want] : VlmDataAttributes(spec)) {
       if (key == "generator") continue;  // a description, not a parameter
-      const std::optional<std::string> have = attr(key);
+      std::optional<std::string> have = attr(key);
+      if (!have && key == "kinds") have = "mix";  // files from before `vlm-data --kind` existed
       if (!have) return fail("no attribute '" + key + "'");
       if (*have != want) return fail(key + " " + *have + ", wanted " + want);
     }

@@ -43,9 +43,9 @@ std::map<std::string, std::string> VlmDataAttributes(const VlmDataSpec& spec);
 VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec);
 
 // Whether `path` holds a complete dataset rendered with `spec`: the format, captions, seed, pairs,
-// scene kinds and scene parameters in its attributes, and `pairs` rows of images and labels. When
-// not, `why` (if given) says what differs ("missing", "seed 7, wanted 8", ...). Never throws for
-// a missing or unreadable file.
+// scene kinds (absent, in files older than `vlm-data --kind`: the mix) and scene parameters in its
+// attributes, and `pairs` rows of images and labels. When not, `why` (if given) says what differs
+// ("missing", "seed 7, wanted 8", ...). Never throws for a missing or unreadable file.
 bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::string* why = nullptr);
 
 }  // namespace lcagent::vlm

@@ -1,0 +1,83 @@
+#include "vlm/render_dataset.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "core/caption.h"
+#include "vlm/vlm_dataset.h"
+
+namespace lcagent::vlm {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Writes `rows` blank samples with the attributes of `spec` (minus `drop`), as vlm-data would.
+std::string WriteLike(const std::string& name, const VlmDataSpec& spec, int64_t rows, const std::string& drop = "") {
+  const std::string path =
+      (std::filesystem::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()) + ".h5")).string();
+  std::vector<std::string> captions;
+  for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
+  std::map<std::string, std::string> attrs = VlmDataAttributes(spec);
+  attrs.erase(drop);
+  VlmDatasetWriter w(path, captions, 2, 8, 8, attrs);
+  w.Append(torch::zeros({rows, 2, 8, 8, 3}, torch::kUInt8), torch::zeros({rows, kNumCaptions}, torch::kUInt8));
+  w.Close();
+  return path;
+}
+
+TEST(RenderDatasetTest, MatchesOnlyTheSameSpec) {
+  VlmDataSpec spec;
+  spec.seed = 7;
+  spec.pairs = 5;
+  const std::string path = WriteLike("match", spec, 5);
+  std::string why;
+  EXPECT_TRUE(VlmDatasetMatches(path, spec, &why)) << why;
+  spec.threads = 4;  // not a property of the data
+  EXPECT_TRUE(VlmDatasetMatches(path, spec, &why)) << why;
+  VlmDataSpec other = spec;
+  other.seed = 8;
+  EXPECT_FALSE(VlmDatasetMatches(path, other, &why));
+  EXPECT_EQ(why, "seed 7, wanted 8");
+  other = spec;
+  other.pairs = 6;
+  EXPECT_FALSE(VlmDatasetMatches(path, other, &why));
+  EXPECT_THAT(why, HasSubstr("pairs 5, wanted 6"));
+  other = spec;
+  other.kind = SceneKind::kRandomPolicy;
+  EXPECT_FALSE(VlmDatasetMatches(path, other, &why));
+  EXPECT_THAT(why, HasSubstr("kinds mix, wanted random_policy"));
+  other = spec;
+  other.env.workspace_half += 0.01;
+  EXPECT_FALSE(VlmDatasetMatches(path, other, &why));
+  EXPECT_THAT(why, HasSubstr("workspace_half"));
+  std::filesystem::remove(path);
+}
+
+TEST(RenderDatasetTest, IncompleteOldOrForeignFiles) {
+  VlmDataSpec spec;
+  spec.pairs = 4;
+  std::string why;
+  // Fewer rows than the attributes promise (an interrupted render).
+  const std::string short_file = WriteLike("short", spec, 3);
+  EXPECT_FALSE(VlmDatasetMatches(short_file, spec, &why));
+  EXPECT_THAT(why, HasSubstr("images has 3 rows, wanted 4"));
+  // Files from before --kind have no "kinds" attribute: they are the mix.
+  const std::string old_file = WriteLike("old", spec, 4, "kinds");
+  EXPECT_TRUE(VlmDatasetMatches(old_file, spec, &why)) << why;
+  EXPECT_FALSE(VlmDatasetMatches(old_file + ".missing", spec, &why));
+  EXPECT_EQ(why, "missing");
+  const std::string text = old_file + ".txt";
+  std::ofstream(text) << "not hdf5";
+  EXPECT_FALSE(VlmDatasetMatches(text, spec, &why));
+  EXPECT_THAT(why, HasSubstr("unreadable"));
+  for (const std::string& p : {short_file, old_file, text}) std::filesystem::remove(p);
+}
+
+}  // namespace
+}  // namespace lcagent::vlm
