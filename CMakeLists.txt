@@ -34,6 +34,8 @@ find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Torch REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# OpenMPI: the actor ranks of `mpirun ... lcagent train` (agent/mpi_collector.h).
+find_package(MPI REQUIRED COMPONENTS C)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
@@ -105,6 +107,9 @@ target_compile_definitions(lcagent_planner PRIVATE
 lcagent_layer(policy TORCH DEPS lcagent_core lcagent_nn)
 get_property(lower_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 lcagent_layer(agent TORCH DEPS ${lower_layers})
+target_link_libraries(lcagent_agent PUBLIC MPI::MPI_C)
+# Only the C API is used: keep OpenMPI's deprecated C++ bindings (MPI::Comm ...) out of mpi.h.
+target_compile_definitions(lcagent_agent PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/collect_infer.h"
+#include "agent/mpi_collector.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -63,17 +64,24 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--resume", opt->resume, "Continue the run in this directory from its last checkpoint");
   sub->add_flag("--quiet", opt->quiet, "No progress line");
   AddJsonFlag(*sub, global);
+  sub->footer("MPI: `mpirun -n 3 lcagent train ...` runs rank 0 as the learner (progress, metrics, checkpoints) and "
+              "ranks 1..2 as actors (--actors threads each); the curve equals a thread run's. As root: "
+              "mpirun --allow-run-as-root --oversubscribe -n 3 ... (README, Commands).");
   sub->callback([opt, &global] {
+    // Under mpirun (agent/mpi_collector.h) rank 0 learns and the other ranks only collect episodes.
+    agent::MpiSession mpi;
+    if (mpi.rank() > 0) return agent::ServeActorRank();
+    const agent::CollectorFactory factory = mpi.size() > 1 ? agent::MpiCollectorFactory() : nullptr;
     if (opt->out.empty() == opt->resume.empty()) {
       throw Error("give exactly one of --out RUN (a new run) or --resume RUN (continue one)");
     }
     std::unique_ptr<agent::CollectInferRun> run;
     if (!opt->resume.empty()) {
-      run = agent::CollectInferRun::Resume(opt->resume, opt->steps);
+      run = agent::CollectInferRun::Resume(opt->resume, opt->steps, factory);
     } else {
       opt->config.rewards = agent::ParseRewardSource(opt->rewards);
       if (opt->steps > 0) opt->config.max_env_steps = opt->steps;
-      run = agent::CollectInferRun::Create(opt->config, opt->out);
+      run = agent::CollectInferRun::Create(opt->config, opt->out, factory);
     }
     const agent::AgentConfig& cfg = run->config();
     std::string plan;
@@ -81,6 +89,7 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
     std::fprintf(stderr, "train: %s | rewards %s | seed %llu | %d actors | run %s\nsub-goals:%s\n", cfg.task.c_str(),
                  agent::RewardSourceName(cfg.rewards).c_str(), static_cast<unsigned long long>(cfg.seed), cfg.actors,
                  run->dir().c_str(), plan.c_str());
+    if (mpi.size() > 1) std::fprintf(stderr, "MPI: %d actor ranks x %d actor threads\n", mpi.size() - 1, cfg.actors);
     ProgressLine progress("train", !opt->quiet);
     while (!run->Finished()) {
       const agent::RoundMetrics m = run->Step();

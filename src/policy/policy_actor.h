@@ -50,6 +50,8 @@ class PolicyActor {
 
   // The snapshot's architecture.
   const PolicyConfig& config() const;
+  // The frozen network (read-only: for shipping the snapshot's weights, e.g. to MPI actor ranks).
+  const PolicyNetImpl& net() const { return *net_; }
 
  private:
   std::shared_ptr<PolicyNetImpl> net_;

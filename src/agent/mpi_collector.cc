@@ -1,0 +1,529 @@
+#include "agent/mpi_collector.h"
+
+#include <mpi.h>  // C API only: CMakeLists.txt sets OMPI_SKIP_MPICXX (no libmpi_cxx)
+
+#include <chrono>
+#include <climits>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "io/safetensors.h"
+#include "nn/state_dict_loader.h"
+#include "nn/tensor_file.h"
+#include "vlm/detector.h"
+
+namespace lcagent::agent {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr int kCommandTag = 5101;  // rank 0 -> actor ranks
+constexpr int kReplyTag = 5102;    // actor ranks -> rank 0
+constexpr uint8_t kConfigMsg = 1, kCollectMsg = 2, kShutdownMsg = 3;
+constexpr uint8_t kReplyOk = 0, kReplyError = 1;
+constexpr uint32_t kRequestMagic = 0x4c435251;  // "LCRQ"
+constexpr uint32_t kStatsMagic = 0x4c435354;    // "LCST"
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+// Appends plain values to a byte buffer.
+class Writer {
+ public:
+  template <typename T>
+  void Put(const T& v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    out.insert(out.end(), p, p + sizeof(T));
+  }
+  void PutBytes(const uint8_t* p, size_t n) {
+    Put<uint64_t>(n);
+    out.insert(out.end(), p, p + n);
+  }
+  void PutBytes(const std::vector<uint8_t>& v) { PutBytes(v.data(), v.size()); }
+  void PutString(const std::string& s) { PutBytes(reinterpret_cast<const uint8_t*>(s.data()), s.size()); }
+  std::vector<uint8_t> out;
+};
+
+// Reads what Writer wrote, checking every length against the message size.
+class Reader {
+ public:
+  Reader(const uint8_t* bytes, size_t size, std::string what) : p_(bytes), size_(size), what_(std::move(what)) {}
+  template <typename T>
+  T Get() {
+    Need(sizeof(T));
+    T v;
+    std::memcpy(&v, p_ + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  // A length-prefixed byte range, as a pointer into the message.
+  std::pair<const uint8_t*, size_t> GetBytes() {
+    const uint64_t n = Get<uint64_t>();
+    Need(n);
+    const uint8_t* at = p_ + pos_;
+    pos_ += n;
+    return {at, static_cast<size_t>(n)};
+  }
+  std::string GetString() {
+    const auto [p, n] = GetBytes();
+    return std::string(reinterpret_cast<const char*>(p), n);
+  }
+  void ExpectEnd() const {
+    if (pos_ != size_) Fail(std::to_string(size_ - pos_) + " trailing bytes");
+  }
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw Error(what_ + " of " + std::to_string(size_) + " bytes is truncated or corrupt: " + what + " at byte " +
+                std::to_string(pos_));
+  }
+
+ private:
+  void Need(uint64_t n) const {
+    if (size_ - pos_ < n) Fail(std::to_string(n) + " bytes do not fit");
+  }
+  const uint8_t* p_;
+  size_t size_;
+  size_t pos_ = 0;
+  std::string what_;
+};
+
+int WorldRank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+int WorldSize() {
+  int s = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &s);
+  return s;
+}
+
+// Waits for the requests without spinning a core: test, and sleep briefly while pending.
+void WaitAll(std::vector<MPI_Request>& requests) {
+  int spins = 0;
+  for (;;) {
+    int done = 0;
+    MPI_Testall(static_cast<int>(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE);
+    if (done) return;
+    if (++spins < 200) {
+      std::this_thread::yield();
+    } else {
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+}
+
+int CheckedCount(size_t n, const char* what) {
+  if (n > static_cast<size_t>(INT_MAX)) {
+    throw Error(std::string("an MPI ") + what + " message of " + std::to_string(n) + " bytes exceeds 2 GiB");
+  }
+  return static_cast<int>(n);
+}
+
+// Sends one message to each destination (messages[i] to dests[i]) and waits for all.
+void SendAll(const std::vector<int>& dests, const std::vector<std::vector<uint8_t>>& messages, int tag) {
+  std::vector<MPI_Request> requests(dests.size());
+  for (size_t i = 0; i < dests.size(); ++i) {
+    MPI_Isend(messages[i].data(), CheckedCount(messages[i].size(), "send"), MPI_BYTE, dests[i], tag,
+              MPI_COMM_WORLD, &requests[i]);
+  }
+  WaitAll(requests);
+}
+
+// Receives the next message with `tag` from `source` (or MPI_ANY_SOURCE), polling between probes.
+std::vector<uint8_t> Receive(int source, int tag, int* from) {
+  MPI_Status status;
+  int flag = 0, spins = 0;
+  for (;;) {
+    MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &status);
+    if (flag) break;
+    if (++spins < 200) {
+      std::this_thread::yield();
+    } else {
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+  int count = 0;
+  MPI_Get_count(&status, MPI_BYTE, &count);
+  std::vector<uint8_t> bytes(static_cast<size_t>(count));
+  MPI_Recv(bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  if (from) *from = status.MPI_SOURCE;
+  return bytes;
+}
+
+// The slice of a request's episodes that actor rank `r` (1-based, of `actors`) runs.
+std::pair<int, int> Slice(int episodes, int r, int actors) {
+  const int64_t lo = int64_t(episodes) * (r - 1) / actors, hi = int64_t(episodes) * r / actors;
+  return {static_cast<int>(lo), static_cast<int>(hi)};
+}
+
+std::vector<uint8_t> Reply(uint8_t status, const CollectStats& stats, const std::vector<uint8_t>& payload) {
+  Writer w;
+  w.Put(status);
+  w.PutBytes(SerializeCollectStats(stats));
+  w.PutBytes(payload);
+  return std::move(w.out);
+}
+
+// What an actor rank holds between requests.
+struct ActorRankState {
+  AgentConfig config;
+  std::unique_ptr<StackEnv> prototype;  // owns the scene the collector's envs copy
+  std::shared_ptr<const vlm::Detector> detector;
+  std::unique_ptr<ThreadCollector> collector;
+  std::unique_ptr<policy::PolicyActor> actor;
+  std::string setup_error;  // why the config could not be set up (reported with the next request)
+
+  void Setup(const std::string& json_text) {
+    collector.reset();
+    actor.reset();
+    detector.reset();
+    prototype.reset();
+    setup_error.clear();
+    try {
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(json_text);
+      } catch (const nlohmann::json::exception& e) {
+        throw Error(std::string("the run config from rank 0 is not valid JSON (") + e.what() + ")");
+      }
+      config = AgentConfigFromJson(j, "the run config from rank 0");
+      prototype = std::make_unique<StackEnv>(config.env, ParseTask(config.task));
+      if (NeedsImages(config.rewards)) {
+        const std::string dir = ResolvedVlmDir(config);
+        try {
+          detector = std::make_shared<const vlm::Detector>(vlm::Detector::Load(dir));
+        } catch (const Error& e) {
+          throw Error("cannot load the VLM from " + dir + ": " + e.what() +
+                      " (every machine of the job needs the VLM directory at the same path)");
+        }
+      }
+      const policy::ActionGrid grid{config.policy.grid, config.env.workspace_half};
+      collector = std::make_unique<ThreadCollector>(prototype->model(), config.env, grid, config.actors, detector);
+    } catch (const std::exception& e) {
+      collector.reset();
+      setup_error = e.what();
+    }
+  }
+
+  // Runs one collect message (sub-request + optional weights) and returns the reply.
+  std::vector<uint8_t> Collect(Reader& r) {
+    try {
+      const auto [req_bytes, req_size] = r.GetBytes();
+      const auto [w_bytes, w_size] = r.GetBytes();
+      r.ExpectEnd();
+      if (!setup_error.empty()) throw Error(setup_error);
+      if (!collector) throw Error("a collect request came before the run config");
+      const CollectRequest request = DeserializeCollectRequest(req_bytes, req_size);
+      if (w_size > 0) {
+        actor.reset();
+        actor = PolicyActorFromWeights(w_bytes, w_size);
+      }
+      if (!actor) throw Error("a collect request without weights came before any weights");
+      const std::vector<Episode> episodes = collector->Collect(*actor, request);
+      return Reply(kReplyOk, collector->last_stats(), SerializeEpisodes(episodes));
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      return Reply(kReplyError, CollectStats{}, std::vector<uint8_t>(what.begin(), what.end()));
+    }
+  }
+};
+
+}  // namespace
+
+// ---- MpiSession ----
+
+bool MpiSession::LaunchedByMpirun() {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"}) {
+    if (std::getenv(var)) return true;
+  }
+  return false;
+}
+
+MpiSession::MpiSession() : uncaught_(std::uncaught_exceptions()) {
+  if (!LaunchedByMpirun()) return;
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) {
+    int provided = 0;
+    // Only the main thread calls MPI (actor threads never do).
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  }
+  active_ = true;
+  rank_ = WorldRank();
+  size_ = WorldSize();
+}
+
+MpiSession::~MpiSession() {
+  if (!active_) return;
+  if (std::uncaught_exceptions() > uncaught_ && size_ > 1) {
+    // The command failed: main prints the error on the way out, then this aborts every rank (the
+    // others may be waiting for a message that will never come).
+    std::atexit([] { MPI_Abort(MPI_COMM_WORLD, 1); });
+    return;
+  }
+  MPI_Finalize();
+}
+
+// ---- wire formats ----
+
+std::vector<uint8_t> SerializeCollectRequest(const CollectRequest& q) {
+  Writer w;
+  w.Put(kRequestMagic);
+  w.Put<int32_t>(static_cast<int32_t>(q.task.kind));
+  w.Put<int32_t>(static_cast<int32_t>(q.task.grasp));
+  w.Put<uint64_t>(q.task.steps.size());
+  for (const StackStep& s : q.task.steps) {
+    w.Put<int32_t>(static_cast<int32_t>(s.object));
+    w.Put<int32_t>(static_cast<int32_t>(s.support));
+  }
+  w.PutBytes(reinterpret_cast<const uint8_t*>(q.goal.data()), q.goal.size() * sizeof(float));
+  w.Put<double>(q.act.temperature);
+  w.Put<double>(q.act.epsilon);
+  w.Put<uint8_t>(q.act.greedy);
+  w.Put<uint64_t>(q.stream_seed);
+  w.Put<int64_t>(q.first_episode);
+  w.Put<int32_t>(q.episodes);
+  w.Put<uint8_t>(q.embed);
+  return std::move(w.out);
+}
+
+CollectRequest DeserializeCollectRequest(const uint8_t* bytes, size_t size) {
+  Reader r(bytes, size, "collect request");
+  if (r.Get<uint32_t>() != kRequestMagic) r.Fail("bad magic");
+  CollectRequest q;
+  auto color = [&](int32_t v) {
+    if (v < 0 || v >= kNumColors) r.Fail("colour " + std::to_string(v));
+    return static_cast<Color>(v);
+  };
+  const int32_t kind = r.Get<int32_t>();
+  if (kind < 0 || kind > static_cast<int32_t>(TaskKind::kSequence)) r.Fail("task kind " + std::to_string(kind));
+  q.task.kind = static_cast<TaskKind>(kind);
+  q.task.grasp = color(r.Get<int32_t>());
+  const uint64_t steps = r.Get<uint64_t>();
+  if (steps > size) r.Fail(std::to_string(steps) + " task steps");
+  for (uint64_t i = 0; i < steps; ++i) {
+    StackStep s;
+    s.object = color(r.Get<int32_t>());
+    s.support = color(r.Get<int32_t>());
+    q.task.steps.push_back(s);
+  }
+  const auto [goal, goal_bytes] = r.GetBytes();
+  if (goal_bytes % sizeof(float)) r.Fail("a goal of " + std::to_string(goal_bytes) + " bytes");
+  q.goal.resize(goal_bytes / sizeof(float));
+  if (goal_bytes) std::memcpy(q.goal.data(), goal, goal_bytes);
+  q.act.temperature = r.Get<double>();
+  q.act.epsilon = r.Get<double>();
+  q.act.greedy = r.Get<uint8_t>() != 0;
+  q.stream_seed = r.Get<uint64_t>();
+  q.first_episode = r.Get<int64_t>();
+  q.episodes = r.Get<int32_t>();
+  q.embed = r.Get<uint8_t>() != 0;
+  r.ExpectEnd();
+  return q;
+}
+
+std::vector<uint8_t> SerializePolicyWeights(const policy::PolicyActor& actor) {
+  const auto named = NamedStateTensors(actor.net());
+  std::vector<torch::Tensor> keep;  // contiguous CPU copies, alive until serialised
+  std::vector<TensorToWrite> tensors;
+  for (const auto& [name, t] : named) {
+    keep.push_back(t.detach().to(torch::kCPU).contiguous());
+    const torch::Tensor& c = keep.back();
+    TensorToWrite w;
+    w.name = name;
+    w.dtype = FromTorchDtype(c.scalar_type(), "policy weight " + name);
+    w.shape = c.sizes().vec();
+    w.data = c.data_ptr();
+    w.nbytes = c.numel() * c.element_size();
+    tensors.push_back(std::move(w));
+  }
+  return SerializeSafetensors(tensors, {{"config", policy::PolicyConfigToJson(actor.config()).dump()}});
+}
+
+std::unique_ptr<policy::PolicyActor> PolicyActorFromWeights(const uint8_t* bytes, size_t size) {
+  const std::string source = "policy weights from rank 0";
+  const SafetensorsFile file = ParseSafetensors(bytes, size, source);
+  auto it = file.metadata.find("config");
+  if (it == file.metadata.end()) throw Error(source + ": no \"config\" metadata");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(it->second);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source + ": the config metadata is not valid JSON (" + e.what() + ")");
+  }
+  policy::PolicyNet net(policy::PolicyConfigFromJson(j, source), 0);
+  LoadStateDict(*net, TensorsFromSafetensors(file), source);
+  net->eval();
+  return std::make_unique<policy::PolicyActor>(net);
+}
+
+std::vector<uint8_t> SerializeCollectStats(const CollectStats& s) {
+  Writer w;
+  w.Put(kStatsMagic);
+  w.Put<int64_t>(s.env_steps);
+  for (double v : {s.wall_s, s.env_s, s.policy_s, s.render_s, s.embed_s}) w.Put<double>(v);
+  return std::move(w.out);
+}
+
+CollectStats DeserializeCollectStats(const uint8_t* bytes, size_t size) {
+  Reader r(bytes, size, "collect stats");
+  if (r.Get<uint32_t>() != kStatsMagic) r.Fail("bad magic");
+  CollectStats s;
+  s.env_steps = r.Get<int64_t>();
+  for (double* v : {&s.wall_s, &s.env_s, &s.policy_s, &s.render_s, &s.embed_s}) *v = r.Get<double>();
+  r.ExpectEnd();
+  return s;
+}
+
+// ---- rank 0 ----
+
+MpiCollector::MpiCollector(const AgentConfig& config) {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) throw Error("MpiCollector needs MPI: start the command with mpirun");
+  size_ = WorldSize();
+  if (WorldRank() != 0) throw Error("MpiCollector runs on rank 0 only");
+  if (size_ < 2) throw Error("MpiCollector needs at least 2 MPI ranks (rank 0 learns, the others collect)");
+  Writer w;
+  w.Put(kConfigMsg);
+  const std::string text = AgentConfigToJson(config).dump();
+  w.out.insert(w.out.end(), text.begin(), text.end());
+  std::vector<int> dests;
+  for (int r = 1; r < size_; ++r) dests.push_back(r);
+  SendAll(dests, std::vector<std::vector<uint8_t>>(dests.size(), w.out), kCommandTag);
+}
+
+MpiCollector::~MpiCollector() {
+  try {
+    Shutdown();
+  } catch (...) {
+    // a destructor must not throw; the job ends anyway
+  }
+}
+
+void MpiCollector::Shutdown() {
+  if (shut_down_) return;
+  shut_down_ = true;
+  std::vector<int> dests;
+  for (int r = 1; r < size_; ++r) dests.push_back(r);
+  SendAll(dests, std::vector<std::vector<uint8_t>>(dests.size(), std::vector<uint8_t>{kShutdownMsg}), kCommandTag);
+}
+
+std::vector<Episode> MpiCollector::Collect(const policy::PolicyActor& actor, const CollectRequest& request) {
+  if (shut_down_) throw Error("MpiCollector::Collect after Shutdown");
+  if (request.episodes < 0) throw Error("a negative number of episodes was requested");
+  const auto start = Clock::now();
+  const int actors = size_ - 1;
+  std::vector<uint8_t> weights = SerializePolicyWeights(actor);
+  const bool same = weights == last_weights_;
+  std::vector<int> dests;
+  std::vector<std::vector<uint8_t>> messages;
+  for (int r = 1; r <= actors; ++r) {
+    const auto [lo, hi] = Slice(request.episodes, r, actors);
+    CollectRequest part = request;
+    part.first_episode = request.first_episode + lo;
+    part.episodes = hi - lo;
+    Writer w;
+    w.Put(kCollectMsg);
+    w.PutBytes(SerializeCollectRequest(part));
+    if (same) {
+      w.PutBytes(nullptr, 0);  // the actor ranks keep the snapshot they have
+    } else {
+      w.PutBytes(weights);
+    }
+    dests.push_back(r);
+    messages.push_back(std::move(w.out));
+  }
+  last_weights_.clear();  // unknown until every rank has replied without error
+  SendAll(dests, messages, kCommandTag);
+  messages.clear();
+
+  std::vector<std::vector<Episode>> parts(actors);
+  std::vector<std::string> errors(actors);  // per rank, reported in rank order
+  CollectStats sum;
+  for (int n = 0; n < actors; ++n) {
+    int from = 0;
+    const std::vector<uint8_t> reply = Receive(MPI_ANY_SOURCE, kReplyTag, &from);
+    const std::string rank = "MPI actor rank " + std::to_string(from);
+    Reader r(reply.data(), reply.size(), "the reply of " + rank);
+    const uint8_t status = r.Get<uint8_t>();
+    const auto [stats_bytes, stats_size] = r.GetBytes();
+    const auto [payload, payload_size] = r.GetBytes();
+    r.ExpectEnd();
+    if (status == kReplyError) {
+      errors[from - 1] = rank + ": " + std::string(reinterpret_cast<const char*>(payload), payload_size);
+      continue;
+    }
+    if (status != kReplyOk) r.Fail("reply status " + std::to_string(status));
+    sum += DeserializeCollectStats(stats_bytes, stats_size);
+    parts[from - 1] = DeserializeEpisodes(payload, payload_size);
+    const auto [lo, hi] = Slice(request.episodes, from, actors);
+    if (static_cast<int>(parts[from - 1].size()) != hi - lo) {
+      throw Error(rank + " returned " + std::to_string(parts[from - 1].size()) + " episodes, expected " +
+                  std::to_string(hi - lo));
+    }
+  }
+  std::string failed;
+  for (const std::string& e : errors) {
+    if (!e.empty()) failed += (failed.empty() ? "" : "; ") + e;
+  }
+  if (!failed.empty()) throw Error(failed);
+  std::vector<Episode> episodes;
+  episodes.reserve(request.episodes);
+  for (auto& p : parts) {
+    for (Episode& e : p) {
+      const int64_t expected = request.first_episode + static_cast<int64_t>(episodes.size());
+      if (e.index != expected) {
+        throw Error("MPI actor ranks returned episode " + std::to_string(e.index) + " where " +
+                    std::to_string(expected) + " belongs");
+      }
+      episodes.push_back(std::move(e));
+    }
+  }
+  last_weights_ = std::move(weights);
+  stats_ = sum;
+  stats_.wall_s = Seconds(start);
+  return episodes;
+}
+
+CollectorFactory MpiCollectorFactory() {
+  return [](const mjModel*, const AgentConfig& config, std::shared_ptr<const vlm::Detector>) {
+    return std::unique_ptr<EpisodeCollector>(std::make_unique<MpiCollector>(config));
+  };
+}
+
+// ---- actor ranks ----
+
+void ServeActorRank() {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) throw Error("ServeActorRank needs MPI: start the command with mpirun");
+  ActorRankState state;
+  for (;;) {
+    const std::vector<uint8_t> msg = Receive(0, kCommandTag, nullptr);
+    if (msg.empty()) throw Error("an empty message from rank 0");
+    switch (msg[0]) {
+      case kShutdownMsg:
+        return;
+      case kConfigMsg:
+        state.Setup(std::string(reinterpret_cast<const char*>(msg.data()) + 1, msg.size() - 1));
+        break;
+      case kCollectMsg: {
+        Reader r(msg.data() + 1, msg.size() - 1, "a collect message from rank 0");
+        const std::vector<uint8_t> reply = state.Collect(r);
+        SendAll({0}, {reply}, kReplyTag);
+        break;
+      }
+      default:
+        throw Error("an unknown message kind " + std::to_string(msg[0]) + " from rank 0");
+    }
+  }
+}
+
+}  // namespace lcagent::agent
