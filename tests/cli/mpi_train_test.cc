@@ -1,0 +1,121 @@
+// `mpirun -n 3 lcagent train` (rank 0 learns, ranks 1-2 collect) against a thread run of the same
+// config: episodes depend only on the policy snapshot and their index, so the curves must be equal
+// (all metrics.csv columns but the five timing ones). Skipped only where mpirun is not installed.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+};
+
+Result RunShell(const std::string& cmd) {
+  Result r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("lcagent_mpi_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+// The mpirun prefix that works here: as root OpenMPI needs --allow-run-as-root; --oversubscribe
+// lets 3 ranks share fewer cores.
+std::string Mpirun(int ranks) {
+  return std::string("mpirun ") + (geteuid() == 0 ? "--allow-run-as-root " : "") + "--oversubscribe -n " +
+         std::to_string(ranks) + " ";
+}
+
+// metrics.csv rows without the timing columns (collect_s, infer_s, bc_s, eval_s, wall_s: the last five).
+std::vector<std::string> Curve(const std::string& dir) {
+  std::ifstream f(dir + "/metrics.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(f, line);) {
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    std::string kept;
+    for (size_t i = 0; i + 5 < cells.size(); ++i) kept += (i ? "," : "") + cells[i];
+    rows.push_back(kept);
+  }
+  return rows;
+}
+
+bool HaveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+
+const char* kTrain =
+    " train --task 'Grasp the red object' --rewards oracle --steps 1500 --episodes-per-round 50 "
+    "--eval-episodes 20 --actors 1 --seed 5 --quiet";
+
+TEST(CliMpiTest, MpirunGivesTheThreadRunsCurve) {
+  if (!HaveMpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin, scripts/install-deps.sh)";
+  const std::string mpi_dir = TempDir("mpi"), thread_dir = TempDir("threads");
+  const Result mpi = RunShell("timeout 600 " + Mpirun(3) + LCAGENT_BINARY + kTrain + " --out " + mpi_dir);
+  ASSERT_EQ(mpi.exit_code, 0) << mpi.out;
+  EXPECT_NE(mpi.out.find("MPI: 2 actor ranks x 1 actor threads"), std::string::npos) << mpi.out;
+  EXPECT_EQ(mpi.out.find("error"), std::string::npos) << mpi.out;
+  const Result threads = RunShell(std::string(LCAGENT_BINARY) + kTrain + " --out " + thread_dir);
+  ASSERT_EQ(threads.exit_code, 0) << threads.out;
+  EXPECT_EQ(threads.out.find("MPI:"), std::string::npos) << threads.out;
+  const auto a = Curve(mpi_dir), b = Curve(thread_dir);
+  ASSERT_GE(a.size(), 3u) << "header, round 0 and at least one training round";
+  EXPECT_EQ(a, b);
+  std::filesystem::remove_all(mpi_dir);
+  std::filesystem::remove_all(thread_dir);
+}
+
+TEST(CliMpiTest, ErrorOnRankZeroEndsTheJob) {
+  if (!HaveMpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin, scripts/install-deps.sh)";
+  // The planner refuses the task on rank 0 before any message is sent: the actor ranks, waiting
+  // for the run config, must be aborted rather than left hanging.
+  const Result r = RunShell("timeout 120 " + Mpirun(3) + LCAGENT_BINARY +
+                       " train --task 'Grasp the purple object' --rewards oracle --out " + TempDir("refused"));
+  EXPECT_NE(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.exit_code, 124) << "the job hung: " << r.out;
+  EXPECT_NE(r.out.find("lcagent train: error: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("purple"), std::string::npos) << r.out;
+}
+
+TEST(CliMpiTest, ErrorOnAnActorRankNamesTheRank) {
+  if (!HaveMpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin, scripts/install-deps.sh)";
+  // A relative --vlm path that exists in rank 0's working directory only (OpenMPI's MPMD syntax
+  // gives the ranks different directories): the actor ranks cannot load the VLM, report it, and
+  // rank 0 fails naming the rank instead of hanging.
+  const std::string root = TempDir("actor_error"), learner = root + "/learner", actors = root + "/actors";
+  std::filesystem::create_directories(learner);
+  std::filesystem::create_directories(actors);
+  std::filesystem::create_directory_symlink(std::string(LCAGENT_ASSET_DIR) + "/models/vlm", learner + "/vlm");
+  const std::string args = std::string(" train --task 'Grasp the red object' --rewards vlm --vlm vlm --steps 100 "
+                                       "--episodes-per-round 4 --eval-episodes 2 --actors 1 --quiet --out ") +
+                           root + "/run";
+  const Result r = RunShell("timeout 120 " + Mpirun(1) + "-wdir " + learner + " " + LCAGENT_BINARY + args + " : " +
+                       "--oversubscribe -n 2 -wdir " + actors + " " + LCAGENT_BINARY + args);
+  EXPECT_NE(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.exit_code, 124) << "the job hung: " << r.out;
+  EXPECT_NE(r.out.find("lcagent train: error: MPI actor rank 1: cannot load the VLM from vlm"), std::string::npos)
+      << r.out;
+  std::filesystem::remove_all(root);
+}
+
+}  // namespace
