@@ -15,6 +15,14 @@
 
 namespace lcagent::agent {
 
+// BC settings of the agent: Adam at 3e-3 (1e-3 reached 49-62% greedy grasp success in 4,000 env
+// steps where 3e-3 reached 78-86%, oracle rewards, seed 3).
+inline policy::BcConfig AgentBcDefaults() {
+  policy::BcConfig c;
+  c.learning_rate = 3e-3;
+  return c;
+}
+
 // Everything a run depends on; the same config and seed give the same curve on the same machine.
 struct AgentConfig {
   std::string task;                         // the instruction, e.g. "Stack the red object on the blue object"
@@ -24,12 +32,13 @@ struct AgentConfig {
   int episodes_per_round = 100;             // N of the paper (1000 there), episodes per Collect
   int actors = 2;                           // actor threads
   int bc_steps = 32;                        // BC minibatch steps after each round
+  int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
   uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)
   double target_success = 0;                // stop once the greedy success rate reaches this (0: never)
   std::string vlm_dir;                      // VLM model directory; "" = the embedded default
   policy::PolicyConfig policy;
-  policy::BcConfig bc;
+  policy::BcConfig bc = AgentBcDefaults();
   policy::ActConfig act;                    // exploration while collecting
   PlannerOptions planner;                   // the sub-goal planner (default: template)
   StackEnvConfig env;

@@ -289,7 +289,7 @@ RoundMetrics CollectInferRun::Step() {
     // BC on the whole task buffer.
     t0 = Clock::now();
     if (buffer_->size() > 0 && config_.bc_steps > 0) {
-      torch::set_num_threads(config_.actors);  // the learner has the cores between collections
+      torch::set_num_threads(std::max(1, config_.learner_threads));
       std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), m.round));
       double loss = 0;
       for (int s = 0; s < config_.bc_steps; ++s) {

@@ -47,6 +47,7 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--episodes-per-round", c.episodes_per_round, "Episodes collected between BC phases (paper: 1000)")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--bc-steps", c.bc_steps, "BC minibatch steps per round")->capture_default_str();
+  sub->add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--batch", c.bc.batch_size, "BC minibatch size")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--lr", c.bc.learning_rate, "BC Adam learning rate")->capture_default_str();
   sub->add_option("--epsilon", c.act.epsilon, "Exploration: share of uniform random actions")->capture_default_str();

@@ -53,13 +53,11 @@ int SampleCell(const float* logits, int cells, const ActConfig& act, std::mt1993
 PolicyActor::PolicyActor(const PolicyNet& net) : net_(ClonePolicyNet(net).ptr()) {
   net_->eval();
   for (auto& p : net_->parameters()) p.set_requires_grad(false);
-  torch::NoGradGuard no_grad;
-  cell_keys_t_ = net_->CellKeys().t().contiguous();
 }
 
 torch::Tensor PolicyActor::Logits(const torch::Tensor& goals, const torch::Tensor& states) const {
   torch::NoGradGuard no_grad;
-  return torch::addmm(net_->cell_bias, net_->Encode(goals, states), cell_keys_t_);
+  return net_->forward(goals, states);
 }
 
 int PolicyActor::Act(const torch::Tensor& goal, const std::array<float, kPolicyStateSize>& state, const ActConfig& act,
@@ -73,8 +71,8 @@ int PolicyActor::Act(const torch::Tensor& goal, const std::array<float, kPolicyS
   c10::InferenceMode inference;
   std::array<float, kPolicyStateSize> copy = state;
   const torch::Tensor s = torch::from_blob(copy.data(), {1, kPolicyStateSize}, torch::kFloat32);
-  const torch::Tensor logits =
-      torch::addmm(net_->cell_bias, net_->Encode(goal.unsqueeze(0), s), cell_keys_t_).contiguous();
+  // forward, not a cached copy of the head: the actor must act exactly as the trained net scores.
+  const torch::Tensor logits = net_->forward(goal.unsqueeze(0), s).contiguous();
   return SampleCell(logits.data_ptr<float>(), c.grid * c.grid, act, rng);
 }
 

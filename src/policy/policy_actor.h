@@ -55,7 +55,6 @@ class PolicyActor {
 
  private:
   std::shared_ptr<PolicyNetImpl> net_;
-  torch::Tensor cell_keys_t_;  // [W, K*K], cell_proj(cell_features)^T, cached
 };
 
 // A cell drawn from logits (float, K*K values) by the ActConfig rule above; exposed for tests and

@@ -51,10 +51,11 @@ template <typename T>
 void ReadKey(const nlohmann::json& j, const char* key, T& out, const std::string& source) {
   if (!j.contains(key)) return;
   const nlohmann::json& v = j[key];
-  const bool ok = std::is_integral_v<T> ? v.is_number_integer() : v.is_number();
+  constexpr bool is_bool = std::is_same_v<T, bool>;
+  const bool ok = is_bool ? v.is_boolean() : std::is_integral_v<T> ? v.is_number_integer() : v.is_number();
   if (!ok) {
     throw Error("policy config " + source + ": \"" + key + "\" must be " +
-                (std::is_integral_v<T> ? "an integer" : "a number") + ", got " + v.dump());
+                (is_bool ? "true or false" : std::is_integral_v<T> ? "an integer" : "a number") + ", got " + v.dump());
   }
   out = v.get<T>();
 }
@@ -78,17 +79,18 @@ void PolicyConfig::Validate() const {
 
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c) {
   return {{"goal_dim", c.goal_dim}, {"width", c.width}, {"layers", c.layers}, {"heads", c.heads},
-          {"grid", c.grid}, {"workspace_half", c.workspace_half}, {"fourier_bands", c.fourier_bands}};
+          {"grid", c.grid}, {"workspace_half", c.workspace_half}, {"fourier_bands", c.fourier_bands},
+          {"free_map", c.free_map}};
 }
 
 PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw Error("policy config " + source + ": expected a JSON object, got " + j.dump());
   static const std::set<std::string> known = {"goal_dim", "width", "layers", "heads",
-                                              "grid", "workspace_half", "fourier_bands"};
+                                              "grid", "workspace_half", "fourier_bands", "free_map"};
   for (const auto& item : j.items()) {
     if (!known.count(item.key())) {
       throw Error("policy config " + source + ": unknown key \"" + item.key() +
-                  "\" (known: goal_dim, width, layers, heads, grid, workspace_half, fourier_bands)");
+                  "\" (known: goal_dim, width, layers, heads, grid, workspace_half, fourier_bands, free_map)");
     }
   }
   PolicyConfig c;
@@ -99,6 +101,7 @@ PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& so
   ReadKey(j, "grid", c.grid, source);
   ReadKey(j, "workspace_half", c.workspace_half, source);
   ReadKey(j, "fourier_bands", c.fourier_bands, source);
+  ReadKey(j, "free_map", c.free_map, source);
   try {
     c.Validate();
   } catch (const Error& e) {
@@ -170,6 +173,11 @@ PolicyNetImpl::PolicyNetImpl(const PolicyConfig& c, uint64_t seed) : config(c) {
   query_proj = register_module("query_proj", torch::nn::Linear(w, w));
   cell_proj = register_module("cell_proj", torch::nn::Linear(nf, w));
   cell_bias = register_parameter("cell_bias", torch::zeros({c.grid * c.grid}));
+  pointer_query = register_module("pointer_query", torch::nn::Linear(w, w));
+  pointer_key = register_module("pointer_key", torch::nn::Linear(w, w));
+  pointer_prior = register_module("pointer_prior", torch::nn::Linear(c.goal_dim + 3, 3));
+  pointer_log_sigma = register_parameter("pointer_log_sigma", torch::full({1}, std::log(0.015)));
+  uniform_logit = register_parameter("uniform_logit", torch::zeros({1}));
   // Fixed features of the cell centres (ActionGrid::CenterOf), row-major.
   const ActionGrid grid{c.grid, c.workspace_half};
   std::vector<float> centres;
@@ -183,6 +191,7 @@ PolicyNetImpl::PolicyNetImpl(const PolicyConfig& c, uint64_t seed) : config(c) {
   cell_features = register_buffer(
       "cell_features",
       FourierFeatures(torch::tensor(centres, torch::kFloat32).view({grid.cells(), 2}), c.workspace_half, fourier_freqs));
+  cell_centres = register_buffer("cell_centres", torch::tensor(centres, torch::kFloat32).view({grid.cells(), 2}));
   InitParameters(seed);
 }
 
@@ -201,10 +210,18 @@ void PolicyNetImpl::InitParameters(uint64_t seed) {
   }
   type_embedding.normal_(0.0, 0.02, gen);
   cell_bias.zero_();
+  pointer_log_sigma.fill_(std::log(0.015));
+  uniform_logit.zero_();
+  pointer_prior->weight.zero_();
+  pointer_prior->bias.zero_();
 }
 
 torch::Tensor PolicyNetImpl::Encode(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
   const auto [goal, state] = CheckInputs(config, goal_in, state_in);
+  return query_proj(Tokens(goal, state).select(1, 0));
+}
+
+torch::Tensor PolicyNetImpl::Tokens(const torch::Tensor& goal, const torch::Tensor& state) {
   const int64_t b = state.size(0);
   const double h = config.workspace_half;
   const torch::Tensor objects = state.narrow(1, 0, 9).view({b, 3, 3});
@@ -216,13 +233,29 @@ torch::Tensor PolicyNetImpl::Encode(const torch::Tensor& goal_in, const torch::T
   torch::Tensor x = torch::cat({goal_proj(goal).unsqueeze(1), effector_proj(ee_in).unsqueeze(1), object_proj(obj_in)}, 1) +
                     type_embedding;
   for (const auto& block : *blocks) x = block->as<PolicyBlock>()->forward(x);
-  return query_proj(ln_final(x.select(1, 0)));
+  return ln_final(x);
 }
 
 torch::Tensor PolicyNetImpl::CellKeys() { return cell_proj(cell_features); }
 
-torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal, const torch::Tensor& state) {
-  return torch::addmm(cell_bias, Encode(goal, state), CellKeys().t());
+torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
+  const auto [goal, state] = CheckInputs(config, goal_in, state_in);
+  const int64_t b = state.size(0);
+  const torch::Tensor tokens = Tokens(goal, state);                  // [B, 5, W]
+  const torch::Tensor t0 = tokens.select(1, 0);
+  // The free map (Fourier query x cell keys + per-cell bias) or, by default, one learned constant.
+  const torch::Tensor fourier = config.free_map ? torch::addmm(cell_bias, query_proj(t0), CellKeys().t())
+                                                : uniform_logit.expand({b, config.grid * config.grid});  // [B, KK]
+  // Object scores: token 0's pointer query against the keys of tokens 2..4 (red, green, blue).
+  const torch::Tensor keys = pointer_key(tokens.narrow(1, 2, 3));    // [B, 3, W]
+  const torch::Tensor scores =
+      (keys * pointer_query(t0).unsqueeze(1)).sum(-1) / std::sqrt(double(config.width)) +
+      pointer_prior(torch::cat({goal, state.narrow(1, 12, 3)}, 1));  // [B, 3]
+  const torch::Tensor xy = torch::stack({state.narrow(1, 0, 2), state.narrow(1, 3, 2), state.narrow(1, 6, 2)}, 1);
+  const torch::Tensor d2 = (xy.unsqueeze(2) - cell_centres.view({1, 1, -1, 2})).pow(2).sum(-1);  // [B, 3, KK]
+  const torch::Tensor inv_two_var = 0.5 * torch::exp(-2.0 * pointer_log_sigma);
+  const torch::Tensor blobs = scores.unsqueeze(-1) - d2 * inv_two_var;                         // [B, 3, KK]
+  return torch::logsumexp(torch::cat({fourier.unsqueeze(1), blobs}, 1), 1);
 }
 
 PolicyNet MakePolicyNet(const PolicyConfig& config, uint64_t seed) { return PolicyNet(config, seed); }

@@ -16,6 +16,28 @@
 // An attention head that copies an object's token into token 0 thus yields a logit map peaked at
 // that object's cell: "pick the red cube" and "place on the blue cube" are easy to represent.
 //
+// The pointer head. Learning "copy red's position" through the Fourier map takes thousands of
+// distinct scenes; the early rounds of Collect & Infer have a few hundred, most of whose actions
+// are exploration noise (measured: 4% of greedy picks hit red after BC on 1,769 samples of 375
+// rewarded grasps). So the final logits mix that map with one Gaussian blob per object
+// (red, green, blue), each weighted by a learned score:
+//   s_e       = pointer_query(t_0) . pointer_key(t_e) / sqrt(W) + pointer_prior([goal, held])_e   e = 2..4
+// (tokens after ln_final; the prior is a direct linear path from the goal and the held object to
+// the choice, which position-dominated tokens learned too slowly: 59% greedy picks on red without it)
+//   blob_e[c] = s_e - |centre_c - xy_e|^2 / (2 sigma^2)                  sigma = exp(pointer_log_sigma), init 1.5 cm
+//   logits[c] = logsumexp(map[c], blob_2[c], blob_3[c], blob_4[c])
+// where map is the Fourier map above when free_map is set and one learned constant otherwise (the
+// default): with only a few hundred rewarded scenes the free map and its per-cell bias memorise the
+// exploration noise of the prefixes (measured on that buffer: greedy picks on red fell from 69% to 18%
+// over 400 BC steps with the per-cell bias, stayed at 60-69% without it, and never passed 5% with
+// the free map).
+// i.e. p(c) is proportional to exp(fourier[c]) + sum_e exp(s_e) N_e(c): a categorical mixture of the free map
+// and "act on object e" (every useful pick or place of a stacking task is one). At initialisation
+// s_e ~ 0, so the blobs hold ~4% of the mass (each ~12 cells against 1,024) and exploration is close
+// to uniform; selecting an object is a 3-way choice that generalises to unseen positions at once.
+// (An end-effector blob was tried and dropped: greedy actions collapsed onto the tool's own cell,
+// 376 of 500 argmax picks, though 2.6% of the buffer's actions lay there.)
+//
 // State vector layout (kPolicyStateSize floats; env/world_state.h StateVector writes it):
 //   index  0- 2  red object position   (x, y, z)
 //   index  3- 5  green object position (x, y, z)
@@ -49,6 +71,7 @@ struct PolicyConfig {
   int grid = 32;                 // K: the action grid is K x K
   double workspace_half = 0.17;  // half side of the action workspace in metres (ActionGrid::half)
   int fourier_bands = 8;         // B: Fourier frequencies per coordinate
+  bool free_map = false;         // add the free Fourier map + per-cell bias to the pointer head (see above)
 
   // Throws lcagent::Error naming the first bad field.
   void Validate() const;
@@ -110,7 +133,16 @@ struct PolicyNetImpl : torch::nn::Module {
   torch::nn::LayerNorm ln_final{nullptr};
   torch::nn::Linear query_proj{nullptr}, cell_proj{nullptr};
   torch::Tensor cell_bias;
-  torch::Tensor fourier_freqs, cell_features;  // buffers
+  // The pointer head (see the file comment): entity scores from token 0 against tokens 1..4.
+  torch::nn::Linear pointer_query{nullptr}, pointer_key{nullptr};
+  torch::nn::Linear pointer_prior{nullptr};  // [goal, held one-hot] -> a score per object (init 0)
+  torch::Tensor pointer_log_sigma;  // log of the blob radius (m), learned
+  torch::Tensor uniform_logit;      // the constant map when config.free_map is false
+  torch::Tensor fourier_freqs, cell_features, cell_centres;  // buffers; cell_centres [K*K, 2] (m)
+
+ private:
+  // Final tokens ln_final(x) [B, 5, W] and the state, after the input checks.
+  torch::Tensor Tokens(const torch::Tensor& goal, const torch::Tensor& state);
 };
 TORCH_MODULE(PolicyNet);
 

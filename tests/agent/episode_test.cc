@@ -73,18 +73,19 @@ TEST(DetectSubgoals, OracleReadsTheAnnotatorAndEnvHasNoSubgoals) {
 
 TEST(DetectSubgoals, VlmThresholdsTheCosineAtGamma) {
   Episode e = MakeEpisode(2, 2);
-  e.embeddings = {1, 0, 0.6f, 0.8f, 0, 1};  // o_0 along x, o_1 between, o_2 along y
+  e.embeddings = {1, 0, 0.8f, 0.6f, 0, 1};  // o_0 along x, o_1 between (cosine 0.6 with y), o_2 along y
   SubgoalSet s;
   s.captions = {AllCaptions()[0]};
   s.text = {{0, 1}};
-  s.gamma = 0.79;
+  s.gamma = 0.59;
   auto d = DetectSubgoals(e, RewardSource::kVlm, s);
   EXPECT_EQ(d[0][0], false);
-  EXPECT_EQ(d[1][0], true);  // cosine 0.8 > 0.79
+  EXPECT_EQ(d[1][0], true);  // cosine 0.6 > 0.59
   EXPECT_EQ(d[2][0], true);
-  s.gamma = 0.8;
+  s.gamma = 0.61;
   d = DetectSubgoals(e, RewardSource::kVlm, s);
-  EXPECT_EQ(d[1][0], false);  // strictly above gamma
+  EXPECT_EQ(d[1][0], false);
+  EXPECT_EQ(d[2][0], true);
   const Episode unembedded = MakeEpisode(2, 0);
   EXPECT_THROW(DetectSubgoals(unembedded, RewardSource::kVlm, s), Error);
   EXPECT_THROW(ParseRewardSource("vlms"), Error);
