@@ -251,7 +251,13 @@ torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal_in, const torch::
   const torch::Tensor scores =
       (keys * pointer_query(t0).unsqueeze(1)).sum(-1) / std::sqrt(double(config.width)) +
       pointer_prior(torch::cat({goal, state.narrow(1, 12, 3)}, 1));  // [B, 3]
-  const torch::Tensor xy = torch::stack({state.narrow(1, 0, 2), state.narrow(1, 3, 2), state.narrow(1, 6, 2)}, 1);
+  torch::Tensor xy = torch::stack({state.narrow(1, 0, 2), state.narrow(1, 3, 2), state.narrow(1, 6, 2)}, 1);
+  // Holding an object, the tool carries it at an offset (where the suction cup met its top face):
+  // to set it down on object e the tool must go to xy_e + (tool - held), so the blobs move by that.
+  const torch::Tensor held = state.narrow(1, 12, 3);                                   // [B, 3] one-hot
+  const torch::Tensor held_xy = (held.unsqueeze(-1) * xy).sum(1);                      // [B, 2]
+  const torch::Tensor carrying = held.sum(1, /*keepdim=*/true).clamp_max(1.0);         // [B, 1]
+  xy = xy + ((state.narrow(1, 9, 2) - held_xy) * carrying).unsqueeze(1);
   const torch::Tensor d2 = (xy.unsqueeze(2) - cell_centres.view({1, 1, -1, 2})).pow(2).sum(-1);  // [B, 3, KK]
   const torch::Tensor inv_two_var = 0.5 * torch::exp(-2.0 * pointer_log_sigma);
   const torch::Tensor blobs = scores.unsqueeze(-1) - d2 * inv_two_var;                         // [B, 3, KK]

@@ -24,7 +24,9 @@
 //   s_e       = pointer_query(t_0) . pointer_key(t_e) / sqrt(W) + pointer_prior([goal, held])_e   e = 2..4
 // (tokens after ln_final; the prior is a direct linear path from the goal and the held object to
 // the choice, which position-dominated tokens learned too slowly: 59% greedy picks on red without it)
-//   blob_e[c] = s_e - |centre_c - xy_e|^2 / (2 sigma^2)                  sigma = exp(pointer_log_sigma), init 1.5 cm
+//   blob_e[c] = s_e - |centre_c - p_e|^2 / (2 sigma^2)                  sigma = exp(pointer_log_sigma), init 1.5 cm
+//   p_e       = xy_e, or xy_e + (xy_tool - xy_held) while an object is held (the tool carries it at an
+//               offset, so this is where the tool must go for the held object to land on e)
 //   logits[c] = logsumexp(map[c], blob_2[c], blob_3[c], blob_4[c])
 // where map is the Fourier map above when free_map is set and one learned constant otherwise (the
 // default): with only a few hundred rewarded scenes the free map and its per-cell bias memorise the

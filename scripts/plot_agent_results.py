@@ -1,0 +1,137 @@
+#!/usr/bin/python3
+"""Plots and tables of the agent's results from the runs' metrics.csv files.
+
+usage: plot_agent_results.py OUT_DIR
+Reads OUT_DIR/<task>/<rewards>_seed<S>/metrics.csv (written by `lcagent train`), writes
+OUT_DIR/<task>.png (greedy success against env steps: mean over seeds, band = min..max),
+OUT_DIR/summary.csv and OUT_DIR/summary.md (steps to 50% / 90% per run, mean, wall-clock), and
+OUT_DIR/sparseness.png (the paper's figure: sparseness against env steps to 50% success, log-log).
+A run that stopped at its target success keeps its last value to the right (it is solved).
+"""
+import csv
+import glob
+import os
+import sys
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+# Sparseness of the tasks (env steps of a uniform random policy per success), measured with
+# `lcagent sparseness` (README, Environment section).
+SPARSENESS = {"grasp_red": 25.6, "stack_red_on_blue": 1316.0, "triple_stack": 2.25e5}
+TITLES = {"grasp_red": "Grasp the red object", "stack_red_on_blue": "Stack the red object on the blue object",
+          "triple_stack": "Stack all three objects"}
+LABELS = {"vlm": "ours (VLM sub-goal rewards)", "env": "baseline (env reward only)", "oracle": "oracle sub-goal rewards"}
+COLORS = {"vlm": "tab:blue", "env": "tab:red", "oracle": "tab:green"}
+
+
+def read_run(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return [(int(r["env_steps"]), float(r["eval_success"]), float(r["wall_s"]), int(r["env_rewards"]),
+             int(r["subgoal_rewards"]), r["reward_precision"]) for r in rows]
+
+
+def steps_to(rows, level):
+    for steps, success, *_ in rows:
+        if success >= level:
+            return steps
+    return None
+
+
+def at(rows, x):
+    value = rows[0][1]
+    for steps, success, *_ in rows:
+        if steps <= x:
+            value = success
+    return value
+
+
+def main(out):
+    summary = []
+    tasks = sorted(d for d in os.listdir(out) if os.path.isdir(os.path.join(out, d)))
+    for task in tasks:
+        runs = {}
+        for path in sorted(glob.glob(os.path.join(out, task, "*_seed*", "metrics.csv"))):
+            name = os.path.basename(os.path.dirname(path))
+            rewards, seed = name.rsplit("_seed", 1)
+            rows = read_run(path)
+            if len(rows) < 2:
+                continue
+            runs.setdefault(rewards, {})[seed] = rows
+            last = rows[-1]
+            summary.append({"task": task, "rewards": rewards, "seed": seed, "env_steps": last[0],
+                            "final_success": last[1], "steps_to_50": steps_to(rows, 0.5),
+                            "steps_to_90": steps_to(rows, 0.9), "env_rewards": last[3],
+                            "subgoal_rewards": last[4], "reward_precision": last[5], "wall_s": round(last[2], 1)})
+        if not runs:
+            continue
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for rewards, by_seed in sorted(runs.items()):
+            xmax = max(r[-1][0] for r in by_seed.values())
+            xs = sorted({s for r in by_seed.values() for s, *_ in r if s <= xmax})
+            ys = [[at(r, x) for r in by_seed.values()] for x in xs]
+            mean = [sum(v) / len(v) for v in ys]
+            ax.plot(xs, mean, color=COLORS.get(rewards), label=f"{LABELS.get(rewards, rewards)}, {len(by_seed)} seeds")
+            ax.fill_between(xs, [min(v) for v in ys], [max(v) for v in ys], color=COLORS.get(rewards), alpha=0.2)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("greedy success rate")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(TITLES.get(task, task))
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, f"{task}.png"), dpi=110)
+        plt.close(fig)
+    if not summary:
+        print("no runs found under", out)
+        return
+    keys = list(summary[0].keys())
+    with open(os.path.join(out, "summary.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(summary)
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write("| task | rewards | seeds | steps to 50% (mean) | steps to 90% (mean) | final success (mean) | "
+                "env rewards (mean) | wall s (mean) |\n|---|---|---|---|---|---|---|---|\n")
+        groups = {}
+        for r in summary:
+            groups.setdefault((r["task"], r["rewards"]), []).append(r)
+        for (task, rewards), rs in sorted(groups.items()):
+            def mean_of(k):
+                v = [r[k] for r in rs if r[k] is not None]
+                if len(v) < len(rs):
+                    return f"not reached in {len(rs) - len(v)} of {len(rs)}" + (f"; {sum(v) / len(v):.0f}" if v else "")
+                return f"{sum(v) / len(v):.0f} ({min(v)}..{max(v)})"
+            f.write(f"| {TITLES.get(task, task)} | {rewards} | {len(rs)} | {mean_of('steps_to_50')} | "
+                    f"{mean_of('steps_to_90')} | {sum(r['final_success'] for r in rs) / len(rs):.2f} | "
+                    f"{sum(r['env_rewards'] for r in rs) / len(rs):.0f} | {sum(r['wall_s'] for r in rs) / len(rs):.0f} |\n")
+    # The paper's sparseness figure.
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    for rewards in ("vlm", "env"):
+        pts = []
+        for task, sp in SPARSENESS.items():
+            v = [r["steps_to_50"] for r in summary if r["task"] == task and r["rewards"] == rewards]
+            if v and all(x is not None for x in v):
+                pts.append((sp, sum(v) / len(v), min(v), max(v)))
+        if pts:
+            ax.errorbar([p[0] for p in pts], [p[1] for p in pts],
+                        yerr=[[p[1] - p[2] for p in pts], [p[3] - p[1] for p in pts]], marker="o",
+                        color=COLORS[rewards], label=LABELS[rewards], capsize=3)
+    lo, hi = 10, 1e6
+    ax.plot([lo, hi], [lo, hi], "k:", lw=0.8, label="steps = sparseness")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("sparseness (random-policy env steps per success)")
+    ax.set_ylabel("env steps to 50% greedy success")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "sparseness.png"), dpi=110)
+    plt.close(fig)
+    print(open(os.path.join(out, "summary.md")).read())
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "out/agent")

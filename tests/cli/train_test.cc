@@ -1,0 +1,119 @@
+// `lcagent train` as a user runs it: refusals, and a kill -9 followed by --resume.
+#include <sys/wait.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+};
+
+Result RunTrain(const std::string& args) {
+  const std::string cmd = std::string(LCAGENT_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path Fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lcagent_train_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// metrics.csv without the five timing columns.
+std::vector<std::string> Curve(const fs::path& run) {
+  std::stringstream s(ReadAll(run / "metrics.csv"));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(s, line);) {
+    for (int i = 0; i < 5; ++i) line = line.substr(0, line.rfind(','));
+    rows.push_back(line);
+  }
+  return rows;
+}
+
+const char* kSmallRun =
+    "train --task 'Grasp the red object' --rewards oracle --steps 2500 --episodes-per-round 50 "
+    "--eval-episodes 10 --bc-steps 10 --actors 1 --seed 4 --quiet";
+
+TEST(TrainCli, RefusesAnExistingRunDirectory) {
+  const fs::path d = Fresh("exists");
+  fs::create_directories(d);
+  std::ofstream(d / "keep.txt") << "data";
+  const Result r = RunTrain(std::string(kSmallRun) + " --out " + d.string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("--resume"), std::string::npos) << r.out;
+  EXPECT_EQ(ReadAll(d / "keep.txt"), "data");
+  fs::remove_all(d);
+}
+
+TEST(TrainCli, RefusedTaskAndBadRewardsAreOneLineErrors) {
+  const fs::path d = Fresh("refused");
+  Result r = RunTrain("train --task 'Juggle the red object' --steps 10 --out " + d.string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("lcagent train: error:"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d));
+  r = RunTrain("train --task 'Grasp the red object' --rewards magic --steps 10 --out " + d.string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("vlm"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d));
+}
+
+TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
+  const fs::path straight = Fresh("straight"), killed = Fresh("killed");
+  ASSERT_EQ(RunTrain(std::string(kSmallRun) + " --out " + straight.string()).exit_code, 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string(LCAGENT_BINARY) + " " + kSmallRun + " --out " + killed.string() + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once round 3 is checkpointed, wherever it is in round 4.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  bool seen = false;
+  while (std::chrono::steady_clock::now() < deadline && !seen) {
+    const std::string latest = ReadAll(killed / "checkpoints" / "LATEST");
+    seen = latest >= "round_000003" && latest.rfind("round_", 0) == 0;
+    if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(seen) << "no checkpoint of round 3 within 120 s";
+  const Result r = RunTrain("train --resume " + killed.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(Curve(straight), Curve(killed));
+  EXPECT_GE(Curve(killed).size(), 5u);
+  fs::remove_all(straight);
+  fs::remove_all(killed);
+}
+
+}  // namespace
