@@ -19,6 +19,14 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
+// torch::set_num_threads also resizes libtorch's shared pthreadpool, which is not safe to do from
+// two threads at once (a VLM run crashed with SIGSEGV after 9 rounds); actors take turns.
+void SetActorThreads() {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  torch::set_num_threads(1);
+}
+
 }  // namespace
 
 CollectStats& CollectStats::operator+=(const CollectStats& o) {
@@ -115,7 +123,7 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
   std::vector<CollectStats> per_actor(workers_.size());
   std::atomic<int64_t> next{0};
   RunParallel(actors(), [&](int a, const std::atomic<bool>& failed) {
-    torch::set_num_threads(1);  // actors share the cores; no intra-op threads inside an actor
+    SetActorThreads();  // actors share the cores; no intra-op threads inside an actor
     Worker& w = *workers_[a];
     if (!w.env) w.env = std::make_unique<StackEnv>(scene_, env_config_, request.task);
     if (request.embed && !w.renderer) w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
