@@ -27,6 +27,14 @@ void SetActorThreads() {
   torch::set_num_threads(1);
 }
 
+// EGL context creation and hand-over touch Mesa's per-process state; actors do them one at a
+// time. (A VLM run died once with SIGSEGV inside swrast_dri.so after 9 rounds; whether this is the
+// race is not proven: it did not recur in the runs after the change, which is weak evidence.)
+std::mutex& EglMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 }  // namespace
 
 CollectStats& CollectStats::operator+=(const CollectStats& o) {
@@ -126,11 +134,17 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
     SetActorThreads();  // actors share the cores; no intra-op threads inside an actor
     Worker& w = *workers_[a];
     if (!w.env) w.env = std::make_unique<StackEnv>(scene_, env_config_, request.task);
-    if (request.embed && !w.renderer) w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
+    if (request.embed && !w.renderer) {
+      std::lock_guard<std::mutex> lock(EglMutex());
+      w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
+    }
     for (int64_t i = next++; i < request.episodes && !failed; i = next++) {
       episodes[i] = RunEpisode(w, actor, request, request.first_episode + i, per_actor[a]);
     }
-    if (w.renderer) w.renderer->Release();  // the next Collect runs on new threads
+    if (w.renderer && request.embed) {  // the next Collect runs on new threads
+      std::lock_guard<std::mutex> lock(EglMutex());
+      w.renderer->Release();
+    }
   });
   stats_ = CollectStats{};
   for (const auto& s : per_actor) stats_ += s;
