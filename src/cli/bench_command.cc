@@ -9,6 +9,7 @@ const std::vector<CommandEntry>& AllBenchTargets() {
       {"env", AddBenchEnvTarget},
       {"planner", AddBenchPlannerTarget},
       {"vlm", AddBenchVlmTarget},
+      {"train", AddBenchTrainTarget},
   };
   return targets;
 }

@@ -117,3 +117,16 @@ TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(TrainCli, BenchTrainReportsTheLoopAgainstTheEnv) {
+  const Result r = RunTrain("bench train --rounds 1 --episodes-per-round 10 --rewards oracle --actors 1 --json 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* key : {"\"loop_env_steps_per_s\"", "\"env_own_steps_per_s\"", "\"bc_samples_per_s\"", "\"share\"",
+                          "\"actor_share\""}) {
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  }
+}
+
+}  // namespace

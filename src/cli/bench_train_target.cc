@@ -1,0 +1,88 @@
+// `lcagent bench train`: the Collect & Infer loop's speed and where its time goes.
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "agent/collect_infer.h"
+#include "cli/bench_targets.h"
+#include "core/error.h"
+
+namespace lcagent::cli {
+
+void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
+  struct Options {
+    agent::AgentConfig config;
+    std::string rewards = "vlm";
+    int rounds = 3;
+  };
+  auto opt = std::make_shared<Options>();
+  opt->config.task = "Stack the red object on the blue object";
+  CLI::App* sub = bench.add_subcommand(
+      "train", "Collect & Infer speed: env steps/s of the whole loop against the env's own share, BC samples/s, time shares");
+  sub->add_option("--task", opt->config.task, "Instruction")->capture_default_str();
+  sub->add_option("--rewards", opt->rewards, "vlm, env or oracle")->capture_default_str();
+  sub->add_option("--rounds", opt->rounds, "Training rounds to time (after the untrained evaluation)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--actors", opt->config.actors, "Actor threads")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--episodes-per-round", opt->config.episodes_per_round, "Episodes per round")->capture_default_str();
+  AddJsonFlag(*sub, global);
+  sub->callback([opt, &global] {
+    agent::AgentConfig c = opt->config;
+    c.rewards = agent::ParseRewardSource(opt->rewards);
+    c.max_env_steps = 1LL << 40;
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("lcagent_bench_train_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    auto run = agent::CollectInferRun::Create(c, dir.string());
+    run->Step();  // round 0: evaluation of the untrained policy, not timed
+    agent::RoundMetrics sum;
+    for (int r = 0; r < opt->rounds; ++r) {
+      const agent::RoundMetrics m = run->Step();
+      sum.collect_s += m.collect_s;
+      sum.infer_s += m.infer_s;
+      sum.bc_s += m.bc_s;
+      sum.eval_s += m.eval_s;
+      sum.collect += m.collect;
+      std::fprintf(stderr, "bench train: round %d: %.0f env steps/s (collect %.2f s, infer %.3f s, BC %.2f s)\n", m.round,
+                   m.steps_per_s, m.collect_s, m.infer_s, m.bc_s);
+    }
+    run.reset();
+    std::filesystem::remove_all(dir);
+    const double steps = static_cast<double>(sum.collect.env_steps);
+    const double loop_s = sum.collect_s + sum.infer_s + sum.bc_s;
+    const double actor_s = sum.collect.env_s + sum.collect.render_s + sum.collect.policy_s + sum.collect.embed_s;
+    // The env's own rate in this loop: its physics and rendering time, spread over the actors.
+    const double env_own = steps / ((sum.collect.env_s + sum.collect.render_s) / c.actors);
+    const double bc_samples = static_cast<double>(opt->rounds) * c.bc_steps * c.bc.batch_size;
+    const nlohmann::json j = {
+        {"task", c.task}, {"rewards", opt->rewards}, {"actors", c.actors}, {"rounds", opt->rounds},
+        {"env_steps", sum.collect.env_steps},
+        {"loop_env_steps_per_s", steps / loop_s},
+        {"collect_env_steps_per_s", steps / sum.collect_s},
+        {"env_own_steps_per_s", env_own},
+        {"loop_slowdown_vs_env", env_own / (steps / loop_s)},
+        {"bc_samples_per_s", sum.bc_s > 0 ? bc_samples / sum.bc_s : 0.0},
+        {"share", {{"collect", sum.collect_s / loop_s}, {"vlm_scoring_in_infer", sum.infer_s / loop_s},
+                   {"bc", sum.bc_s / loop_s}}},
+        {"actor_share", {{"env", sum.collect.env_s / actor_s}, {"render", sum.collect.render_s / actor_s},
+                         {"vlm_embed", sum.collect.embed_s / actor_s}, {"policy", sum.collect.policy_s / actor_s}}},
+        {"eval_s_per_round", sum.eval_s / opt->rounds}};
+    PrintResult(global, j,
+                fmt::format("bench train ({} rewards, {} actors, {} rounds of {} episodes):\n"
+                            "  loop            {:.0f} env steps/s (collection alone {:.0f})\n"
+                            "  env's own share {:.0f} env steps/s (physics + rendering time / actors): loop is {:.2f}x slower\n"
+                            "  BC              {:.0f} samples/s\n"
+                            "  time shares     collect {:.0f}%, VLM scoring {:.1f}%, BC {:.0f}%\n"
+                            "  inside actors   env {:.0f}%, render {:.0f}%, VLM embed {:.0f}%, policy {:.0f}%\n"
+                            "  (evaluation, not in the loop rate: {:.1f} s per round)\n",
+                            opt->rewards, c.actors, opt->rounds, c.episodes_per_round, steps / loop_s,
+                            steps / sum.collect_s, env_own, env_own / (steps / loop_s),
+                            sum.bc_s > 0 ? bc_samples / sum.bc_s : 0.0, 100 * sum.collect_s / loop_s, 100 * sum.infer_s / loop_s,
+                            100 * sum.bc_s / loop_s, 100 * sum.collect.env_s / actor_s, 100 * sum.collect.render_s / actor_s,
+                            100 * sum.collect.embed_s / actor_s, 100 * sum.collect.policy_s / actor_s, sum.eval_s / opt->rounds));
+  });
+}
+
+}  // namespace lcagent::cli
