@@ -3,71 +3,17 @@
 #include <cstring>
 #include <string>
 
-#include "core/error.h"
+#include "core/byte_stream.h"
 
 namespace lcagent::agent {
 namespace {
 
 constexpr uint32_t kMagic = 0x4c434550;  // "LCEP"
 
-class Writer {
- public:
-  template <typename T>
-  void Put(const T& v) {
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    out_.insert(out_.end(), p, p + sizeof(T));
-  }
-  template <typename T>
-  void PutVector(const std::vector<T>& v) {
-    Put<uint64_t>(v.size());
-    const auto* p = reinterpret_cast<const uint8_t*>(v.data());
-    out_.insert(out_.end(), p, p + v.size() * sizeof(T));
-  }
-  std::vector<uint8_t> Take() { return std::move(out_); }
-
- private:
-  std::vector<uint8_t> out_;
-};
-
-class Reader {
- public:
-  Reader(const uint8_t* bytes, size_t size) : p_(bytes), size_(size) {}
-  template <typename T>
-  T Get() {
-    Need(sizeof(T));
-    T v;
-    std::memcpy(&v, p_ + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  template <typename T>
-  std::vector<T> GetVector() {
-    const uint64_t n = Get<uint64_t>();
-    if (n > (size_ - pos_) / sizeof(T)) Fail("a vector of " + std::to_string(n) + " elements");
-    std::vector<T> v(n);
-    std::memcpy(v.data(), p_ + pos_, n * sizeof(T));
-    pos_ += n * sizeof(T);
-    return v;
-  }
-  bool AtEnd() const { return pos_ == size_; }
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw Error("episode message of " + std::to_string(size_) + " bytes is truncated or corrupt: " + what +
-                " does not fit at byte " + std::to_string(pos_));
-  }
-
- private:
-  void Need(size_t n) const {
-    if (size_ - pos_ < n) Fail(std::to_string(n) + " bytes");
-  }
-  const uint8_t* p_;
-  size_t size_;
-  size_t pos_ = 0;
-};
-
 }  // namespace
 
 std::vector<uint8_t> SerializeEpisodes(const std::vector<Episode>& episodes) {
-  Writer w;
+  ByteWriter w;
   w.Put(kMagic);
   w.Put<uint64_t>(episodes.size());
   for (const Episode& e : episodes) {
@@ -80,11 +26,11 @@ std::vector<uint8_t> SerializeEpisodes(const std::vector<Episode>& episodes) {
     w.Put<int32_t>(e.embed_dim);
     w.Put<int32_t>(e.reward_step);
   }
-  return w.Take();
+  return std::move(w.out);
 }
 
 std::vector<Episode> DeserializeEpisodes(const uint8_t* bytes, size_t size) {
-  Reader r(bytes, size);
+  ByteReader r(bytes, size, "episode message");
   if (r.Get<uint32_t>() != kMagic) r.Fail("the magic number");
   const uint64_t n = r.Get<uint64_t>();
   if (n > size) r.Fail(std::to_string(n) + " episodes");
@@ -106,7 +52,7 @@ std::vector<Episode> DeserializeEpisodes(const uint8_t* bytes, size_t size) {
              ", actions " + std::to_string(e.cells.size()) + ")");
     }
   }
-  if (!r.AtEnd()) r.Fail("trailing bytes");
+  r.ExpectEnd();
   return episodes;
 }
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "core/byte_stream.h"
 #include "core/error.h"
 #include "io/safetensors.h"
 #include "nn/state_dict_loader.h"
@@ -31,65 +32,6 @@ constexpr uint32_t kRequestMagic = 0x4c435251;  // "LCRQ"
 constexpr uint32_t kStatsMagic = 0x4c435354;    // "LCST"
 
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
-
-// Appends plain values to a byte buffer.
-class Writer {
- public:
-  template <typename T>
-  void Put(const T& v) {
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    out.insert(out.end(), p, p + sizeof(T));
-  }
-  void PutBytes(const uint8_t* p, size_t n) {
-    Put<uint64_t>(n);
-    out.insert(out.end(), p, p + n);
-  }
-  void PutBytes(const std::vector<uint8_t>& v) { PutBytes(v.data(), v.size()); }
-  void PutString(const std::string& s) { PutBytes(reinterpret_cast<const uint8_t*>(s.data()), s.size()); }
-  std::vector<uint8_t> out;
-};
-
-// Reads what Writer wrote, checking every length against the message size.
-class Reader {
- public:
-  Reader(const uint8_t* bytes, size_t size, std::string what) : p_(bytes), size_(size), what_(std::move(what)) {}
-  template <typename T>
-  T Get() {
-    Need(sizeof(T));
-    T v;
-    std::memcpy(&v, p_ + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  // A length-prefixed byte range, as a pointer into the message.
-  std::pair<const uint8_t*, size_t> GetBytes() {
-    const uint64_t n = Get<uint64_t>();
-    Need(n);
-    const uint8_t* at = p_ + pos_;
-    pos_ += n;
-    return {at, static_cast<size_t>(n)};
-  }
-  std::string GetString() {
-    const auto [p, n] = GetBytes();
-    return std::string(reinterpret_cast<const char*>(p), n);
-  }
-  void ExpectEnd() const {
-    if (pos_ != size_) Fail(std::to_string(size_ - pos_) + " trailing bytes");
-  }
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw Error(what_ + " of " + std::to_string(size_) + " bytes is truncated or corrupt: " + what + " at byte " +
-                std::to_string(pos_));
-  }
-
- private:
-  void Need(uint64_t n) const {
-    if (size_ - pos_ < n) Fail(std::to_string(n) + " bytes do not fit");
-  }
-  const uint8_t* p_;
-  size_t size_;
-  size_t pos_ = 0;
-  std::string what_;
-};
 
 int WorldRank() {
   int r = 0;
@@ -163,7 +105,7 @@ std::pair<int, int> Slice(int episodes, int r, int actors) {
 }
 
 std::vector<uint8_t> Reply(uint8_t status, const CollectStats& stats, const std::vector<uint8_t>& payload) {
-  Writer w;
+  ByteWriter w;
   w.Put(status);
   w.PutBytes(SerializeCollectStats(stats));
   w.PutBytes(payload);
@@ -212,7 +154,7 @@ struct ActorRankState {
   }
 
   // Runs one collect message (sub-request + optional weights) and returns the reply.
-  std::vector<uint8_t> Collect(Reader& r) {
+  std::vector<uint8_t> Collect(ByteReader& r) {
     try {
       const auto [req_bytes, req_size] = r.GetBytes();
       const auto [w_bytes, w_size] = r.GetBytes();
@@ -273,7 +215,7 @@ MpiSession::~MpiSession() {
 // ---- wire formats ----
 
 std::vector<uint8_t> SerializeCollectRequest(const CollectRequest& q) {
-  Writer w;
+  ByteWriter w;
   w.Put(kRequestMagic);
   w.Put<int32_t>(static_cast<int32_t>(q.task.kind));
   w.Put<int32_t>(static_cast<int32_t>(q.task.grasp));
@@ -294,7 +236,7 @@ std::vector<uint8_t> SerializeCollectRequest(const CollectRequest& q) {
 }
 
 CollectRequest DeserializeCollectRequest(const uint8_t* bytes, size_t size) {
-  Reader r(bytes, size, "collect request");
+  ByteReader r(bytes, size, "collect request");
   if (r.Get<uint32_t>() != kRequestMagic) r.Fail("bad magic");
   CollectRequest q;
   auto color = [&](int32_t v) {
@@ -364,7 +306,7 @@ std::unique_ptr<policy::PolicyActor> PolicyActorFromWeights(const uint8_t* bytes
 }
 
 std::vector<uint8_t> SerializeCollectStats(const CollectStats& s) {
-  Writer w;
+  ByteWriter w;
   w.Put(kStatsMagic);
   w.Put<int64_t>(s.env_steps);
   for (double v : {s.wall_s, s.env_s, s.policy_s, s.render_s, s.embed_s}) w.Put<double>(v);
@@ -372,7 +314,7 @@ std::vector<uint8_t> SerializeCollectStats(const CollectStats& s) {
 }
 
 CollectStats DeserializeCollectStats(const uint8_t* bytes, size_t size) {
-  Reader r(bytes, size, "collect stats");
+  ByteReader r(bytes, size, "collect stats");
   if (r.Get<uint32_t>() != kStatsMagic) r.Fail("bad magic");
   CollectStats s;
   s.env_steps = r.Get<int64_t>();
@@ -390,7 +332,7 @@ MpiCollector::MpiCollector(const AgentConfig& config) {
   size_ = WorldSize();
   if (WorldRank() != 0) throw Error("MpiCollector runs on rank 0 only");
   if (size_ < 2) throw Error("MpiCollector needs at least 2 MPI ranks (rank 0 learns, the others collect)");
-  Writer w;
+  ByteWriter w;
   w.Put(kConfigMsg);
   const std::string text = AgentConfigToJson(config).dump();
   w.out.insert(w.out.end(), text.begin(), text.end());
@@ -429,7 +371,7 @@ std::vector<Episode> MpiCollector::Collect(const policy::PolicyActor& actor, con
     CollectRequest part = request;
     part.first_episode = request.first_episode + lo;
     part.episodes = hi - lo;
-    Writer w;
+    ByteWriter w;
     w.Put(kCollectMsg);
     w.PutBytes(SerializeCollectRequest(part));
     if (same) {
@@ -451,7 +393,7 @@ std::vector<Episode> MpiCollector::Collect(const policy::PolicyActor& actor, con
     int from = 0;
     const std::vector<uint8_t> reply = Receive(MPI_ANY_SOURCE, kReplyTag, &from);
     const std::string rank = "MPI actor rank " + std::to_string(from);
-    Reader r(reply.data(), reply.size(), "the reply of " + rank);
+    ByteReader r(reply.data(), reply.size(), "the reply of " + rank);
     const uint8_t status = r.Get<uint8_t>();
     const auto [stats_bytes, stats_size] = r.GetBytes();
     const auto [payload, payload_size] = r.GetBytes();
@@ -515,7 +457,7 @@ void ServeActorRank() {
         state.Setup(std::string(reinterpret_cast<const char*>(msg.data()) + 1, msg.size() - 1));
         break;
       case kCollectMsg: {
-        Reader r(msg.data() + 1, msg.size() - 1, "a collect message from rank 0");
+        ByteReader r(msg.data() + 1, msg.size() - 1, "a collect message from rank 0");
         const std::vector<uint8_t> reply = state.Collect(r);
         SendAll({0}, {reply}, kReplyTag);
         break;

@@ -9,25 +9,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/run_lcagent.h"
+
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr interleaved when `merge`, else stdout only
-};
-
-RunResult RunLcagent(const std::string& args, const std::string& env = "", bool merge = true) {
-  const std::string cmd = env + " " + LCAGENT_BINARY + " " + args + (merge ? " 2>&1" : " 2>/dev/null");
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using lcagent::testing::RunLcagent;
+using lcagent::testing::RunResult;
 
 std::string TempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("lcagent_cli_test_" + name);

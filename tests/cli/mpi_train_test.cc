@@ -14,24 +14,12 @@
 
 #include <gtest/gtest.h>
 
+#include "cli/run_lcagent.h"
+
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-};
-
-Result RunShell(const std::string& cmd) {
-  Result r;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using lcagent::testing::RunShell;
+using Result = lcagent::testing::RunResult;
 
 std::string TempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("lcagent_mpi_test_" + name);
@@ -44,22 +32,6 @@ std::string TempDir(const std::string& name) {
 std::string Mpirun(int ranks) {
   return std::string("mpirun ") + (geteuid() == 0 ? "--allow-run-as-root " : "") + "--oversubscribe -n " +
          std::to_string(ranks) + " ";
-}
-
-// metrics.csv rows without the timing columns (collect_s, infer_s, bc_s, eval_s, wall_s: the last five).
-std::vector<std::string> Curve(const std::string& dir) {
-  std::ifstream f(dir + "/metrics.csv");
-  std::vector<std::string> rows;
-  for (std::string line; std::getline(f, line);) {
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    std::string kept;
-    for (size_t i = 0; i + 5 < cells.size(); ++i) kept += (i ? "," : "") + cells[i];
-    rows.push_back(kept);
-  }
-  return rows;
 }
 
 bool HaveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
@@ -78,7 +50,7 @@ TEST(CliMpiTest, MpirunGivesTheThreadRunsCurve) {
   const Result threads = RunShell(std::string(LCAGENT_BINARY) + kTrain + " --out " + thread_dir);
   ASSERT_EQ(threads.exit_code, 0) << threads.out;
   EXPECT_EQ(threads.out.find("MPI:"), std::string::npos) << threads.out;
-  const auto a = Curve(mpi_dir), b = Curve(thread_dir);
+  const auto a = lcagent::testing::MetricsCurve(mpi_dir), b = lcagent::testing::MetricsCurve(thread_dir);
   ASSERT_GE(a.size(), 3u) << "header, round 0 and at least one training round";
   EXPECT_EQ(a, b);
   std::filesystem::remove_all(mpi_dir);

@@ -13,27 +13,16 @@
 
 #include <gtest/gtest.h>
 
+#include "cli/run_lcagent.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-};
+using Result = lcagent::testing::RunResult;
 
-Result RunTrain(const std::string& args) {
-  const std::string cmd = std::string(LCAGENT_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// lcagent with `args`, stdout and stderr merged.
+Result RunTrain(const std::string& args) { return lcagent::testing::RunLcagent(args); }
 
 fs::path Fresh(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("lcagent_train_" + name + "_" + std::to_string(::getpid()));
@@ -48,16 +37,7 @@ std::string ReadAll(const fs::path& p) {
   return s.str();
 }
 
-// metrics.csv without the five timing columns.
-std::vector<std::string> Curve(const fs::path& run) {
-  std::stringstream s(ReadAll(run / "metrics.csv"));
-  std::vector<std::string> rows;
-  for (std::string line; std::getline(s, line);) {
-    for (int i = 0; i < 5; ++i) line = line.substr(0, line.rfind(','));
-    rows.push_back(line);
-  }
-  return rows;
-}
+std::vector<std::string> Curve(const fs::path& run) { return lcagent::testing::MetricsCurve(run.string()); }
 
 const char* kSmallRun =
     "train --task 'Grasp the red object' --rewards oracle --steps 2500 --episodes-per-round 50 "
