@@ -233,7 +233,6 @@ RoundMetrics CollectInferRun::Step() {
   RoundMetrics m = totals_;
   m.collect_s = m.infer_s = m.bc_s = 0;
   m.bc_loss = Nan();
-  if (!started_) started_ = true;
   if (history_.empty()) {
     m.round = 0;  // the untrained policy
   } else {
@@ -391,7 +390,6 @@ void CollectInferRun::LoadCheckpoint() {
   }
   WriteFileAtomically(metrics, kept);
   totals_ = history_.back();
-  started_ = true;
 }
 
 }  // namespace lcagent::agent

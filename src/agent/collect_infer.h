@@ -119,7 +119,6 @@ class CollectInferRun {
   std::vector<RoundMetrics> history_;
   std::map<std::string, int64_t> per_subgoal_;
   RoundMetrics totals_;  // counters carried from round to round
-  bool started_ = false;
   double session_s_ = 0;
 };
 

@@ -77,8 +77,6 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
                                               {static_cast<int64_t>(request.goal.size())}, torch::kFloat32);
   StackEnv& env = *w.env;
   env.set_task(request.task);
-  const size_t view_bytes = static_cast<size_t>(render_config_.width) * render_config_.height * 3;
-  const size_t obs_bytes = view_bytes * render_config_.cameras.size();
   w.views.clear();
   auto observe = [&] {
     e.states.push_back(StateVector(env.state()));
@@ -118,7 +116,6 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
     e.embed_dim = static_cast<int>(emb.size(1));
     e.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
     stats.embed_s += Seconds(t0);
-    (void)obs_bytes;
   }
   return e;
 }
