@@ -60,6 +60,7 @@ json AgentConfigToJson(const AgentConfig& c) {
           {"episodes_per_round", c.episodes_per_round},
           {"actors", c.actors},
           {"bc_steps", c.bc_steps},
+          {"prefix_decay", c.prefix_decay},
           {"learner_threads", c.learner_threads},
           {"eval_episodes", c.eval_episodes},
           {"eval_seed", c.eval_seed},
@@ -86,6 +87,7 @@ AgentConfig AgentConfigFromJson(const json& j, const std::string& source) {
   r.Read("episodes_per_round", c.episodes_per_round);
   r.Read("actors", c.actors);
   r.Read("bc_steps", c.bc_steps);
+  r.Read("prefix_decay", c.prefix_decay);
   r.Read("learner_threads", c.learner_threads);
   r.Read("eval_episodes", c.eval_episodes);
   r.Read("eval_seed", c.eval_seed);

@@ -32,6 +32,7 @@ struct AgentConfig {
   int episodes_per_round = 100;             // N of the paper (1000 there), episodes per Collect
   int actors = 2;                           // actor threads
   int bc_steps = 32;                        // BC minibatch steps after each round
+  double prefix_decay = 1.0;                // BC weight of prefix sample t: decay^(length - 1 - t) (1: the paper)
   int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
   uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)

@@ -145,6 +145,17 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Create(const AgentConfig& conf
 
 std::unique_ptr<CollectInferRun> CollectInferRun::Resume(const std::string& dir, int64_t max_env_steps,
                                                          CollectorFactory factory) {
+  return Load(dir, max_env_steps, std::move(factory), false);
+}
+
+std::unique_ptr<CollectInferRun> CollectInferRun::Open(const std::string& dir) {
+  auto run = Load(dir, 0, nullptr, true);
+  if (run->history_.empty()) throw Error(dir + " has no checkpoint yet: nothing to inspect");
+  return run;
+}
+
+std::unique_ptr<CollectInferRun> CollectInferRun::Load(const std::string& dir, int64_t max_env_steps,
+                                                       CollectorFactory factory, bool read_only) {
   const fs::path config_path = fs::path(dir) / "config.json";
   if (!fs::exists(config_path)) {
     throw Error(dir + " is not a run directory (no config.json); start a run there with lcagent train --out " + dir);
@@ -152,6 +163,7 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Resume(const std::string& dir,
   AgentConfig config = AgentConfigFromJson(ReadJson(config_path), config_path.string());
   if (max_env_steps > 0) config.max_env_steps = max_env_steps;
   std::unique_ptr<CollectInferRun> run(new CollectInferRun(config, dir, std::move(factory)));
+  run->read_only_ = read_only;
   run->Init();
   run->LoadCheckpoint();
   return run;
@@ -161,6 +173,9 @@ void CollectInferRun::Init() {
   if (config_.episodes_per_round < 1) throw Error("episodes per round must be at least 1");
   if (config_.eval_episodes < 1) throw Error("evaluation episodes must be at least 1");
   if (config_.bc_steps < 0) throw Error("BC steps per round must not be negative");
+  if (!(config_.prefix_decay > 0.0 && config_.prefix_decay <= 1.0)) {
+    throw Error("prefix_decay must lie in (0, 1], got " + std::to_string(config_.prefix_decay));
+  }
   const Task task = ParseTask(config_.task);
   auto planner = MakePlanner(config_.planner);
   const PlanResult plan = planner->Plan(config_.task);
@@ -228,7 +243,19 @@ RoundMetrics CollectInferRun::Evaluate(RoundMetrics m) {
   return m;
 }
 
+std::vector<Episode> CollectInferRun::Rollouts(const policy::ActConfig& act, uint64_t stream_seed, int episodes) {
+  CollectRequest req;
+  req.task = prototype_->task();
+  req.goal = goal_;
+  req.act = act;
+  req.stream_seed = stream_seed;
+  req.episodes = episodes;
+  const policy::PolicyActor actor(trainer_->net());
+  return collector_->Collect(actor, req);
+}
+
 RoundMetrics CollectInferRun::Step() {
+  if (read_only_) throw Error("the run " + dir_ + " was opened read-only (for inspection); resume it to train");
   const auto start = Clock::now();
   RoundMetrics m = totals_;
   m.collect_s = m.infer_s = m.bc_s = 0;
@@ -279,7 +306,7 @@ RoundMetrics CollectInferRun::Step() {
           m.subgoal_missed += first_seen_later;
         }
       }
-      for (int length : RewardedPrefixLengths(rewards)) buffer_->AddPrefix(e, length, goal_id_);
+      for (int length : RewardedPrefixLengths(rewards)) buffer_->AddPrefix(e, length, goal_id_, config_.prefix_decay);
     }
     m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
     m.buffer_samples = buffer_->size();
@@ -358,7 +385,7 @@ void CollectInferRun::LoadCheckpoint() {
   const fs::path metrics = dir / "metrics.csv";
   if (!fs::exists(latest)) {
     // Killed before the first checkpoint: nothing to keep but the config; start over.
-    WriteFileAtomically(metrics, MetricsCsvHeader() + "\n");
+    if (!read_only_) WriteFileAtomically(metrics, MetricsCsvHeader() + "\n");
     return;
   }
   const fs::path ckpt = dir / "checkpoints" / ReadFile(latest);
@@ -388,7 +415,7 @@ void CollectInferRun::LoadCheckpoint() {
     throw Error(metrics.string() + " lacks the row of round " + std::to_string(round) +
                 " that the checkpoint " + ckpt.string() + " holds; the run directory is corrupt");
   }
-  WriteFileAtomically(metrics, kept);
+  if (!read_only_) WriteFileAtomically(metrics, kept);
   totals_ = history_.back();
 }
 

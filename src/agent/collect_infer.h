@@ -80,6 +80,9 @@ class CollectInferRun {
   // extends or shortens the budget). Throws lcagent::Error naming what is missing or corrupt.
   static std::unique_ptr<CollectInferRun> Resume(const std::string& dir, int64_t max_env_steps = 0,
                                                  CollectorFactory factory = nullptr);
+  // Opens a run's newest checkpoint for inspection (Rollouts) without writing anything, so it is
+  // safe on a run that is still training; Step throws on a run opened this way.
+  static std::unique_ptr<CollectInferRun> Open(const std::string& dir);
   ~CollectInferRun();
 
   // Runs one round (the first call of a new run evaluates the untrained policy: round 0) and
@@ -87,6 +90,9 @@ class CollectInferRun {
   RoundMetrics Step();
   // True when the env-step budget is spent or the target success rate was reached.
   bool Finished() const;
+  // `episodes` episodes of the current policy on the run's task (seeds DeriveSeed(stream_seed, k)),
+  // sampled by `act`, without rendering: for inspecting what the policy does (lcagent eval).
+  std::vector<Episode> Rollouts(const policy::ActConfig& act, uint64_t stream_seed, int episodes);
   // The rows so far (from metrics.csv on resume, then appended).
   const std::vector<RoundMetrics>& history() const { return history_; }
   // Sub-goal rewards given so far, per sub-goal caption text.
@@ -104,6 +110,8 @@ class CollectInferRun {
   RoundMetrics Evaluate(RoundMetrics m);
   void Persist(const RoundMetrics& m);
   void LoadCheckpoint();
+  static std::unique_ptr<CollectInferRun> Load(const std::string& dir, int64_t max_env_steps, CollectorFactory factory,
+                                               bool read_only);
 
   AgentConfig config_;
   std::string dir_;
@@ -120,6 +128,7 @@ class CollectInferRun {
   std::map<std::string, int64_t> per_subgoal_;
   RoundMetrics totals_;  // counters carried from round to round
   double session_s_ = 0;
+  bool read_only_ = false;
 };
 
 }  // namespace lcagent::agent

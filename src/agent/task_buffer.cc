@@ -1,5 +1,7 @@
 #include "agent/task_buffer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <map>
 
@@ -24,8 +26,9 @@ int TaskBuffer::AddGoal(const std::vector<float>& embedding) {
   return static_cast<int>(goal_table_.size()) - 1;
 }
 
-void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal) {
+void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal, double decay) {
   if (goal < 0 || goal >= goals()) throw Error("TaskBuffer: unknown goal id " + std::to_string(goal));
+  if (!(decay > 0.0 && decay <= 1.0)) throw Error("TaskBuffer: prefix decay must lie in (0, 1], got " + std::to_string(decay));
   if (length < 0 || length > episode.actions()) {
     throw Error("TaskBuffer: prefix of " + std::to_string(length) + " samples from an episode of " +
                 std::to_string(episode.actions()) + " actions");
@@ -34,13 +37,15 @@ void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal) {
     states_.push_back(episode.states[t]);
     cells_.push_back(episode.cells[t]);
     goal_ids_.push_back(goal);
+    weights_.push_back(static_cast<float>(std::pow(decay, length - 1 - t)));
+    cumulative_.push_back((cumulative_.empty() ? 0.0 : cumulative_.back()) + weights_.back());
   }
   ++prefixes_;
 }
 
 BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng) const {
   if (cells_.empty()) throw Error("TaskBuffer: cannot sample from an empty buffer");
-  std::uniform_int_distribution<int64_t> pick(0, size() - 1);
+  std::uniform_real_distribution<double> u(0.0, cumulative_.back());
   BcBatch b;
   b.goals = torch::empty({batch, goal_dim_});
   b.states = torch::empty({batch, kStateSize});
@@ -49,7 +54,8 @@ BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng) const {
   float* s = b.states.data_ptr<float>();
   int64_t* c = b.cells.data_ptr<int64_t>();
   for (int i = 0; i < batch; ++i) {
-    const int64_t k = pick(rng);
+    const int64_t k = std::min<int64_t>(
+        size() - 1, std::upper_bound(cumulative_.begin(), cumulative_.end(), u(rng)) - cumulative_.begin());
     std::memcpy(g + i * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
     std::memcpy(s + i * kStateSize, states_[k].data(), kStateSize * sizeof(float));
     c[i] = cells_[k];
@@ -68,11 +74,14 @@ void TaskBuffer::Save(const std::string& path) const {
   if (n) std::memcpy(states.data_ptr<float>(), states_.data(), n * kStateSize * sizeof(float));
   torch::Tensor cells = torch::empty({n}, torch::kInt32);
   torch::Tensor ids = torch::empty({n}, torch::kInt32);
+  torch::Tensor weights = torch::empty({n}, torch::kFloat32);
   if (n) {
     std::memcpy(cells.data_ptr<int32_t>(), cells_.data(), n * sizeof(int32_t));
     std::memcpy(ids.data_ptr<int32_t>(), goal_ids_.data(), n * sizeof(int32_t));
+    std::memcpy(weights.data_ptr<float>(), weights_.data(), n * sizeof(float));
   }
-  SaveTensorFile(path, {{"goal_table", table}, {"states", states}, {"cells", cells}, {"goal_ids", ids}},
+  SaveTensorFile(path,
+                 {{"goal_table", table}, {"states", states}, {"cells", cells}, {"goal_ids", ids}, {"weights", weights}},
                  {{"format", "lcagent-task-buffer"}, {"prefixes", std::to_string(prefixes_)}});
 }
 
@@ -91,8 +100,10 @@ TaskBuffer TaskBuffer::Load(const std::string& path) {
   const torch::Tensor& states = need("states", torch::kFloat32, 2);
   const torch::Tensor& cells = need("cells", torch::kInt32, 1);
   const torch::Tensor& ids = need("goal_ids", torch::kInt32, 1);
+  const torch::Tensor& weights = need("weights", torch::kFloat32, 1);
   const int64_t n = cells.size(0);
-  if (states.size(0) != n || states.size(1) != kStateSize || ids.size(0) != n || goals.size(1) <= 0) {
+  if (states.size(0) != n || states.size(1) != kStateSize || ids.size(0) != n || weights.size(0) != n ||
+      goals.size(1) <= 0) {
     throw Error(path + ": task buffer tensors disagree in length (states " + std::to_string(states.size(0)) +
                 ", cells " + std::to_string(n) + ", goal ids " + std::to_string(ids.size(0)) + ")");
   }
@@ -105,10 +116,16 @@ TaskBuffer TaskBuffer::Load(const std::string& path) {
   if (n) std::memcpy(b.states_.data(), states.data_ptr<float>(), n * kStateSize * sizeof(float));
   b.cells_.assign(cells.data_ptr<int32_t>(), cells.data_ptr<int32_t>() + n);
   b.goal_ids_.assign(ids.data_ptr<int32_t>(), ids.data_ptr<int32_t>() + n);
+  b.weights_.assign(weights.data_ptr<float>(), weights.data_ptr<float>() + n);
+  double sum = 0;
   for (int64_t i = 0; i < n; ++i) {
     if (b.goal_ids_[i] < 0 || b.goal_ids_[i] >= b.goals() || b.cells_[i] < 0) {
       throw Error(path + ": sample " + std::to_string(i) + " has an invalid goal id or cell");
     }
+    if (!(b.weights_[i] > 0.0f && b.weights_[i] <= 1.0f)) {
+      throw Error(path + ": sample " + std::to_string(i) + " has an invalid weight " + std::to_string(b.weights_[i]));
+    }
+    b.cumulative_.push_back(sum += b.weights_[i]);
   }
   auto it = meta.find("prefixes");
   b.prefixes_ = it == meta.end() ? 0 : std::stoll(it->second);

@@ -28,8 +28,10 @@ class TaskBuffer {
 
   // Adds a goal embedding row (or finds an identical one) and returns its id.
   int AddGoal(const std::vector<float>& embedding);
-  // Appends the first `length` samples (s_t, a_t), t < length, of an episode, conditioned on `goal`.
-  void AddPrefix(const Episode& episode, int length, int goal);
+  // Appends the first `length` samples (s_t, a_t), t < length, of an episode, conditioned on `goal`,
+  // sample t drawn with weight decay^(length - 1 - t): 1 for the action that earned the reward, less
+  // for the exploration before it (decay 1: the paper's plain prefix).
+  void AddPrefix(const Episode& episode, int length, int goal, double decay = 1.0);
 
   // Samples held.
   int64_t size() const { return static_cast<int64_t>(cells_.size()); }
@@ -40,7 +42,8 @@ class TaskBuffer {
   // Goals in the table.
   int goals() const { return static_cast<int>(goal_table_.size()); }
 
-  // `batch` samples drawn uniformly with replacement; throws lcagent::Error when empty.
+  // `batch` samples drawn with replacement, each with probability proportional to its weight;
+  // throws lcagent::Error when empty.
   BcBatch Sample(int batch, std::mt19937_64& rng) const;
 
   // Saves to one safetensors file; Load checks every tensor and throws lcagent::Error naming the
@@ -55,6 +58,8 @@ class TaskBuffer {
   std::vector<std::array<float, kStateSize>> states_;
   std::vector<int32_t> cells_;
   std::vector<int32_t> goal_ids_;
+  std::vector<float> weights_;
+  std::vector<double> cumulative_;  // running sums of weights_, for sampling
 };
 
 }  // namespace lcagent::agent

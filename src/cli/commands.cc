@@ -13,6 +13,7 @@ const std::vector<CommandEntry>& AllCommands() {
       {"vlm-study", AddVlmStudyCommand},
       {"plan", AddPlanCommand},
       {"train", AddTrainCommand},
+      {"eval", AddEvalCommand},
       {"bench", AddBenchCommand},
   };
   return commands;

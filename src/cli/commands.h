@@ -21,5 +21,6 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global);
 void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global);
 void AddPlanCommand(CLI::App& app, const GlobalOptions& global);
 void AddTrainCommand(CLI::App& app, const GlobalOptions& global);
+void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace lcagent::cli

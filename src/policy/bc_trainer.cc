@@ -122,7 +122,8 @@ double BcTrainer::Step(const torch::Tensor& goals, const torch::Tensor& states, 
                 std::to_string(hi) + "]");
   }
   net_->train();
-  const torch::Tensor loss = torch::nn::functional::cross_entropy(net_->forward(goals, states), cells);
+  // Cross-entropy through LogProb: without the [B, K*K] logit map (O(K) per row instead of O(K^2)).
+  const torch::Tensor loss = -net_->LogProb(goals, states, cells).mean();
   const double value = loss.item<double>();
   if (!std::isfinite(value)) {
     throw Error("BC: loss is " + std::to_string(value) + " at step " + std::to_string(steps_ + 1) +

@@ -238,30 +238,65 @@ torch::Tensor PolicyNetImpl::Tokens(const torch::Tensor& goal, const torch::Tens
 
 torch::Tensor PolicyNetImpl::CellKeys() { return cell_proj(cell_features); }
 
-torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
-  const auto [goal, state] = CheckInputs(config, goal_in, state_in);
-  const int64_t b = state.size(0);
-  const torch::Tensor tokens = Tokens(goal, state);                  // [B, 5, W]
-  const torch::Tensor t0 = tokens.select(1, 0);
-  // The free map (Fourier query x cell keys + per-cell bias) or, by default, one learned constant.
-  const torch::Tensor fourier = config.free_map ? torch::addmm(cell_bias, query_proj(t0), CellKeys().t())
-                                                : uniform_logit.expand({b, config.grid * config.grid});  // [B, KK]
+PolicyNetImpl::Head PolicyNetImpl::HeadTerms(const torch::Tensor& goal, const torch::Tensor& state) {
+  Head h;
+  const torch::Tensor tokens = Tokens(goal, state);  // [B, 5, W]
+  h.t0 = tokens.select(1, 0);
   // Object scores: token 0's pointer query against the keys of tokens 2..4 (red, green, blue).
-  const torch::Tensor keys = pointer_key(tokens.narrow(1, 2, 3));    // [B, 3, W]
+  const torch::Tensor keys = pointer_key(tokens.narrow(1, 2, 3));  // [B, 3, W]
   const torch::Tensor scores =
-      (keys * pointer_query(t0).unsqueeze(1)).sum(-1) / std::sqrt(double(config.width)) +
+      (keys * pointer_query(h.t0).unsqueeze(1)).sum(-1) / std::sqrt(double(config.width)) +
       pointer_prior(torch::cat({goal, state.narrow(1, 12, 3)}, 1));  // [B, 3]
   torch::Tensor xy = torch::stack({state.narrow(1, 0, 2), state.narrow(1, 3, 2), state.narrow(1, 6, 2)}, 1);
   // Holding an object, the tool carries it at an offset (where the suction cup met its top face):
   // to set it down on object e the tool must go to xy_e + (tool - held), so the blobs move by that.
-  const torch::Tensor held = state.narrow(1, 12, 3);                                   // [B, 3] one-hot
-  const torch::Tensor held_xy = (held.unsqueeze(-1) * xy).sum(1);                      // [B, 2]
-  const torch::Tensor carrying = held.sum(1, /*keepdim=*/true).clamp_max(1.0);         // [B, 1]
-  xy = xy + ((state.narrow(1, 9, 2) - held_xy) * carrying).unsqueeze(1);
-  const torch::Tensor d2 = (xy.unsqueeze(2) - cell_centres.view({1, 1, -1, 2})).pow(2).sum(-1);  // [B, 3, KK]
-  const torch::Tensor inv_two_var = 0.5 * torch::exp(-2.0 * pointer_log_sigma);
-  const torch::Tensor blobs = scores.unsqueeze(-1) - d2 * inv_two_var;                         // [B, 3, KK]
+  const torch::Tensor held = state.narrow(1, 12, 3);                            // [B, 3] one-hot
+  const torch::Tensor held_xy = (held.unsqueeze(-1) * xy).sum(1);               // [B, 2]
+  const torch::Tensor carrying = held.sum(1, /*keepdim=*/true).clamp_max(1.0);  // [B, 1]
+  h.xy = xy + ((state.narrow(1, 9, 2) - held_xy) * carrying).unsqueeze(1);
+  // The held object's own blob would sit under the tool: "set it down where it hangs", a wasted
+  // step that greedy policies fell into (62% of the places of a trained stacking policy), so it is
+  // masked while carrying. -1e4 rather than -inf keeps logsumexp and its gradient finite.
+  h.scores = scores - 1e4 * held;
+  h.inv_two_var = 0.5 * torch::exp(-2.0 * pointer_log_sigma);
+  return h;
+}
+
+torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
+  const auto [goal, state] = CheckInputs(config, goal_in, state_in);
+  const int64_t b = state.size(0);
+  const Head h = HeadTerms(goal, state);
+  // The free map (Fourier query x cell keys + per-cell bias) or, by default, one learned constant.
+  const torch::Tensor fourier = config.free_map ? torch::addmm(cell_bias, query_proj(h.t0), CellKeys().t())
+                                                : uniform_logit.expand({b, config.grid * config.grid});  // [B, KK]
+  const torch::Tensor d2 = (h.xy.unsqueeze(2) - cell_centres.view({1, 1, -1, 2})).pow(2).sum(-1);  // [B, 3, KK]
+  const torch::Tensor blobs = h.scores.unsqueeze(-1) - d2 * h.inv_two_var;                        // [B, 3, KK]
   return torch::logsumexp(torch::cat({fourier.unsqueeze(1), blobs}, 1), 1);
+}
+
+torch::Tensor PolicyNetImpl::LogProb(const torch::Tensor& goal_in, const torch::Tensor& state_in,
+                                     const torch::Tensor& cells_in) {
+  const auto [goal, state] = CheckInputs(config, goal_in, state_in);
+  const int64_t b = state.size(0), k = config.grid;
+  if (!cells_in.defined() || cells_in.dim() != 1 || cells_in.size(0) != b) {
+    throw Error("policy: cells must be [" + std::to_string(b) + "], got " +
+                (cells_in.defined() ? Shape(cells_in) : std::string("undefined")));
+  }
+  const torch::Tensor cells = cells_in.to(torch::kInt64);
+  if (config.free_map) return torch::log_softmax(forward(goal, state), 1).gather(1, cells.unsqueeze(1)).squeeze(1);
+  const Head h = HeadTerms(goal, state);
+  // Blob e summed over the grid factorises over the axes, because the cell centres form a product
+  // grid: sum_c exp(-|c - p|^2 / 2s^2) = (sum_col exp(-(x_col - p_x)^2 / 2s^2)) (sum_row ... y).
+  const torch::Tensor axis = cell_centres.narrow(0, 0, k).select(1, 0);  // x of the columns = y of the rows
+  const torch::Tensor ax = -(h.xy.unsqueeze(-1) - axis.view({1, 1, 1, k})).pow(2) * h.inv_two_var;  // [B, 3, 2, K]
+  const torch::Tensor log_mass = h.scores + torch::logsumexp(ax, -1).sum(-1);                      // [B, 3]
+  const torch::Tensor u = uniform_logit.expand({b, 1});
+  const torch::Tensor log_z = torch::logsumexp(torch::cat({u + std::log(double(k * k)), log_mass}, 1), 1);  // [B]
+  // The logit of each row's own cell: the same logsumexp as forward, at that cell only.
+  const torch::Tensor centre = cell_centres.index_select(0, cells);                         // [B, 2]
+  const torch::Tensor d2 = (h.xy - centre.unsqueeze(1)).pow(2).sum(-1);                      // [B, 3]
+  const torch::Tensor logit = torch::logsumexp(torch::cat({u, h.scores - d2 * h.inv_two_var}, 1), 1);  // [B]
+  return logit - log_z;
 }
 
 PolicyNet MakePolicyNet(const PolicyConfig& config, uint64_t seed) { return PolicyNet(config, seed); }

@@ -28,6 +28,9 @@
 //   p_e       = xy_e, or xy_e + (xy_tool - xy_held) while an object is held (the tool carries it at an
 //               offset, so this is where the tool must go for the held object to land on e)
 //   logits[c] = logsumexp(map[c], blob_2[c], blob_3[c], blob_4[c])
+// except that the held object's own blob is masked while carrying (it would lie under the tool:
+// "set it down where it hangs", which trained policies chose for 62% of their places of the held
+// red cube, `lcagent eval` on a 20k-step stacking run),
 // where map is the Fourier map above when free_map is set and one learned constant otherwise (the
 // default): with only a few hundred rewarded scenes the free map and its per-cell bias memorise the
 // exploration noise of the prefixes (measured on that buffer: greedy picks on red fell from 69% to 18%
@@ -120,6 +123,10 @@ struct PolicyNetImpl : torch::nn::Module {
   explicit PolicyNetImpl(const PolicyConfig& config, uint64_t seed = 0);
   // goal [B, goal_dim] float, state [B, 15] float -> logits [B, grid * grid]; throws lcagent::Error on bad shapes.
   torch::Tensor forward(const torch::Tensor& goal, const torch::Tensor& state);
+  // log p(cells | goal, state) [B] for cells int [B]: log_softmax(forward)[cells], but without the
+  // [B, K*K] map when free_map is off: the blobs' sums over the grid factorise over x and y, so a row
+  // costs O(K) instead of O(K^2) (what BC's cross-entropy needs). Same checks as forward.
+  torch::Tensor LogProb(const torch::Tensor& goal, const torch::Tensor& state, const torch::Tensor& cells);
   // The head's query for each row: query_proj(ln_final(token 0)), [B, width]. Same checks as forward.
   torch::Tensor Encode(const torch::Tensor& goal, const torch::Tensor& state);
   // The head's cell keys cell_proj(cell_features), [grid * grid, width] (constant in eval: cache it).
@@ -143,6 +150,14 @@ struct PolicyNetImpl : torch::nn::Module {
   torch::Tensor fourier_freqs, cell_features, cell_centres;  // buffers; cell_centres [K*K, 2] (m)
 
  private:
+  // The pointer head's parts shared by forward and LogProb.
+  struct Head {
+    torch::Tensor t0;           // final goal token [B, W]
+    torch::Tensor scores;       // object scores, the held one masked [B, 3]
+    torch::Tensor xy;           // blob centres [B, 3, 2] (m)
+    torch::Tensor inv_two_var;  // 1 / (2 sigma^2) [1]
+  };
+  Head HeadTerms(const torch::Tensor& goal, const torch::Tensor& state);
   // Final tokens ln_final(x) [B, 5, W] and the state, after the input checks.
   torch::Tensor Tokens(const torch::Tensor& goal, const torch::Tensor& state);
 };

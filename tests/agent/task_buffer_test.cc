@@ -57,6 +57,29 @@ TEST(TaskBuffer, PrefixesSamplingAndRoundTrip) {
   std::filesystem::remove(path);
 }
 
+// With decay d, sample t of a prefix of length L is drawn with weight d^(L-1-t): for one prefix of
+// 3 at d = 0.5 the cells 10, 11, 12 come in the ratio 1 : 2 : 4; the weights survive a round trip.
+TEST(TaskBuffer, DecayedPrefixesFavourTheRewardedAction) {
+  TaskBuffer b(2);
+  const int g = b.AddGoal({0.6f, 0.8f});
+  b.AddPrefix(ThreeSteps(), 3, g, 0.5);
+  std::mt19937_64 rng(3);
+  std::array<int, 3> n{};
+  const BcBatch batch = b.Sample(7000, rng);
+  for (int i = 0; i < 7000; ++i) ++n[batch.cells[i].item<int64_t>() - 10];
+  EXPECT_NEAR(n[0], 1000, 100);
+  EXPECT_NEAR(n[1], 2000, 130);
+  EXPECT_NEAR(n[2], 4000, 130);
+  const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_decay.safetensors").string();
+  b.Save(path);
+  const TaskBuffer back = TaskBuffer::Load(path);
+  std::mt19937_64 r1(9), r2(9);
+  EXPECT_TRUE(torch::equal(b.Sample(64, r1).cells, back.Sample(64, r2).cells));
+  std::filesystem::remove(path);
+  EXPECT_THROW(b.AddPrefix(ThreeSteps(), 3, g, 0.0), Error);
+  EXPECT_THROW(b.AddPrefix(ThreeSteps(), 3, g, 1.5), Error);
+}
+
 TEST(TaskBuffer, RejectsBadInput) {
   TaskBuffer b(2);
   std::mt19937_64 rng(1);

@@ -72,6 +72,60 @@ TEST(PolicyNetTest, ForwardShapesAndBadInputs) {
   EXPECT_THAT(ErrorOf([&] { net->forward(b.goals[0], b.states); }), HasSubstr("goal must be"));
 }
 
+// A batch whose rows hold red, green, blue or nothing in turn, and a net whose blobs matter (large
+// object scores, a wider blob), so LogProb's factorised normaliser is tested where it counts.
+TEST(PolicyNetTest, LogProbEqualsLogSoftmaxOfForwardWithAndWithoutTheFreeMap) {
+  for (bool free_map : {false, true}) {
+    PolicyConfig c;
+    c.free_map = free_map;
+    PolicyNet net = MakePolicyNet(c, 3);
+    {
+      torch::NoGradGuard no_grad;
+      net->pointer_prior->bias.copy_(torch::tensor({4.0f, -1.0f, 2.5f}));
+      net->pointer_log_sigma.fill_(std::log(0.03));
+      net->uniform_logit.fill_(-0.7);
+    }
+    PickBatch b = MakePickBatch(c, 64, 9);
+    for (int64_t i = 0; i < 64; ++i) {
+      const int64_t held = i % 4;
+      if (held < 3) b.states[i][12 + held] = 1.0f;
+    }
+    b.cells = torch::randint(0, c.grid * c.grid, {64}, torch::kInt64);
+    b.cells.narrow(0, 0, 16).copy_(MakePickBatch(c, 16, 9).cells);  // some rows at an object's cell
+    torch::NoGradGuard no_grad;
+    const torch::Tensor want = torch::log_softmax(net->forward(b.goals, b.states), 1).gather(1, b.cells.unsqueeze(1)).squeeze(1);
+    const torch::Tensor got = net->LogProb(b.goals, b.states, b.cells);
+    EXPECT_TRUE(torch::allclose(got, want, 1e-5, 1e-4)) << "free_map " << free_map << ": max diff "
+                                                        << (got - want).abs().max().item<float>();
+    EXPECT_THAT(ErrorOf([&] { net->LogProb(b.goals, b.states, b.cells.narrow(0, 0, 3)); }), HasSubstr("cells must be [64]"));
+  }
+}
+
+// Carrying an object, its own blob (which would lie under the tool) is masked: a policy that
+// strongly prefers red picks red when free, and holding red does not set it down where it hangs.
+TEST(PolicyNetTest, HeldObjectsOwnBlobIsMasked) {
+  const PolicyConfig c;
+  PolicyNet net = MakePolicyNet(c, 5);
+  {
+    torch::NoGradGuard no_grad;
+    net->pointer_prior->bias.copy_(torch::tensor({8.0f, 0.0f, 0.0f}));
+  }
+  PickBatch b = MakePickBatch(c, 1, 4);
+  const ActionGrid grid{c.grid, c.workspace_half};
+  torch::NoGradGuard no_grad;
+  const auto s = b.states[0];
+  EXPECT_EQ(net->forward(b.goals, b.states).argmax(1).item<int64_t>(),
+            grid.CellOf(s[0].item<float>(), s[1].item<float>()));
+  torch::Tensor holding = b.states.clone();
+  holding[0][12] = 1.0f;                                   // red held ...
+  holding[0][9] = holding[0][0], holding[0][10] = holding[0][1];  // ... under the tool
+  const torch::Tensor logits = net->forward(b.goals, holding);
+  const int tool_cell = grid.CellOf(holding[0][9].item<float>(), holding[0][10].item<float>());
+  // Red's blob (score 8) adds nothing there: the logit is the uniform map's (0), not ~8.
+  EXPECT_NEAR(logits[0][tool_cell].item<float>(), 0.0f, 0.01f);
+  EXPECT_NE(logits.argmax(1).item<int64_t>(), tool_cell);
+}
+
 TEST(PolicyNetTest, CellFeaturesAreTheFourierFeaturesOfTheCellCentres) {
   PolicyConfig c;
   c.grid = 8;
