@@ -33,6 +33,7 @@ struct AgentConfig {
   int actors = 2;                           // actor threads
   int bc_steps = 32;                        // BC minibatch steps after each round
   double prefix_decay = 1.0;                // BC weight of prefix sample t: decay^(length - 1 - t) (1: the paper)
+  bool balance_rewards = false;             // BC batches draw each reward source (env, each sub-goal) equally
   int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
   uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)

@@ -306,7 +306,12 @@ RoundMetrics CollectInferRun::Step() {
           m.subgoal_missed += first_seen_later;
         }
       }
-      for (int length : RewardedPrefixLengths(rewards)) buffer_->AddPrefix(e, length, goal_id_, config_.prefix_decay);
+      // One prefix per distinct length, credited to the first reward of that length (rewards are
+      // sorted by length, the env reward first): source 0 the env reward, 1 + g sub-goal g.
+      for (size_t i = 0; i < rewards.size(); ++i) {
+        if (i > 0 && rewards[i].length == rewards[i - 1].length) continue;
+        buffer_->AddPrefix(e, rewards[i].length, goal_id_, config_.prefix_decay, rewards[i].subgoal + 1);
+      }
     }
     m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
     m.buffer_samples = buffer_->size();
@@ -319,7 +324,7 @@ RoundMetrics CollectInferRun::Step() {
       std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), m.round));
       double loss = 0;
       for (int s = 0; s < config_.bc_steps; ++s) {
-        const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng);
+        const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards);
         loss += trainer_->Step(b.goals, b.states, b.cells);
       }
       m.bc_loss = loss / config_.bc_steps;

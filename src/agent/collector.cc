@@ -1,6 +1,8 @@
 #include "agent/collector.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 
@@ -44,6 +46,7 @@ CollectStats& CollectStats::operator+=(const CollectStats& o) {
   policy_s += o.policy_s;
   render_s += o.render_s;
   embed_s += o.embed_s;
+  frames_embedded += o.frames_embedded;
   return *this;
 }
 
@@ -78,20 +81,29 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
   StackEnv& env = *w.env;
   env.set_task(request.task);
   w.views.clear();
-  auto observe = [&] {
+  // frame[t]: which rendered frame observation t uses. A pick that grasped nothing leaves every
+  // object where it was (only the tool moved), so no caption can have changed and the previous
+  // frame's embedding stands for it: neither rendered nor embedded (see the file comment).
+  std::vector<int64_t> frame;
+  int64_t frames = 0;
+  auto observe = [&](bool scene_changed) {
     e.states.push_back(StateVector(env.state()));
     e.truth.push_back(CaptionLabels(env.state(), env_config_.on_top));
-    if (request.embed) {
-      const auto t0 = Clock::now();
-      const auto images = w.renderer->Render(env.model(), env.data());
-      for (const RgbImage& im : images) w.views.insert(w.views.end(), im.pixels.begin(), im.pixels.end());
-      stats.render_s += Seconds(t0);
+    if (!request.embed) return;
+    if (!scene_changed) {
+      frame.push_back(frames - 1);
+      return;
     }
+    const auto t0 = Clock::now();
+    const auto images = w.renderer->Render(env.model(), env.data());
+    for (const RgbImage& im : images) w.views.insert(w.views.end(), im.pixels.begin(), im.pixels.end());
+    stats.render_s += Seconds(t0);
+    frame.push_back(frames++);
   };
   auto t0 = Clock::now();
   env.Reset(e.reset_seed);
   stats.env_s += Seconds(t0);
-  observe();
+  observe(true);
   while (!env.done()) {
     t0 = Clock::now();
     const int cell = actor.Act(goal, e.states.back(), request.act, rng);
@@ -103,19 +115,23 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
     ++stats.env_steps;
     e.cells.push_back(cell);
     if (r.solved && e.reward_step == 0) e.reward_step = env.steps();
-    observe();
+    const auto& before = e.states.back();
+    const auto after = StateVector(env.state());
+    float moved = 0;
+    for (int i = 0; i < 9; ++i) moved = std::max(moved, std::abs(after[i] - before[i]));
+    observe(!(r.primitive == Primitive::kPickNothing && moved < kUnmovedTolerance));
   }
   if (request.embed) {
     t0 = Clock::now();
-    const int64_t obs = static_cast<int64_t>(e.states.size());
     const torch::Tensor views = torch::from_blob(w.views.data(),
-                                                 {obs, static_cast<int64_t>(render_config_.cameras.size()),
+                                                 {frames, static_cast<int64_t>(render_config_.cameras.size()),
                                                   render_config_.height, render_config_.width, 3},
                                                  torch::kUInt8);
-    const torch::Tensor emb = detector_->Embed(views).contiguous();
+    const torch::Tensor emb = detector_->Embed(views).index_select(0, torch::tensor(frame, torch::kInt64)).contiguous();
     e.embed_dim = static_cast<int>(emb.size(1));
     e.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
     stats.embed_s += Seconds(t0);
+    stats.frames_embedded += frames;
   }
   return e;
 }

@@ -11,7 +11,10 @@
 // Episode k resets with DeriveSeed(request.stream_seed, k) and samples its actions from an RNG
 // seeded with DeriveSeed(reset seed, 1), so what an episode does depends only on the policy
 // snapshot and k, never on the number of actors or on thread timing. With `embed` set, each
-// actor renders o_0..o_T and embeds them with the (thread-safe) VLM as soon as the episode ends.
+// actor renders o_0..o_T and embeds them with the (thread-safe) VLM as soon as the episode ends,
+// except after a pick that grasped nothing and moved no object by kUnmovedTolerance: only the tool
+// moved, no caption can have changed, and the previous observation's embedding is reused (most
+// steps of an untrained policy are such misses; rendering and embedding are ~75% of actor time).
 #pragma once
 
 #include <atomic>
@@ -30,6 +33,9 @@ class Detector;
 }
 
 namespace lcagent::agent {
+
+// Largest object displacement (m, any axis) of a missed pick that still counts as "nothing moved".
+inline constexpr float kUnmovedTolerance = 1e-3f;
 
 // One batch of episodes to run.
 struct CollectRequest {
@@ -50,6 +56,7 @@ struct CollectStats {
   double policy_s = 0;   // PolicyActor::Act
   double render_s = 0;   // Renderer::Render
   double embed_s = 0;    // Detector::Embed of the rendered views
+  int64_t frames_embedded = 0;  // observations rendered and embedded (the rest reused the previous one)
   CollectStats& operator+=(const CollectStats& o);
 };
 

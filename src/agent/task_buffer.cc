@@ -26,7 +26,15 @@ int TaskBuffer::AddGoal(const std::vector<float>& embedding) {
   return static_cast<int>(goal_table_.size()) - 1;
 }
 
-void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal, double decay) {
+void TaskBuffer::Index(int64_t i) {
+  const double w = weights_[i];
+  cumulative_.push_back((cumulative_.empty() ? 0.0 : cumulative_.back()) + w);
+  Source& src = by_source_[sources_[i]];
+  src.samples.push_back(i);
+  src.cumulative.push_back((src.cumulative.empty() ? 0.0 : src.cumulative.back()) + w);
+}
+
+void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal, double decay, int source) {
   if (goal < 0 || goal >= goals()) throw Error("TaskBuffer: unknown goal id " + std::to_string(goal));
   if (!(decay > 0.0 && decay <= 1.0)) throw Error("TaskBuffer: prefix decay must lie in (0, 1], got " + std::to_string(decay));
   if (length < 0 || length > episode.actions()) {
@@ -38,14 +46,24 @@ void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal, double 
     cells_.push_back(episode.cells[t]);
     goal_ids_.push_back(goal);
     weights_.push_back(static_cast<float>(std::pow(decay, length - 1 - t)));
-    cumulative_.push_back((cumulative_.empty() ? 0.0 : cumulative_.back()) + weights_.back());
+    sources_.push_back(source);
+    Index(size() - 1);
   }
   ++prefixes_;
 }
 
-BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng) const {
+BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng, bool balance_sources) const {
   if (cells_.empty()) throw Error("TaskBuffer: cannot sample from an empty buffer");
-  std::uniform_real_distribution<double> u(0.0, cumulative_.back());
+  std::vector<const Source*> sources;
+  for (const auto& [id, src] : by_source_) sources.push_back(&src);
+  std::uniform_int_distribution<size_t> pick_source(0, sources.size() - 1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // The sample whose weight interval holds u * total, in running sums `cum`.
+  auto draw = [&](const std::vector<double>& cum) {
+    const double x = u(rng) * cum.back();
+    return std::min<int64_t>(static_cast<int64_t>(cum.size()) - 1,
+                             std::upper_bound(cum.begin(), cum.end(), x) - cum.begin());
+  };
   BcBatch b;
   b.goals = torch::empty({batch, goal_dim_});
   b.states = torch::empty({batch, kStateSize});
@@ -54,8 +72,13 @@ BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng) const {
   float* s = b.states.data_ptr<float>();
   int64_t* c = b.cells.data_ptr<int64_t>();
   for (int i = 0; i < batch; ++i) {
-    const int64_t k = std::min<int64_t>(
-        size() - 1, std::upper_bound(cumulative_.begin(), cumulative_.end(), u(rng)) - cumulative_.begin());
+    int64_t k;
+    if (balance_sources) {
+      const Source& src = *sources[pick_source(rng)];
+      k = src.samples[draw(src.cumulative)];
+    } else {
+      k = draw(cumulative_);
+    }
     std::memcpy(g + i * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
     std::memcpy(s + i * kStateSize, states_[k].data(), kStateSize * sizeof(float));
     c[i] = cells_[k];
@@ -75,13 +98,16 @@ void TaskBuffer::Save(const std::string& path) const {
   torch::Tensor cells = torch::empty({n}, torch::kInt32);
   torch::Tensor ids = torch::empty({n}, torch::kInt32);
   torch::Tensor weights = torch::empty({n}, torch::kFloat32);
+  torch::Tensor sources = torch::empty({n}, torch::kInt32);
   if (n) {
+    std::memcpy(sources.data_ptr<int32_t>(), sources_.data(), n * sizeof(int32_t));
     std::memcpy(cells.data_ptr<int32_t>(), cells_.data(), n * sizeof(int32_t));
     std::memcpy(ids.data_ptr<int32_t>(), goal_ids_.data(), n * sizeof(int32_t));
     std::memcpy(weights.data_ptr<float>(), weights_.data(), n * sizeof(float));
   }
   SaveTensorFile(path,
-                 {{"goal_table", table}, {"states", states}, {"cells", cells}, {"goal_ids", ids}, {"weights", weights}},
+                 {{"goal_table", table}, {"states", states}, {"cells", cells}, {"goal_ids", ids}, {"weights", weights},
+                  {"sources", sources}},
                  {{"format", "lcagent-task-buffer"}, {"prefixes", std::to_string(prefixes_)}});
 }
 
@@ -101,8 +127,9 @@ TaskBuffer TaskBuffer::Load(const std::string& path) {
   const torch::Tensor& cells = need("cells", torch::kInt32, 1);
   const torch::Tensor& ids = need("goal_ids", torch::kInt32, 1);
   const torch::Tensor& weights = need("weights", torch::kFloat32, 1);
+  const torch::Tensor& sources = need("sources", torch::kInt32, 1);
   const int64_t n = cells.size(0);
-  if (states.size(0) != n || states.size(1) != kStateSize || ids.size(0) != n || weights.size(0) != n ||
+  if (states.size(0) != n || states.size(1) != kStateSize || ids.size(0) != n || weights.size(0) != n || sources.size(0) != n ||
       goals.size(1) <= 0) {
     throw Error(path + ": task buffer tensors disagree in length (states " + std::to_string(states.size(0)) +
                 ", cells " + std::to_string(n) + ", goal ids " + std::to_string(ids.size(0)) + ")");
@@ -117,7 +144,7 @@ TaskBuffer TaskBuffer::Load(const std::string& path) {
   b.cells_.assign(cells.data_ptr<int32_t>(), cells.data_ptr<int32_t>() + n);
   b.goal_ids_.assign(ids.data_ptr<int32_t>(), ids.data_ptr<int32_t>() + n);
   b.weights_.assign(weights.data_ptr<float>(), weights.data_ptr<float>() + n);
-  double sum = 0;
+  b.sources_.assign(sources.data_ptr<int32_t>(), sources.data_ptr<int32_t>() + n);
   for (int64_t i = 0; i < n; ++i) {
     if (b.goal_ids_[i] < 0 || b.goal_ids_[i] >= b.goals() || b.cells_[i] < 0) {
       throw Error(path + ": sample " + std::to_string(i) + " has an invalid goal id or cell");
@@ -125,7 +152,7 @@ TaskBuffer TaskBuffer::Load(const std::string& path) {
     if (!(b.weights_[i] > 0.0f && b.weights_[i] <= 1.0f)) {
       throw Error(path + ": sample " + std::to_string(i) + " has an invalid weight " + std::to_string(b.weights_[i]));
     }
-    b.cumulative_.push_back(sum += b.weights_[i]);
+    b.Index(i);
   }
   auto it = meta.find("prefixes");
   b.prefixes_ = it == meta.end() ? 0 : std::stoll(it->second);

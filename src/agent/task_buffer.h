@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -31,7 +32,8 @@ class TaskBuffer {
   // Appends the first `length` samples (s_t, a_t), t < length, of an episode, conditioned on `goal`,
   // sample t drawn with weight decay^(length - 1 - t): 1 for the action that earned the reward, less
   // for the exploration before it (decay 1: the paper's plain prefix).
-  void AddPrefix(const Episode& episode, int length, int goal, double decay = 1.0);
+  // `source` names what rewarded the prefix (the agent: 0 the env reward, 1 + g sub-goal g).
+  void AddPrefix(const Episode& episode, int length, int goal, double decay = 1.0, int source = 0);
 
   // Samples held.
   int64_t size() const { return static_cast<int64_t>(cells_.size()); }
@@ -43,8 +45,12 @@ class TaskBuffer {
   int goals() const { return static_cast<int>(goal_table_.size()); }
 
   // `batch` samples drawn with replacement, each with probability proportional to its weight;
-  // throws lcagent::Error when empty.
-  BcBatch Sample(int batch, std::mt19937_64& rng) const;
+  // throws lcagent::Error when empty. With `balance_sources`, each draw first picks one of the
+  // sources present uniformly, then a sample of that source by weight, so a reward that comes often
+  // (a sub-goal) cannot crowd out a rarer one (the task's own reward) in the minibatches.
+  BcBatch Sample(int batch, std::mt19937_64& rng, bool balance_sources = false) const;
+  // Distinct reward sources present.
+  int sources() const { return static_cast<int>(by_source_.size()); }
 
   // Saves to one safetensors file; Load checks every tensor and throws lcagent::Error naming the
   // file and the problem (truncated file, wrong shapes, an out-of-range goal or cell id).
@@ -59,7 +65,14 @@ class TaskBuffer {
   std::vector<int32_t> cells_;
   std::vector<int32_t> goal_ids_;
   std::vector<float> weights_;
+  std::vector<int32_t> sources_;
   std::vector<double> cumulative_;  // running sums of weights_, for sampling
+  struct Source {
+    std::vector<int64_t> samples;     // indices into the sample arrays
+    std::vector<double> cumulative;   // running sums of their weights
+  };
+  std::map<int32_t, Source> by_source_;
+  void Index(int64_t sample);  // appends sample to cumulative_ and by_source_
 };
 
 }  // namespace lcagent::agent

@@ -1,6 +1,10 @@
 // `lcagent bench train`: the Collect & Infer loop's speed and where its time goes.
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <memory>
+#include <random>
+#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -8,8 +12,36 @@
 #include "agent/collect_infer.h"
 #include "cli/bench_targets.h"
 #include "core/error.h"
+#include "core/task.h"
+#include "env/renderer.h"
+#include "env/stack_env.h"
 
 namespace lcagent::cli {
+namespace {
+
+// The environment alone: env steps/s of one thread stepping a uniform random policy and rendering
+// every observation (what the VLM would see), as a reference for the loop.
+double EnvAloneStepsPerSecond(const agent::AgentConfig& c, int steps) {
+  StackEnv env(c.env, ParseTask(c.task));
+  Renderer renderer(env.model());
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> coord(-c.env.workspace_half, c.env.workspace_half);
+  const auto start = std::chrono::steady_clock::now();
+  uint64_t episode = 0;
+  env.Reset(episode++);
+  renderer.Render(env.model(), env.data());
+  for (int i = 0; i < steps; ++i) {
+    if (env.done()) {
+      env.Reset(episode++);
+      renderer.Render(env.model(), env.data());
+    }
+    env.Step(Action{coord(rng), coord(rng)});
+    renderer.Render(env.model(), env.data());
+  }
+  return steps / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
 
 void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
   struct Options {
@@ -50,7 +82,13 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     }
     run.reset();
     std::filesystem::remove_all(dir);
+    // Both cores or however many actors run: the env alone would scale with them at best.
+    const int parallel = std::min<int>(c.actors, std::max(1u, std::thread::hardware_concurrency()));
+    const double env_alone = EnvAloneStepsPerSecond(c, 1500) * parallel;
     const double steps = static_cast<double>(sum.collect.env_steps);
+    // T + 1 observations per episode; the rest reused the previous frame's embedding (collector.h).
+    const double observations = steps + static_cast<double>(opt->rounds) * c.episodes_per_round;
+    const double embedded_share = sum.collect.frames_embedded / observations;
     const double loop_s = sum.collect_s + sum.infer_s + sum.bc_s;
     const double actor_s = sum.collect.env_s + sum.collect.render_s + sum.collect.policy_s + sum.collect.embed_s;
     // The env's own rate in this loop: its physics and rendering time, spread over the actors.
@@ -62,7 +100,10 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
         {"loop_env_steps_per_s", steps / loop_s},
         {"collect_env_steps_per_s", steps / sum.collect_s},
         {"env_own_steps_per_s", env_own},
-        {"loop_slowdown_vs_env", env_own / (steps / loop_s)},
+        {"env_alone_steps_per_s", env_alone},
+        {"loop_slowdown_vs_env_alone", env_alone / (steps / loop_s)},
+        {"loop_slowdown_vs_env_share", env_own / (steps / loop_s)},
+        {"observations_embedded_share", embedded_share},
         {"bc_samples_per_s", sum.bc_s > 0 ? bc_samples / sum.bc_s : 0.0},
         {"share", {{"collect", sum.collect_s / loop_s}, {"vlm_scoring_in_infer", sum.infer_s / loop_s},
                    {"bc", sum.bc_s / loop_s}}},
@@ -72,16 +113,21 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     PrintResult(global, j,
                 fmt::format("bench train ({} rewards, {} actors, {} rounds of {} episodes):\n"
                             "  loop            {:.0f} env steps/s (collection alone {:.0f})\n"
-                            "  env's own share {:.0f} env steps/s (physics + rendering time / actors): loop is {:.2f}x slower\n"
+                            "  env alone       {:.0f} env steps/s (random actions, every observation rendered, x {} threads): "
+                            "loop is {:.2f}x slower\n"
+                            "  env's share     {:.0f} env steps/s (the loop's own physics + rendering time / actors): {:.2f}x\n"
                             "  BC              {:.0f} samples/s\n"
                             "  time shares     collect {:.0f}%, VLM scoring {:.1f}%, BC {:.0f}%\n"
-                            "  inside actors   env {:.0f}%, render {:.0f}%, VLM embed {:.0f}%, policy {:.0f}%\n"
+                            "  inside actors   env {:.0f}%, render {:.0f}%, VLM embed {:.0f}%, policy {:.0f}% "
+                            "({:.0f}% of observations rendered + embedded)\n"
                             "  (evaluation, not in the loop rate: {:.1f} s per round)\n",
                             opt->rewards, c.actors, opt->rounds, c.episodes_per_round, steps / loop_s,
-                            steps / sum.collect_s, env_own, env_own / (steps / loop_s),
+                            steps / sum.collect_s, env_alone, parallel, env_alone / (steps / loop_s), env_own,
+                            env_own / (steps / loop_s),
                             sum.bc_s > 0 ? bc_samples / sum.bc_s : 0.0, 100 * sum.collect_s / loop_s, 100 * sum.infer_s / loop_s,
                             100 * sum.bc_s / loop_s, 100 * sum.collect.env_s / actor_s, 100 * sum.collect.render_s / actor_s,
-                            100 * sum.collect.embed_s / actor_s, 100 * sum.collect.policy_s / actor_s, sum.eval_s / opt->rounds));
+                            100 * sum.collect.embed_s / actor_s, 100 * sum.collect.policy_s / actor_s, 100 * embedded_share,
+                            sum.eval_s / opt->rounds));
   });
 }
 

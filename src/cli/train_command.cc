@@ -50,6 +50,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--prefix-decay", c.prefix_decay,
                   "BC weight of a rewarded prefix's samples: decay^(steps before the reward); 1 = the paper's plain prefix")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--balance-rewards", c.balance_rewards,
+                  "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
+      ->capture_default_str();
   sub->add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--batch", c.bc.batch_size, "BC minibatch size")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--lr", c.bc.learning_rate, "BC Adam learning rate")->capture_default_str();

@@ -80,6 +80,29 @@ TEST(TaskBuffer, DecayedPrefixesFavourTheRewardedAction) {
   EXPECT_THROW(b.AddPrefix(ThreeSteps(), 3, g, 1.5), Error);
 }
 
+// Balanced sampling: 9 prefixes of source 1 and one of source 0 still give each source half of the
+// draws, while plain sampling follows their sizes (9 : 1); sources survive a round trip.
+TEST(TaskBuffer, BalancedSamplingGivesEachRewardSourceAnEqualShare) {
+  TaskBuffer b(2);
+  const int g = b.AddGoal({0.6f, 0.8f});
+  Episode other = ThreeSteps();
+  other.cells = {20, 21, 22};
+  for (int i = 0; i < 9; ++i) b.AddPrefix(ThreeSteps(), 1, g, 1.0, 1);  // cell 10, source 1
+  b.AddPrefix(other, 1, g, 1.0, 0);                                     // cell 20, source 0
+  EXPECT_EQ(b.sources(), 2);
+  auto share_of_source0 = [](const TaskBuffer& buffer, bool balance) {
+    std::mt19937_64 rng(5);
+    const BcBatch batch = buffer.Sample(4000, rng, balance);
+    return (batch.cells == 20).sum().item<int64_t>() / 4000.0;
+  };
+  EXPECT_NEAR(share_of_source0(b, false), 0.1, 0.02);
+  EXPECT_NEAR(share_of_source0(b, true), 0.5, 0.03);
+  const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_sources.safetensors").string();
+  b.Save(path);
+  EXPECT_NEAR(share_of_source0(TaskBuffer::Load(path), true), 0.5, 0.03);
+  std::filesystem::remove(path);
+}
+
 TEST(TaskBuffer, RejectsBadInput) {
   TaskBuffer b(2);
   std::mt19937_64 rng(1);
