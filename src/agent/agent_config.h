@@ -23,6 +23,15 @@ inline policy::BcConfig AgentBcDefaults() {
   return c;
 }
 
+// Exploration of the agent's actors: temperature 0.5 (1.0 left the sampled policy as noisy as the
+// prefixes it was cloned from: with the env reward, stack red on blue, seed 0, greedy success at
+// 20k env steps 0.64 at temperature 1, 0.68 at 0.5; with the masked held blob 0.93 at 0.5).
+inline policy::ActConfig AgentActDefaults() {
+  policy::ActConfig a;
+  a.temperature = 0.5;
+  return a;
+}
+
 // Everything a run depends on; the same config and seed give the same curve on the same machine.
 struct AgentConfig {
   std::string task;                         // the instruction, e.g. "Stack the red object on the blue object"
@@ -32,8 +41,13 @@ struct AgentConfig {
   int episodes_per_round = 100;             // N of the paper (1000 there), episodes per Collect
   int actors = 2;                           // actor threads
   int bc_steps = 32;                        // BC minibatch steps after each round
-  double prefix_decay = 1.0;                // BC weight of prefix sample t: decay^(length - 1 - t) (1: the paper)
-  bool balance_rewards = false;             // BC batches draw each reward source (env, each sub-goal) equally
+  // BC weight of prefix sample t: decay^(length - 1 - t); 1 is the paper's plain prefix. At 0.5 the
+  // exploration before a reward counts less than the action that earned it (stack red on blue, seed
+  // 0, temperature 0.5: the baseline reached 90% at 7.8k env steps instead of >20k; ours 14.4k).
+  double prefix_decay = 0.5;
+  // BC minibatches draw each reward source (the env reward, each sub-goal) equally often; without it
+  // the frequent grasp rewards crowd out the task's own (ours reached 90% at 8.1k instead of 14.4k).
+  bool balance_rewards = true;
   int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
   uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)
@@ -41,7 +55,7 @@ struct AgentConfig {
   std::string vlm_dir;                      // VLM model directory; "" = the embedded default
   policy::PolicyConfig policy;
   policy::BcConfig bc = AgentBcDefaults();
-  policy::ActConfig act;                    // exploration while collecting
+  policy::ActConfig act = AgentActDefaults();  // exploration while collecting
   PlannerOptions planner;                   // the sub-goal planner (default: template)
   StackEnvConfig env;
 };

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/run_lcagent.h"
 
@@ -92,6 +93,18 @@ TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(Curve(straight), Curve(killed));
   EXPECT_GE(Curve(killed).size(), 5u);
+  // lcagent eval inspects the finished run without touching it.
+  const std::string metrics = ReadAll(killed / "metrics.csv");
+  const Result e = lcagent::testing::RunLcagent("eval " + killed.string() + " --episodes 10 --json", "", false);
+  ASSERT_EQ(e.exit_code, 0) << e.out;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j.at("episodes").get<int>(), 10);
+  EXPECT_GE(j.at("success").get<double>(), 0.0);
+  int64_t picks = 0;
+  for (const auto& [k, v] : j.at("picks").items()) picks += v.get<int64_t>();
+  EXPECT_GE(picks, 10);  // every episode starts with a pick attempt
+  EXPECT_EQ(ReadAll(killed / "metrics.csv"), metrics);
+  EXPECT_NE(RunTrain("eval " + straight.string() + "_missing").out.find("not a run directory"), std::string::npos);
   fs::remove_all(straight);
   fs::remove_all(killed);
 }
@@ -103,7 +116,7 @@ namespace {
 TEST(TrainCli, BenchTrainReportsTheLoopAgainstTheEnv) {
   const Result r = RunTrain("bench train --rounds 1 --episodes-per-round 10 --rewards oracle --actors 1 --json 2>/dev/null");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const char* key : {"\"loop_env_steps_per_s\"", "\"env_own_steps_per_s\"", "\"bc_samples_per_s\"", "\"share\"",
+  for (const char* key : {"\"loop_env_steps_per_s\"", "\"env_own_steps_per_s\"", "\"env_alone_steps_per_s\"", "\"bc_samples_per_s\"", "\"share\"",
                           "\"actor_share\""}) {
     EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
   }
