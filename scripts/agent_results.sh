@@ -12,21 +12,27 @@ SEEDS=${2:-"0 1 2"}
 BIN=${LCAGENT_BIN:-build/lcagent}
 ONLY=${ONLY:-all}   # all, grasp, stack, triple
 GRASP_STEPS=${GRASP_STEPS:-5000}
-STACK_STEPS=${STACK_STEPS:-60000}
-STACK_BASELINE_STEPS=${STACK_BASELINE_STEPS:-200000}
-TRIPLE_STEPS=${TRIPLE_STEPS:-300000}
-TRIPLE_BASELINE_STEPS=${TRIPLE_BASELINE_STEPS:-300000}
+STACK_STEPS=${STACK_STEPS:-20000}
+STACK_BASELINE_STEPS=${STACK_BASELINE_STEPS:-20000}
+TRIPLE_STEPS=${TRIPLE_STEPS:-60000}
+TRIPLE_BASELINE_STEPS=${TRIPLE_BASELINE_STEPS:-60000}
 EXTRA=${EXTRA:-}
 
 run() {  # run TASK_DIR REWARDS SEED STEPS TASK TARGET
-  local dir="$OUT/$1/$2_seed$3"
-  if [[ -f "$dir/config.json" ]]; then
-    "$BIN" train --resume "$dir" --steps "$4" --quiet --json > "$dir.json"
-  else
-    mkdir -p "$OUT/$1"
-    "$BIN" train --task "$5" --rewards "$2" --seed "$3" --steps "$4" --target-success "$6" \
-      --out "$dir" --quiet --json $EXTRA > "$dir.json"
-  fi
+  local dir="$OUT/$1/$2_seed$3" attempt
+  mkdir -p "$OUT/$1"
+  # A run that dies (Mesa's software rasteriser has crashed twice in ~40 VLM runs, inside
+  # swrast_dri.so) is resumed from its last checkpoint: it loses at most the round in flight.
+  for attempt in 1 2 3; do
+    if [[ -f "$dir/config.json" ]]; then
+      "$BIN" train --resume "$dir" --steps "$4" --quiet --json > "$dir.json" && break
+    else
+      "$BIN" train --task "$5" --rewards "$2" --seed "$3" --steps "$4" --target-success "$6" \
+        --out "$dir" --quiet --json $EXTRA > "$dir.json" && break
+    fi
+    echo "$dir: attempt $attempt failed (exit $?); resuming" >&2
+    [[ $attempt == 3 ]] && return 1
+  done
   echo "$dir: $(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); f=j["final"]; print(f["env_steps"], "steps, success", f["eval_success"], ",", round(j["session_seconds"]), "s")' "$dir.json")"
 }
 

@@ -1,12 +1,14 @@
 #include "agent/collect_infer.h"
 
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -173,6 +175,10 @@ void CollectInferRun::Init() {
   if (config_.episodes_per_round < 1) throw Error("episodes per round must be at least 1");
   if (config_.eval_episodes < 1) throw Error("evaluation episodes must be at least 1");
   if (config_.bc_steps < 0) throw Error("BC steps per round must not be negative");
+  if (config_.async_bc && config_.learner_threads != 1) {
+    throw Error("async_bc needs learner_threads = 1 (the actors share libtorch's thread pool), got " +
+                std::to_string(config_.learner_threads));
+  }
   if (!(config_.prefix_decay > 0.0 && config_.prefix_decay <= 1.0)) {
     throw Error("prefix_decay must lie in (0, 1], got " + std::to_string(config_.prefix_decay));
   }
@@ -254,6 +260,20 @@ std::vector<Episode> CollectInferRun::Rollouts(const policy::ActConfig& act, uin
   return collector_->Collect(actor, req);
 }
 
+double CollectInferRun::RunBc(int round) {
+  if (buffer_->size() == 0 || config_.bc_steps == 0) return Nan();
+  // Actor threads set libtorch's (process-wide) intra-op pool to 1; an asynchronous learner must not
+  // resize it under them (AgentConfig validation keeps learner_threads at 1 then).
+  if (!config_.async_bc) torch::set_num_threads(std::max(1, config_.learner_threads));
+  std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), round));
+  double loss = 0;
+  for (int s = 0; s < config_.bc_steps; ++s) {
+    const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards);
+    loss += trainer_->Step(b.goals, b.states, b.cells);
+  }
+  return loss / config_.bc_steps;
+}
+
 RoundMetrics CollectInferRun::Step() {
   if (read_only_) throw Error("the run " + dir_ + " was opened read-only (for inspection); resume it to train");
   const auto start = Clock::now();
@@ -275,12 +295,37 @@ RoundMetrics CollectInferRun::Step() {
     req.episodes = config_.episodes_per_round;
     req.embed = NeedsImages(config_.rewards);
     std::vector<Episode> episodes;
+    double overlapped_s = 0;
     {
       const policy::PolicyActor actor(trainer_->net());
-      episodes = collector_->Collect(actor, req);
+      // Asynchronous BC: the learner trains on the buffer as it stood before this round while the
+      // actors collect with the snapshot above (so the actors lag one round behind the learner, as
+      // in the paper's Collect & Infer). Collection stays on this thread: MPI calls come from it.
+      std::thread learner;
+      std::exception_ptr learner_error;
+      if (config_.async_bc) {
+        learner = std::thread([this, &m, &learner_error] {
+          try {
+            const auto b0 = Clock::now();
+            m.bc_loss = RunBc(m.round);
+            m.bc_s = Seconds(b0);
+          } catch (...) {
+            learner_error = std::current_exception();
+          }
+        });
+      }
+      try {
+        episodes = collector_->Collect(actor, req);
+      } catch (...) {
+        if (learner.joinable()) learner.join();
+        throw;
+      }
+      m.collect_s = Seconds(t0);
+      if (learner.joinable()) learner.join();
+      if (learner_error) std::rethrow_exception(learner_error);
+      overlapped_s = Seconds(t0);
     }
     m.collect = collector_->last_stats();
-    m.collect_s = Seconds(t0);
     // Infer: rewards -> prefixes -> task buffer.
     t0 = Clock::now();
     for (const Episode& e : episodes) {
@@ -317,20 +362,12 @@ RoundMetrics CollectInferRun::Step() {
     m.buffer_samples = buffer_->size();
     m.buffer_prefixes = buffer_->prefixes();
     m.infer_s = Seconds(t0);
-    // BC on the whole task buffer.
-    t0 = Clock::now();
-    if (buffer_->size() > 0 && config_.bc_steps > 0) {
-      torch::set_num_threads(std::max(1, config_.learner_threads));
-      std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), m.round));
-      double loss = 0;
-      for (int s = 0; s < config_.bc_steps; ++s) {
-        const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards);
-        loss += trainer_->Step(b.goals, b.states, b.cells);
-      }
-      m.bc_loss = loss / config_.bc_steps;
+    if (!config_.async_bc) {
+      t0 = Clock::now();
+      m.bc_loss = RunBc(m.round);
+      m.bc_s = Seconds(t0);
     }
-    m.bc_s = Seconds(t0);
-    const double busy = m.collect_s + m.infer_s + m.bc_s;
+    const double busy = (config_.async_bc ? overlapped_s : m.collect_s + m.bc_s) + m.infer_s;
     m.steps_per_s = busy > 0 ? (m.env_steps - totals_.env_steps) / busy : 0;
   }
   m = Evaluate(m);

@@ -108,6 +108,8 @@ class CollectInferRun {
   CollectInferRun(AgentConfig config, std::string dir, CollectorFactory factory);
   void Init();
   RoundMetrics Evaluate(RoundMetrics m);
+  // bc_steps minibatches of round `round` on the buffer; the mean loss (NaN when none ran).
+  double RunBc(int round);
   void Persist(const RoundMetrics& m);
   void LoadCheckpoint();
   static std::unique_ptr<CollectInferRun> Load(const std::string& dir, int64_t max_env_steps, CollectorFactory factory,

@@ -59,6 +59,11 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--actors", opt->config.actors, "Actor threads")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--episodes-per-round", opt->config.episodes_per_round, "Episodes per round")->capture_default_str();
+  sub->add_option("--bc-steps", opt->config.bc_steps, "BC minibatch steps per round")->capture_default_str();
+  sub->add_option("--async-bc", opt->config.async_bc, "BC while the actors collect the next round (actors lag one round)")
+      ->capture_default_str();
+  sub->add_option("--learner-threads", opt->config.learner_threads, "Torch threads for BC")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     agent::AgentConfig c = opt->config;
@@ -69,9 +74,14 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     std::filesystem::remove_all(dir);
     auto run = agent::CollectInferRun::Create(c, dir.string());
     run->Step();  // round 0: evaluation of the untrained policy, not timed
+    double busy_s = 0;
+    int64_t env_steps_before = 0;
     agent::RoundMetrics sum;
     for (int r = 0; r < opt->rounds; ++r) {
       const agent::RoundMetrics m = run->Step();
+      // The loop's busy time: collect + infer + BC, or with async BC collect||BC + infer.
+      busy_s += m.steps_per_s > 0 ? (m.env_steps - env_steps_before) / m.steps_per_s : 0.0;
+      env_steps_before = m.env_steps;
       sum.collect_s += m.collect_s;
       sum.infer_s += m.infer_s;
       sum.bc_s += m.bc_s;
@@ -89,13 +99,13 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     // T + 1 observations per episode; the rest reused the previous frame's embedding (collector.h).
     const double observations = steps + static_cast<double>(opt->rounds) * c.episodes_per_round;
     const double embedded_share = sum.collect.frames_embedded / observations;
-    const double loop_s = sum.collect_s + sum.infer_s + sum.bc_s;
+    const double loop_s = busy_s;
     const double actor_s = sum.collect.env_s + sum.collect.render_s + sum.collect.policy_s + sum.collect.embed_s;
     // The env's own rate in this loop: its physics and rendering time, spread over the actors.
     const double env_own = steps / ((sum.collect.env_s + sum.collect.render_s) / c.actors);
     const double bc_samples = static_cast<double>(opt->rounds) * c.bc_steps * c.bc.batch_size;
     const nlohmann::json j = {
-        {"task", c.task}, {"rewards", opt->rewards}, {"actors", c.actors}, {"rounds", opt->rounds},
+        {"task", c.task}, {"rewards", opt->rewards}, {"actors", c.actors}, {"rounds", opt->rounds}, {"async_bc", c.async_bc},
         {"env_steps", sum.collect.env_steps},
         {"loop_env_steps_per_s", steps / loop_s},
         {"collect_env_steps_per_s", steps / sum.collect_s},
@@ -117,7 +127,7 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
                             "loop is {:.2f}x slower\n"
                             "  env's share     {:.0f} env steps/s (the loop's own physics + rendering time / actors): {:.2f}x\n"
                             "  BC              {:.0f} samples/s\n"
-                            "  time shares     collect {:.0f}%, VLM scoring {:.1f}%, BC {:.0f}%\n"
+                            "  time shares     collect {:.0f}%, VLM scoring {:.1f}%, BC {:.0f}%{}\n"
                             "  inside actors   env {:.0f}%, render {:.0f}%, VLM embed {:.0f}%, policy {:.0f}% "
                             "({:.0f}% of observations rendered + embedded)\n"
                             "  (evaluation, not in the loop rate: {:.1f} s per round)\n",
@@ -125,7 +135,8 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
                             steps / sum.collect_s, env_alone, parallel, env_alone / (steps / loop_s), env_own,
                             env_own / (steps / loop_s),
                             sum.bc_s > 0 ? bc_samples / sum.bc_s : 0.0, 100 * sum.collect_s / loop_s, 100 * sum.infer_s / loop_s,
-                            100 * sum.bc_s / loop_s, 100 * sum.collect.env_s / actor_s, 100 * sum.collect.render_s / actor_s,
+                            100 * sum.bc_s / loop_s, c.async_bc ? " (async: BC overlaps collection)" : "",
+                            100 * sum.collect.env_s / actor_s, 100 * sum.collect.render_s / actor_s,
                             100 * sum.collect.embed_s / actor_s, 100 * sum.collect.policy_s / actor_s, 100 * embedded_share,
                             sum.eval_s / opt->rounds));
   });

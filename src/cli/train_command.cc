@@ -53,6 +53,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--balance-rewards", c.balance_rewards,
                   "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
       ->capture_default_str();
+  sub->add_option("--async-bc", c.async_bc, "BC while the actors collect the next round (actors lag one round)")
+      ->capture_default_str();
   sub->add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--batch", c.bc.batch_size, "BC minibatch size")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--lr", c.bc.learning_rate, "BC Adam learning rate")->capture_default_str();

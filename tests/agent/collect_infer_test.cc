@@ -100,6 +100,32 @@ TEST_F(CollectInferTest, SameSeedSameCurveAndResumeContinuesIt) {
   EXPECT_EQ(CurveRows(root_ / "straight"), CurveRows(root_ / "split"));
 }
 
+// Asynchronous BC (the learner trains while the actors collect) depends on no thread timing: the
+// same seed gives the same curve, split by a resume or not, and it still learns to grasp.
+TEST_F(CollectInferTest, AsyncBcIsDeterministicAndLearns) {
+  AgentConfig c = GraspConfig();
+  c.async_bc = true;
+  c.max_env_steps = 3000;
+  c.eval_episodes = 30;
+  {
+    auto straight = CollectInferRun::Create(c, (root_ / "straight").string());
+    while (!straight->Finished()) straight->Step();
+    double best = 0;
+    for (const auto& m : straight->history()) best = std::max(best, m.eval_success);
+    EXPECT_GE(best, 0.5);
+  }
+  {
+    auto first = CollectInferRun::Create(c, (root_ / "split").string());
+    first->Step();
+    first->Step();
+  }
+  auto resumed = CollectInferRun::Resume((root_ / "split").string());
+  while (!resumed->Finished()) resumed->Step();
+  EXPECT_EQ(CurveRows(root_ / "straight"), CurveRows(root_ / "split"));
+  c.learner_threads = 2;
+  EXPECT_THROW(CollectInferRun::Create(c, (root_ / "bad").string()), Error);
+}
+
 TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
   AgentConfig c = GraspConfig();
   c.eval_episodes = 10;
