@@ -147,9 +147,11 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
     SetActorThreads();  // actors share the cores; no intra-op threads inside an actor
     Worker& w = *workers_[a];
     if (!w.env) w.env = std::make_unique<StackEnv>(scene_, env_config_, request.task);
-    if (request.embed && !w.renderer) {
+    if (request.embed) {
+      // Creation and the hand-over to this round's thread (make-current), one actor at a time.
       std::lock_guard<std::mutex> lock(EglMutex());
-      w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
+      if (!w.renderer) w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
+      w.renderer->Acquire();
     }
     for (int64_t i = next++; i < request.episodes && !failed; i = next++) {
       episodes[i] = RunEpisode(w, actor, request, request.first_episode + i, per_actor[a]);
