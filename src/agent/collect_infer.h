@@ -5,7 +5,9 @@
 //            embedding, sampling with temperature + epsilon (EpisodeCollector).
 //   Infer    per episode: sub-goal detections (VLM cosine > gamma, or the annotator for the oracle)
 //            and the env reward -> rewarded prefixes (relabel.h) -> the task buffer, conditioned
-//            on the task; then `bc_steps` BC minibatches on the whole buffer.
+//            on the task (samples weighted prefix_decay^(steps before the reward), each reward
+//            source its own share with balance_rewards); then `bc_steps` BC minibatches on the
+//            whole buffer, or, with async_bc, during the next Collect (actors one round behind).
 //   Evaluate greedy episodes on fixed held-out seeds; the ground-truth precision of the sub-goal
 //            rewards given so far.
 //   Persist  one metrics.csv row, then a checkpoint (policy + Adam + buffer + counters).
