@@ -309,6 +309,7 @@ std::vector<uint8_t> SerializeCollectStats(const CollectStats& s) {
   ByteWriter w;
   w.Put(kStatsMagic);
   w.Put<int64_t>(s.env_steps);
+  w.Put<int64_t>(s.frames_embedded);
   for (double v : {s.wall_s, s.env_s, s.policy_s, s.render_s, s.embed_s}) w.Put<double>(v);
   return std::move(w.out);
 }
@@ -318,6 +319,7 @@ CollectStats DeserializeCollectStats(const uint8_t* bytes, size_t size) {
   if (r.Get<uint32_t>() != kStatsMagic) r.Fail("bad magic");
   CollectStats s;
   s.env_steps = r.Get<int64_t>();
+  s.frames_embedded = r.Get<int64_t>();
   for (double* v : {&s.wall_s, &s.env_s, &s.policy_s, &s.render_s, &s.embed_s}) *v = r.Get<double>();
   r.ExpectEnd();
   return s;

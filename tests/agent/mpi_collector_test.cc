@@ -71,6 +71,7 @@ TEST(MpiCollector, StatsRoundTrip) {
   s.policy_s = 3.125;
   s.render_s = 0.5;
   s.embed_s = 7;
+  s.frames_embedded = 4321;
   const auto bytes = SerializeCollectStats(s);
   const CollectStats t = DeserializeCollectStats(bytes.data(), bytes.size());
   EXPECT_EQ(t.env_steps, s.env_steps);
@@ -79,6 +80,7 @@ TEST(MpiCollector, StatsRoundTrip) {
   EXPECT_EQ(t.policy_s, s.policy_s);
   EXPECT_EQ(t.render_s, s.render_s);
   EXPECT_EQ(t.embed_s, s.embed_s);
+  EXPECT_EQ(t.frames_embedded, s.frames_embedded);
   EXPECT_THROW(DeserializeCollectStats(bytes.data(), bytes.size() - 1), Error);
 }
 
