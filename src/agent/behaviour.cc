@@ -51,12 +51,15 @@ int64_t BehaviourCounts::picks_total() const {
   return n;
 }
 
+int64_t BehaviourCounts::places_of(int object) const {
+  int64_t n = place_in_place[object] + place_elsewhere[object];
+  for (int64_t p : place_on[object]) n += p;
+  return n;
+}
+
 int64_t BehaviourCounts::places_total() const {
   int64_t n = 0;
-  for (int c = 0; c < kNumColors; ++c) {
-    n += place_in_place[c] + place_elsewhere[c];
-    for (int64_t p : place_on[c]) n += p;
-  }
+  for (int c = 0; c < kNumColors; ++c) n += places_of(c);
   return n;
 }
 
@@ -92,8 +95,7 @@ std::string FormatBehaviour(const BehaviourCounts& c) {
   s += "\n";
   for (Color col : kAllColors) {
     const int i = ColorIndex(col);
-    int64_t n = c.place_in_place[i] + c.place_elsewhere[i];
-    for (int64_t p : c.place_on[i]) n += p;
+    const int64_t n = c.places_of(i);
     if (n == 0) continue;
     s += fmt::format("  places of {}:", ColorName(col));
     for (Color on : kAllColors) {

@@ -45,6 +45,7 @@ struct BehaviourCounts {
   std::array<std::array<int64_t, kNumColors>, kNumColors> place_on{};  // place_on[c][d]: c set on d
   std::array<int64_t, kNumColors> place_in_place{}, place_elsewhere{};   // per placed object
   int64_t picks_total() const;
+  int64_t places_of(int object) const;  // places of the held object `object` (ColorIndex), all outcomes
   int64_t places_total() const;
 };
 

@@ -1,8 +1,8 @@
 #include "agent/collect_infer.h"
 
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -278,7 +278,7 @@ RoundMetrics CollectInferRun::Step() {
   if (read_only_) throw Error("the run " + dir_ + " was opened read-only (for inspection); resume it to train");
   const auto start = Clock::now();
   RoundMetrics m = totals_;
-  m.collect_s = m.infer_s = m.bc_s = 0;
+  m.collect_s = m.infer_s = m.bc_s = m.busy_s = 0;
   m.bc_loss = Nan();
   if (history_.empty()) {
     m.round = 0;  // the untrained policy
@@ -351,11 +351,9 @@ RoundMetrics CollectInferRun::Step() {
           m.subgoal_missed += first_seen_later;
         }
       }
-      // One prefix per distinct length, credited to the first reward of that length (rewards are
-      // sorted by length, the env reward first): source 0 the env reward, 1 + g sub-goal g.
-      for (size_t i = 0; i < rewards.size(); ++i) {
-        if (i > 0 && rewards[i].length == rewards[i - 1].length) continue;
-        buffer_->AddPrefix(e, rewards[i].length, goal_id_, config_.prefix_decay, rewards[i].subgoal + 1);
+      // Reward source of a prefix: 0 the env reward, 1 + g sub-goal g.
+      for (const PrefixReward& p : RewardedPrefixes(rewards)) {
+        buffer_->AddPrefix(e, p.length, goal_id_, config_.prefix_decay, p.subgoal + 1);
       }
     }
     m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
@@ -367,8 +365,8 @@ RoundMetrics CollectInferRun::Step() {
       m.bc_loss = RunBc(m.round);
       m.bc_s = Seconds(t0);
     }
-    const double busy = (config_.async_bc ? overlapped_s : m.collect_s + m.bc_s) + m.infer_s;
-    m.steps_per_s = busy > 0 ? (m.env_steps - totals_.env_steps) / busy : 0;
+    m.busy_s = (config_.async_bc ? overlapped_s : m.collect_s + m.bc_s) + m.infer_s;
+    m.steps_per_s = m.busy_s > 0 ? (m.env_steps - totals_.env_steps) / m.busy_s : 0;
   }
   m = Evaluate(m);
   const double round_s = Seconds(start);

@@ -59,7 +59,8 @@ struct RoundMetrics {
   double bc_loss = 0;                // mean BC loss of the round (NaN when no BC ran)
   double collect_s = 0, infer_s = 0, bc_s = 0, eval_s = 0;  // this round's phases
   double wall_s = 0;                 // run time so far (all rounds, across resumes)
-  double steps_per_s = 0;            // this round's env steps / (collect + infer + bc)
+  double busy_s = 0;                 // this round's loop time: collect + infer + bc (async: collect||bc + infer)
+  double steps_per_s = 0;            // this round's env steps / busy_s
   CollectStats collect;              // where the collect time went (not in the CSV)
 };
 

@@ -30,8 +30,8 @@ void SetActorThreads() {
 }
 
 // EGL context creation and hand-over touch Mesa's per-process state; actors do them one at a
-// time. (A VLM run died once with SIGSEGV inside swrast_dri.so after 9 rounds; whether this is the
-// race is not proven: it did not recur in the runs after the change, which is weak evidence.)
+// time. (VLM runs died with SIGSEGV inside swrast_dri.so, at the same address each time, twice in
+// ~40 runs; these locks are a guess at the race, not a proven fix.)
 std::mutex& EglMutex() {
   static std::mutex mutex;
   return mutex;
@@ -86,13 +86,19 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
   // frame's embedding stands for it: neither rendered nor embedded (see the file comment).
   std::vector<int64_t> frame;
   int64_t frames = 0;
-  auto observe = [&](bool scene_changed) {
+  auto observe = [&](bool missed_pick) {
     e.states.push_back(StateVector(env.state()));
     e.truth.push_back(CaptionLabels(env.state(), env_config_.on_top));
     if (!request.embed) return;
-    if (!scene_changed) {
-      frame.push_back(frames - 1);
-      return;
+    if (missed_pick) {
+      const auto& before = e.states[e.states.size() - 2];
+      const auto& after = e.states.back();
+      float moved = 0;
+      for (int i = 0; i < 9; ++i) moved = std::max(moved, std::abs(after[i] - before[i]));  // object xyz
+      if (moved < kUnmovedTolerance) {
+        frame.push_back(frames - 1);
+        return;
+      }
     }
     const auto t0 = Clock::now();
     const auto images = w.renderer->Render(env.model(), env.data());
@@ -103,7 +109,7 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
   auto t0 = Clock::now();
   env.Reset(e.reset_seed);
   stats.env_s += Seconds(t0);
-  observe(true);
+  observe(false);
   while (!env.done()) {
     t0 = Clock::now();
     const int cell = actor.Act(goal, e.states.back(), request.act, rng);
@@ -115,11 +121,7 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
     ++stats.env_steps;
     e.cells.push_back(cell);
     if (r.solved && e.reward_step == 0) e.reward_step = env.steps();
-    const auto& before = e.states.back();
-    const auto after = StateVector(env.state());
-    float moved = 0;
-    for (int i = 0; i < 9; ++i) moved = std::max(moved, std::abs(after[i] - before[i]));
-    observe(!(r.primitive == Primitive::kPickNothing && moved < kUnmovedTolerance));
+    observe(r.primitive == Primitive::kPickNothing);
   }
   if (request.embed) {
     t0 = Clock::now();

@@ -36,12 +36,12 @@ std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& dete
   return rewards;
 }
 
-std::vector<int> RewardedPrefixLengths(const std::vector<PrefixReward>& rewards) {
-  std::vector<int> lengths;
-  for (const auto& r : rewards) lengths.push_back(r.length);
-  std::sort(lengths.begin(), lengths.end());
-  lengths.erase(std::unique(lengths.begin(), lengths.end()), lengths.end());
-  return lengths;
+std::vector<PrefixReward> RewardedPrefixes(const std::vector<PrefixReward>& rewards) {
+  std::vector<PrefixReward> prefixes;
+  for (const PrefixReward& r : rewards) {
+    if (prefixes.empty() || prefixes.back().length != r.length) prefixes.push_back(r);
+  }
+  return prefixes;
 }
 
 }  // namespace lcagent::agent

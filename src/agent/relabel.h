@@ -23,7 +23,9 @@ struct PrefixReward {
 // length, then sub-goal (-1 first). Throws lcagent::Error on ragged rows or a reward_step > T.
 std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& detections, int reward_step);
 
-// The distinct prefix lengths of `rewards`, ascending (the prefixes added to the task buffer).
-std::vector<int> RewardedPrefixLengths(const std::vector<PrefixReward>& rewards);
+// The prefixes added to the task buffer: one per distinct length of `rewards`, which must be in
+// FindRewards' order, each credited to the first reward of its length (so the env reward wins over
+// a sub-goal of the same length).
+std::vector<PrefixReward> RewardedPrefixes(const std::vector<PrefixReward>& rewards);
 
 }  // namespace lcagent::agent

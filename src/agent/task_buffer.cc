@@ -132,7 +132,8 @@ TaskBuffer TaskBuffer::Load(const std::string& path) {
   if (states.size(0) != n || states.size(1) != kStateSize || ids.size(0) != n || weights.size(0) != n || sources.size(0) != n ||
       goals.size(1) <= 0) {
     throw Error(path + ": task buffer tensors disagree in length (states " + std::to_string(states.size(0)) +
-                ", cells " + std::to_string(n) + ", goal ids " + std::to_string(ids.size(0)) + ")");
+                ", cells " + std::to_string(n) + ", goal ids " + std::to_string(ids.size(0)) + ", weights " +
+                std::to_string(weights.size(0)) + ", sources " + std::to_string(sources.size(0)) + ")");
   }
   TaskBuffer b(static_cast<int>(goals.size(1)));
   for (int64_t i = 0; i < goals.size(0); ++i) {

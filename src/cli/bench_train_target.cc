@@ -52,7 +52,7 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
   auto opt = std::make_shared<Options>();
   opt->config.task = "Stack the red object on the blue object";
   CLI::App* sub = bench.add_subcommand(
-      "train", "Collect & Infer speed: env steps/s of the whole loop against the env's own share, BC samples/s, time shares");
+      "train", "Collect & Infer speed: env steps/s of the whole loop against the env alone, BC samples/s, time shares");
   sub->add_option("--task", opt->config.task, "Instruction")->capture_default_str();
   sub->add_option("--rewards", opt->rewards, "vlm, env or oracle")->capture_default_str();
   sub->add_option("--rounds", opt->rounds, "Training rounds to time (after the untrained evaluation)")
@@ -74,14 +74,10 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     std::filesystem::remove_all(dir);
     auto run = agent::CollectInferRun::Create(c, dir.string());
     run->Step();  // round 0: evaluation of the untrained policy, not timed
-    double busy_s = 0;
-    int64_t env_steps_before = 0;
     agent::RoundMetrics sum;
     for (int r = 0; r < opt->rounds; ++r) {
       const agent::RoundMetrics m = run->Step();
-      // The loop's busy time: collect + infer + BC, or with async BC collect||BC + infer.
-      busy_s += m.steps_per_s > 0 ? (m.env_steps - env_steps_before) / m.steps_per_s : 0.0;
-      env_steps_before = m.env_steps;
+      sum.busy_s += m.busy_s;
       sum.collect_s += m.collect_s;
       sum.infer_s += m.infer_s;
       sum.bc_s += m.bc_s;
@@ -99,7 +95,7 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     // T + 1 observations per episode; the rest reused the previous frame's embedding (collector.h).
     const double observations = steps + static_cast<double>(opt->rounds) * c.episodes_per_round;
     const double embedded_share = sum.collect.frames_embedded / observations;
-    const double loop_s = busy_s;
+    const double loop_s = sum.busy_s;  // collect + infer + BC, or with async BC collect||BC + infer
     const double actor_s = sum.collect.env_s + sum.collect.render_s + sum.collect.policy_s + sum.collect.embed_s;
     // The env's own rate in this loop: its physics and rendering time, spread over the actors.
     const double env_own = steps / ((sum.collect.env_s + sum.collect.render_s) / c.actors);

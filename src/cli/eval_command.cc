@@ -17,7 +17,6 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     int episodes = 100;
     uint64_t seed = 7000001;
     bool sample = false;
-    std::string task;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(

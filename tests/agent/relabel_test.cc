@@ -33,7 +33,12 @@ TEST(FindRewards, EnvRewardAddsItsPrefixAndLengthsAreDeduplicated) {
   EXPECT_EQ(r[1].length, 2);
   EXPECT_EQ(r[1].subgoal, -1);  // the env reward sorts before the sub-goal of the same length
   EXPECT_EQ(r[2].subgoal, 1);
-  EXPECT_EQ(RewardedPrefixLengths(r), (std::vector<int>{1, 2}));
+  const auto prefixes = RewardedPrefixes(r);
+  ASSERT_EQ(prefixes.size(), 2u);
+  EXPECT_EQ(prefixes[0].length, 1);
+  EXPECT_EQ(prefixes[1].length, 2);
+  EXPECT_EQ(prefixes[0].subgoal, 0);
+  EXPECT_EQ(prefixes[1].subgoal, -1);  // the length-2 prefix is credited to the env reward
 }
 
 TEST(FindRewards, NoSubgoalsEnvRewardOnly) {
