@@ -146,6 +146,37 @@ TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
   EXPECT_EQ(m.round, 2);
 }
 
+// A prefix decay outside (0, 1] is refused before anything is written; a run without a checkpoint
+// has nothing for `lcagent eval` to inspect, and a run opened for inspection refuses to train.
+TEST_F(CollectInferTest, BadDecayNoCheckpointAndReadOnlyAreClearErrors) {
+  AgentConfig c = GraspConfig();
+  c.prefix_decay = 0.0;
+  try {
+    CollectInferRun::Create(c, (root_ / "decay").string());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("prefix_decay"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(root_ / "decay"));
+  c = GraspConfig();
+  c.eval_episodes = 5;
+  CollectInferRun::Create(c, (root_ / "fresh").string());  // config.json, no checkpoint yet
+  try {
+    CollectInferRun::Open((root_ / "fresh").string());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
+  }
+  CollectInferRun::Resume((root_ / "fresh").string())->Step();  // round 0: a checkpoint
+  auto opened = CollectInferRun::Open((root_ / "fresh").string());
+  try {
+    opened->Step();
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("read-only"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(CollectInferTest, RefusesAnExistingRunDirectoryWithoutTouchingIt) {
   fs::create_directories(root_ / "run");
   std::ofstream(root_ / "run" / "notes.txt") << "keep me";

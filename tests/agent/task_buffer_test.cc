@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "nn/tensor_file.h"
 
 namespace lcagent::agent {
 namespace {
@@ -100,6 +101,37 @@ TEST(TaskBuffer, BalancedSamplingGivesEachRewardSourceAnEqualShare) {
   const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_sources.safetensors").string();
   b.Save(path);
   EXPECT_NEAR(share_of_source0(TaskBuffer::Load(path), true), 0.5, 0.03);
+  std::filesystem::remove(path);
+}
+
+// A buffer file with a missing tensor or an impossible weight is an error naming the problem.
+TEST(TaskBuffer, LoadRejectsMissingSourcesAndBadWeights) {
+  TaskBuffer b(2);
+  b.AddPrefix(ThreeSteps(), 3, b.AddGoal({0.6f, 0.8f}), 0.5, 1);
+  const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_bad.safetensors").string();
+  b.Save(path);
+  std::map<std::string, std::string> meta;
+  TensorMap t = LoadTensorFile(path, &meta);
+  auto write_without = [&](const std::string& skip, const TensorMap& tensors) {
+    std::vector<std::pair<std::string, torch::Tensor>> kept;
+    for (const auto& [name, tensor] : tensors) {
+      if (name != skip) kept.emplace_back(name, tensor);
+    }
+    SaveTensorFile(path, kept, meta);
+  };
+  auto load_error = [&] {
+    try {
+      TaskBuffer::Load(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  write_without("sources", t);
+  EXPECT_NE(load_error().find("'sources' missing"), std::string::npos) << load_error();
+  t["weights"] = torch::tensor({0.25f, 0.0f, 1.0f});
+  write_without("", t);
+  EXPECT_NE(load_error().find("invalid weight"), std::string::npos) << load_error();
   std::filesystem::remove(path);
 }
 
