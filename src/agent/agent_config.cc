@@ -70,7 +70,7 @@ json AgentConfigToJson(const AgentConfig& c) {
           {"vlm_dir", c.vlm_dir},
           {"policy", policy::PolicyConfigToJson(c.policy)},
           {"bc", {{"learning_rate", c.bc.learning_rate}, {"weight_decay", c.bc.weight_decay},
-                  {"batch_size", c.bc.batch_size}, {"grad_clip", c.bc.grad_clip}}},
+                  {"batch_size", c.bc.batch_size}, {"grad_clip", c.bc.grad_clip}, {"shards", c.bc.shards}}},
           {"act", {{"temperature", c.act.temperature}, {"epsilon", c.act.epsilon}}},
           {"planner", {{"backend", c.planner.backend}, {"model_dir", c.planner.model_dir},
                        {"url", c.planner.url}, {"api", c.planner.api}, {"api_model", c.planner.api_model}}},
@@ -104,6 +104,7 @@ AgentConfig AgentConfigFromJson(const json& j, const std::string& source) {
     br.Read("weight_decay", c.bc.weight_decay);
     br.Read("batch_size", c.bc.batch_size);
     br.Read("grad_clip", c.bc.grad_clip);
+    br.Read("shards", c.bc.shards);
     br.Finish();
   }
   if (const json* a = r.Sub("act")) {

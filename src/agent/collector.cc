@@ -81,15 +81,22 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
   StackEnv& env = *w.env;
   env.set_task(request.task);
   w.views.clear();
-  // frame[t]: which rendered frame observation t uses. A pick that grasped nothing leaves every
-  // object where it was (only the tool moved), so no caption can have changed and the previous
-  // frame's embedding stands for it: neither rendered nor embedded (see the file comment).
+  // frame[t]: which rendered frame observation t uses, or kNoFrame for a zero embedding. The reset
+  // observation is never rendered: Reset places the cubes apart with nothing held, so no caption
+  // holds there, and a sub-goal detected at t = 0 earns no prefix anyway (relabel.h). A pick that
+  // grasped nothing leaves every object where it was (only the tool moved), so no caption can have
+  // changed and the previous observation's embedding stands for it (see the file comment).
+  constexpr int64_t kNoFrame = -1;
   std::vector<int64_t> frame;
   int64_t frames = 0;
   auto observe = [&](bool missed_pick) {
     e.states.push_back(StateVector(env.state()));
     e.truth.push_back(CaptionLabels(env.state(), env_config_.on_top));
     if (!request.embed) return;
+    if (e.states.size() == 1) {
+      frame.push_back(kNoFrame);
+      return;
+    }
     if (missed_pick) {
       const auto& before = e.states[e.states.size() - 2];
       const auto& after = e.states.back();
@@ -125,13 +132,20 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
   }
   if (request.embed) {
     t0 = Clock::now();
-    const torch::Tensor views = torch::from_blob(w.views.data(),
-                                                 {frames, static_cast<int64_t>(render_config_.cameras.size()),
-                                                  render_config_.height, render_config_.width, 3},
-                                                 torch::kUInt8);
-    const torch::Tensor emb = detector_->Embed(views).index_select(0, torch::tensor(frame, torch::kInt64)).contiguous();
-    e.embed_dim = static_cast<int>(emb.size(1));
-    e.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
+    const int d = detector_->config().embed_dim;
+    e.embed_dim = d;
+    e.embeddings.assign(frame.size() * static_cast<size_t>(d), 0.f);
+    if (frames > 0) {
+      const torch::Tensor views = torch::from_blob(w.views.data(),
+                                                   {frames, static_cast<int64_t>(render_config_.cameras.size()),
+                                                    render_config_.height, render_config_.width, 3},
+                                                   torch::kUInt8);
+      const torch::Tensor emb = detector_->Embed(views).contiguous();
+      const float* rows = emb.data_ptr<float>();
+      for (size_t t = 0; t < frame.size(); ++t) {
+        if (frame[t] != kNoFrame) std::memcpy(&e.embeddings[t * d], rows + frame[t] * d, sizeof(float) * d);
+      }
+    }
     stats.embed_s += Seconds(t0);
     stats.frames_embedded += frames;
   }

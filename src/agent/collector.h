@@ -11,10 +11,13 @@
 // Episode k resets with DeriveSeed(request.stream_seed, k) and samples its actions from an RNG
 // seeded with DeriveSeed(reset seed, 1), so what an episode does depends only on the policy
 // snapshot and k, never on the number of actors or on thread timing. With `embed` set, each
-// actor renders o_0..o_T and embeds them with the (thread-safe) VLM as soon as the episode ends,
+// actor renders o_1..o_T and embeds them with the (thread-safe) VLM as soon as the episode ends,
 // except after a pick that grasped nothing and moved no object by kUnmovedTolerance: only the tool
 // moved, no caption can have changed, and the previous observation's embedding is reused (most
 // steps of an untrained policy are such misses; rendering and embedding are ~75% of actor time).
+// o_0 gets a zero embedding (cosine 0 with every sub-goal): no caption holds at reset (the cubes
+// start apart, nothing held; tests/env/annotator_test.cc), and a detection at t = 0 would earn no
+// prefix anyway.
 #pragma once
 
 #include <atomic>

@@ -64,6 +64,8 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--learner-threads", opt->config.learner_threads, "Torch threads for BC")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--bc-shards", opt->config.bc.shards, "BC minibatch parts computed on parallel threads")
+      ->capture_default_str()->check(CLI::Range(1, 64));
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     agent::AgentConfig c = opt->config;

@@ -56,6 +56,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--async-bc", c.async_bc, "BC while the actors collect the next round (actors lag one round)")
       ->capture_default_str();
   sub->add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--bc-shards", c.bc.shards, "BC minibatch parts computed on parallel threads (summed in order: the numbers depend on this, not on timing)")
+      ->capture_default_str()->check(CLI::Range(1, 64));
   sub->add_option("--batch", c.bc.batch_size, "BC minibatch size")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--lr", c.bc.learning_rate, "BC Adam learning rate")->capture_default_str();
   sub->add_option("--epsilon", c.act.epsilon, "Exploration: share of uniform random actions")->capture_default_str();

@@ -1,8 +1,11 @@
 #include "policy/bc_trainer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <set>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -105,6 +108,10 @@ BcTrainer::BcTrainer(PolicyNet net, BcConfig config)
                  torch::optim::AdamOptions(config.learning_rate).weight_decay(config.weight_decay)) {
   if (!(config.learning_rate > 0.0)) throw Error("BC: learning_rate must be positive");
   if (config.batch_size <= 0) throw Error("BC: batch_size must be positive");
+  if (config.shards < 1 || config.shards > 64) {
+    throw Error("BC: shards must lie in [1, 64], got " + std::to_string(config.shards));
+  }
+  for (int k = 1; k < config.shards; ++k) replicas_.push_back(ClonePolicyNet(net_));
 }
 
 double BcTrainer::Step(const torch::Tensor& goals, const torch::Tensor& states, const torch::Tensor& cells_in) {
@@ -121,16 +128,66 @@ double BcTrainer::Step(const torch::Tensor& goals, const torch::Tensor& states, 
     throw Error("BC: cells must lie in [0, " + std::to_string(k2) + "), got [" + std::to_string(lo) + ", " +
                 std::to_string(hi) + "]");
   }
-  net_->train();
-  // Cross-entropy through LogProb: without the [B, K*K] logit map (O(K) per row instead of O(K^2)).
-  const torch::Tensor loss = -net_->LogProb(goals, states, cells).mean();
-  const double value = loss.item<double>();
+  const int64_t batch = cells.size(0);
+  const int shards = static_cast<int>(std::min<int64_t>(config_.shards, batch));
+  std::vector<PolicyNet> nets{net_};
+  {
+    torch::NoGradGuard no_grad;
+    const auto src = net_->parameters();
+    for (int k = 1; k < shards; ++k) {
+      const auto dst = replicas_[k - 1]->parameters();
+      for (std::size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+      nets.push_back(replicas_[k - 1]);
+    }
+  }
+  // Part k: rows [k B / S, (k + 1) B / S). Its loss is its share of the batch mean, so the parts'
+  // gradients add up to the whole batch's.
+  std::vector<double> part_loss(shards, 0.0);
+  std::vector<std::exception_ptr> part_error(shards);
+  auto run_part = [&](int k) {
+    try {
+      const int64_t lo = batch * k / shards, hi = batch * (k + 1) / shards;
+      PolicyNetImpl& net = *nets[k];
+      net.train();
+      net.zero_grad();
+      // Cross-entropy through LogProb: without the [B, K*K] logit map (O(K) per row instead of O(K^2)).
+      const torch::Tensor loss = -net.LogProb(goals.slice(0, lo, hi), states.slice(0, lo, hi), cells.slice(0, lo, hi))
+                                      .sum() / double(batch);
+      part_loss[k] = loss.item<double>();
+      if (std::isfinite(part_loss[k])) loss.backward();
+    } catch (...) {
+      part_error[k] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int k = 1; k < shards; ++k) threads.emplace_back(run_part, k);
+  run_part(0);
+  for (auto& t : threads) t.join();
+  for (const auto& e : part_error) {
+    if (e) std::rethrow_exception(e);
+  }
+  double value = 0.0;
+  for (double v : part_loss) value += v;
   if (!std::isfinite(value)) {
+    optimizer_.zero_grad();
     throw Error("BC: loss is " + std::to_string(value) + " at step " + std::to_string(steps_ + 1) +
                 " (lower the learning rate or check the data)");
   }
-  optimizer_.zero_grad();
-  loss.backward();
+  if (shards > 1) {
+    torch::NoGradGuard no_grad;
+    const auto params = net_->parameters();
+    for (int k = 1; k < shards; ++k) {
+      const auto part = nets[k]->parameters();
+      for (std::size_t i = 0; i < params.size(); ++i) {
+        if (!part[i].grad().defined()) continue;
+        if (params[i].grad().defined()) {
+          params[i].mutable_grad().add_(part[i].grad());
+        } else {
+          params[i].mutable_grad() = part[i].grad().clone();
+        }
+      }
+    }
+  }
   if (config_.grad_clip > 0.0) torch::nn::utils::clip_grad_norm_(net_->parameters(), config_.grad_clip);
   optimizer_.step();
   ++steps_;

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <torch/optim/adam.h>
 #include <torch/types.h>
@@ -32,6 +33,11 @@ struct BcConfig {
   double weight_decay = 0.0;    // Adam's L2 term
   int batch_size = 256;         // samples per Step, for callers that draw batches (Step takes any B)
   double grad_clip = 1.0;       // max global gradient norm; <= 0 disables clipping
+  // Data parallelism: each Step splits its batch into this many contiguous parts, computes their
+  // gradients concurrently (one thread each, on replicas of the net) and sums them in part order,
+  // so the numbers depend on `shards` but not on thread timing. The layers are too small for
+  // libtorch's intra-op threads to pay (measured slower on 2 cores); whole parts scale.
+  int shards = 1;
 };
 
 // A policy and its optimiser; one Step per batch.
@@ -64,6 +70,7 @@ class BcTrainer {
  private:
   PolicyNet net_;
   BcConfig config_;
+  std::vector<PolicyNet> replicas_;  // shards 1.. compute on these (weights copied in each Step)
   torch::optim::Adam optimizer_;
   int64_t steps_ = 0;
 };

@@ -14,9 +14,10 @@
 namespace lcagent::agent {
 namespace {
 
-// A missed pick moves only the tool, so its observation reuses the previous embedding (not
-// rendered, not embedded); every other observation is embedded afresh.
-TEST(ThreadCollector, MissedPicksReuseThePreviousEmbedding) {
+// The reset observation holds no caption and gets a zero embedding (never rendered); a missed pick
+// moves only the tool, so its observation reuses the previous embedding (not rendered, not
+// embedded); every other observation is embedded afresh.
+TEST(ThreadCollector, ResetAndMissedPicksAreNotEmbedded) {
   const StackEnvConfig env_config;
   const Task task = ParseTask("Stack the red object on the blue object");
   StackEnv prototype(env_config, task);
@@ -40,6 +41,8 @@ TEST(ThreadCollector, MissedPicksReuseThePreviousEmbedding) {
     ASSERT_EQ(d, 128);
     ASSERT_EQ(static_cast<int64_t>(e.embeddings.size()), static_cast<int64_t>(e.states.size()) * d);
     observations += static_cast<int64_t>(e.states.size());
+    for (int i = 0; i < d; ++i) ASSERT_EQ(e.embeddings[i], 0.f) << "episode " << e.index;
+    for (bool holds : e.truth[0]) EXPECT_FALSE(holds) << "episode " << e.index << ": a caption holds at reset";
     for (size_t t = 1; t < e.states.size(); ++t) {
       const float* prev = e.embeddings.data() + (t - 1) * d;
       const float* cur = e.embeddings.data() + t * d;
@@ -56,7 +59,7 @@ TEST(ThreadCollector, MissedPicksReuseThePreviousEmbedding) {
   }
   EXPECT_GT(reused, 0);
   EXPECT_GT(changed, 0);
-  EXPECT_EQ(collector.last_stats().frames_embedded, observations - reused);
+  EXPECT_EQ(collector.last_stats().frames_embedded, observations - reused - static_cast<int64_t>(episodes.size()));
 }
 
 }  // namespace

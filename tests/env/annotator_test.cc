@@ -118,6 +118,16 @@ TEST(AnnotatorTest, LabelsMatchCaptionIndices) {
   for (int i = 0; i < kNumCaptions; ++i) EXPECT_EQ(labels[i], i == CaptionIndex(OnTopCaption(R, B))) << i;
 }
 
+// The actors never render the reset observation (agent/collector.h) because no caption can hold
+// there: the cubes start apart on the floor with nothing held.
+TEST(AnnotatorTest, NoCaptionHoldsAtReset) {
+  StackEnv env({}, StackTask(R, B));
+  for (uint64_t seed = 0; seed < 300; ++seed) {
+    const WorldState s = env.Reset(seed);
+    EXPECT_TRUE(TrueCaptions(s).empty()) << "seed " << seed;
+  }
+}
+
 // Physics near-miss: red placed 4.6 cm off blue's centre tips over and leans or falls.
 TEST(AnnotatorTest, PhysicalOverhangIsNotOnTop) {
   StackEnv env({}, StackTask(R, B));

@@ -1,6 +1,7 @@
 #include "policy/bc_trainer.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -103,6 +104,50 @@ TEST(BcTrainerTest, RejectsBadCellsAndNonFiniteLoss) {
   EXPECT_THAT(ErrorOf([&] { trainer.Step(b.goals, b.states, b.cells); }), HasSubstr("loss is"));
   EXPECT_TRUE(torch::equal(before, trainer.net()->goal_proj->weight));  // nothing applied
   EXPECT_EQ(trainer.steps(), 0);
+}
+
+// Sharded steps: the parts' gradients sum to the whole batch's (same step as one shard, up to
+// float rounding), the numbers repeat bit for bit, and a bad part changes nothing.
+TEST(BcTrainerTest, ShardedStepsMatchOneShardAndRepeat) {
+  BcConfig one, two, three;
+  two.shards = 2;
+  three.shards = 3;
+  BcTrainer a(MakePolicyNet(SmallConfig(), 5), one), b(MakePolicyNet(SmallConfig(), 5), two),
+      b2(MakePolicyNet(SmallConfig(), 5), two), c(MakePolicyNet(SmallConfig(), 5), three);
+  for (int i = 0; i < 5; ++i) {
+    const PickBatch batch = MakePickBatch(SmallConfig(), 61, 300 + uint64_t(i));  // 61 rows: unequal parts
+    const double la = a.Step(batch.goals, batch.states, batch.cells);
+    const double lb = b.Step(batch.goals, batch.states, batch.cells);
+    const double lb2 = b2.Step(batch.goals, batch.states, batch.cells);
+    const double lc = c.Step(batch.goals, batch.states, batch.cells);
+    EXPECT_NEAR(lb, la, 1e-4 * std::max(1.0, la)) << "step " << i;
+    EXPECT_NEAR(lc, la, 1e-4 * std::max(1.0, la)) << "step " << i;
+    EXPECT_EQ(lb, lb2) << "step " << i << ": two shards are not deterministic";
+    if (i == 0) {  // the summed gradient is the whole batch's (compared before Adam amplifies rounding:
+                   // the key bias of qkv has an exactly-zero true gradient, so Adam turns noise into steps)
+      for (const auto& p : a.net()->named_parameters()) {
+        const torch::Tensor g = b.net()->named_parameters()[p.key()].grad();
+        ASSERT_EQ(g.defined(), p.value().grad().defined()) << p.key();  // unused ones (cell_bias) have none
+        if (g.defined()) EXPECT_TRUE(torch::allclose(p.value().grad(), g, 1e-3, 1e-6)) << p.key();
+      }
+    }
+  }
+  for (const auto& p : b.net()->named_parameters()) {
+    EXPECT_TRUE(torch::equal(p.value(), b2.net()->named_parameters()[p.key()])) << p.key();
+  }
+  // A non-finite loss in the second part: no update, no step counted.
+  PickBatch bad = MakePickBatch(SmallConfig(), 8, 1);
+  bad.states[7][0] = std::nanf("");
+  const torch::Tensor before = b.net()->goal_proj->weight.clone();
+  EXPECT_THAT(ErrorOf([&] { b.Step(bad.goals, bad.states, bad.cells); }), HasSubstr("loss is"));
+  EXPECT_TRUE(torch::equal(before, b.net()->goal_proj->weight));
+  EXPECT_EQ(b.steps(), 5);
+  // A batch smaller than the shard count still trains (one row per part).
+  const PickBatch tiny = MakePickBatch(SmallConfig(), 2, 9);
+  EXPECT_TRUE(std::isfinite(c.Step(tiny.goals, tiny.states, tiny.cells)));
+  BcConfig none;
+  none.shards = 0;
+  EXPECT_THAT(ErrorOf([&] { BcTrainer(MakePolicyNet(SmallConfig(), 5), none); }), HasSubstr("shards"));
 }
 
 TEST(BcTrainerTest, CheckpointResumesExactly) {
