@@ -29,9 +29,10 @@ void SetActorThreads() {
   torch::set_num_threads(1);
 }
 
-// EGL context creation and hand-over touch Mesa's per-process state; actors do them one at a
-// time. (VLM runs died with SIGSEGV inside swrast_dri.so, at the same address each time, twice in
-// ~40 runs; these locks are a guess at the race, not a proven fix.)
+// EGL context creation and destruction touch Mesa's per-process state; actors do them one at a
+// time. (VLM runs died with SIGSEGV inside swrast_dri.so, at the same address each time, about once
+// in 20-40 runs while each round's new actor threads took the contexts over; since then every
+// context stays current on the one persistent thread that created it, see ThreadCollector.)
 std::mutex& EglMutex() {
   static std::mutex mutex;
   return mutex;
@@ -66,9 +67,20 @@ ThreadCollector::ThreadCollector(const mjModel* scene, StackEnvConfig env, polic
                 std::to_string(env_config_.workspace_half) + " m)");
   }
   for (int a = 0; a < actors; ++a) workers_.push_back(std::make_unique<Worker>());
+  threads_ = std::make_unique<WorkerThreads>(actors);
 }
 
-ThreadCollector::~ThreadCollector() = default;
+ThreadCollector::~ThreadCollector() {
+  // Each EGL context is freed on the thread where it is current.
+  try {
+    threads_->Run([&](int a, const std::atomic<bool>&) {
+      std::lock_guard<std::mutex> lock(EglMutex());
+      workers_[a]->renderer.reset();
+    });
+  } catch (...) {
+    // A destructor must not throw; the contexts die with the process.
+  }
+}
 
 Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor, const CollectRequest& request,
                                     int64_t k, CollectStats& stats) {
@@ -159,22 +171,17 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
   std::vector<Episode> episodes(request.episodes);
   std::vector<CollectStats> per_actor(workers_.size());
   std::atomic<int64_t> next{0};
-  RunParallel(actors(), [&](int a, const std::atomic<bool>& failed) {
+  threads_->Run([&](int a, const std::atomic<bool>& failed) {
     SetActorThreads();  // actors share the cores; no intra-op threads inside an actor
     Worker& w = *workers_[a];
     if (!w.env) w.env = std::make_unique<StackEnv>(scene_, env_config_, request.task);
-    if (request.embed) {
-      // Creation and the hand-over to this round's thread (make-current), one actor at a time.
+    if (request.embed && !w.renderer) {
+      // Created (and made current) on this actor's own thread, where it stays for good.
       std::lock_guard<std::mutex> lock(EglMutex());
-      if (!w.renderer) w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
-      w.renderer->Acquire();
+      w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
     }
     for (int64_t i = next++; i < request.episodes && !failed; i = next++) {
       episodes[i] = RunEpisode(w, actor, request, request.first_episode + i, per_actor[a]);
-    }
-    if (w.renderer && request.embed) {  // the next Collect runs on new threads
-      std::lock_guard<std::mutex> lock(EglMutex());
-      w.renderer->Release();
     }
   });
   stats_ = CollectStats{};

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "agent/episode.h"
+#include "core/parallel.h"
 #include "core/task.h"
 #include "env/renderer.h"
 #include "env/stack_env.h"
@@ -97,6 +98,8 @@ class ThreadCollector : public EpisodeCollector {
   std::shared_ptr<const vlm::Detector> detector_;
   RenderConfig render_config_;
   std::vector<std::unique_ptr<Worker>> workers_;
+  // Actor a always runs on thread a: its EGL context is created there and never changes threads.
+  std::unique_ptr<WorkerThreads> threads_;
   CollectStats stats_;
 };
 
