@@ -62,6 +62,7 @@ json AgentConfigToJson(const AgentConfig& c) {
           {"bc_steps", c.bc_steps},
           {"prefix_decay", c.prefix_decay},
           {"balance_rewards", c.balance_rewards},
+          {"plan_order", c.plan_order},
           {"async_bc", c.async_bc},
           {"learner_threads", c.learner_threads},
           {"eval_episodes", c.eval_episodes},
@@ -91,6 +92,7 @@ AgentConfig AgentConfigFromJson(const json& j, const std::string& source) {
   r.Read("bc_steps", c.bc_steps);
   r.Read("prefix_decay", c.prefix_decay);
   r.Read("balance_rewards", c.balance_rewards);
+  r.Read("plan_order", c.plan_order);
   r.Read("async_bc", c.async_bc);
   r.Read("learner_threads", c.learner_threads);
   r.Read("eval_episodes", c.eval_episodes);

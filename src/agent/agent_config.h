@@ -52,6 +52,8 @@ struct AgentConfig {
   // BC minibatches draw each reward source (the env reward, each sub-goal) equally often; without it
   // the frequent grasp rewards crowd out the task's own (ours reached 90% at 8.1k instead of 14.4k).
   bool balance_rewards = true;
+  // Sub-goals earn rewards only in the plan's order (relabel.h FindRewards); false: any order (paper).
+  bool plan_order = false;
   bool async_bc = false;                    // BC runs while the actors collect the next round (one round of lag)
   int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds

@@ -333,7 +333,7 @@ RoundMetrics CollectInferRun::Step() {
       ++m.episodes;
       m.env_rewards += e.solved();
       const auto detections = DetectSubgoals(e, config_.rewards, subgoals_);
-      const auto rewards = FindRewards(detections, e.reward_step);
+      const auto rewards = FindRewards(detections, e.reward_step, config_.plan_order);
       std::vector<bool> rewarded(subgoals_.captions.size(), false);
       for (const PrefixReward& r : rewards) {
         if (r.subgoal < 0) continue;

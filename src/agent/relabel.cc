@@ -7,7 +7,8 @@
 
 namespace lcagent::agent {
 
-std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& detections, int reward_step) {
+std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& detections, int reward_step,
+                                      bool plan_order) {
   const int observations = static_cast<int>(detections.size());
   if (reward_step < 0 || (reward_step > 0 && reward_step >= std::max(observations, 1))) {
     throw Error("FindRewards: reward after " + std::to_string(reward_step) + " actions, but the episode has " +
@@ -22,11 +23,22 @@ std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& dete
   }
   std::vector<PrefixReward> rewards;
   if (reward_step > 0) rewards.push_back({reward_step, -1});
-  for (size_t g = 0; g < subgoals; ++g) {
-    for (int t = 0; t < observations; ++t) {
-      if (detections[t][g]) {
-        if (t > 0) rewards.push_back({t, static_cast<int>(g)});
-        break;  // first detection only
+  if (plan_order) {
+    int from = 1;
+    for (size_t g = 0; g < subgoals; ++g) {
+      int t = from;
+      while (t < observations && !detections[t][g]) ++t;
+      if (t == observations) break;  // not reached: no later sub-goal counts
+      rewards.push_back({t, static_cast<int>(g)});
+      from = t;
+    }
+  } else {
+    for (size_t g = 0; g < subgoals; ++g) {
+      for (int t = 0; t < observations; ++t) {
+        if (detections[t][g]) {
+          if (t > 0) rewards.push_back({t, static_cast<int>(g)});
+          break;  // first detection only
+        }
       }
     }
   }

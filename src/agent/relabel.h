@@ -21,7 +21,11 @@ struct PrefixReward {
 // t = 0 .. T, one row per observation); plus the environment reward after `reward_step` actions
 // (0: none). A sub-goal already true in o_0 earns nothing (no action led to it). Ordered by
 // length, then sub-goal (-1 first). Throws lcagent::Error on ragged rows or a reward_step > T.
-std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& detections, int reward_step);
+// With `plan_order`, sub-goal g counts only at or after the step that credited g-1 (sub-goal 0 from
+// t = 1), and once one is never reached the later ones earn nothing: "green on red" before "red on
+// blue" is a dead end of Triple Stack's plan, not progress (the paper credits any order).
+std::vector<PrefixReward> FindRewards(const std::vector<std::vector<bool>>& detections, int reward_step,
+                                      bool plan_order = false);
 
 // The prefixes added to the task buffer: one per distinct length of `rewards`, which must be in
 // FindRewards' order, each credited to the first reward of its length (so the env reward wins over

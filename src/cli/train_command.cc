@@ -53,6 +53,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--balance-rewards", c.balance_rewards,
                   "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
       ->capture_default_str();
+  sub->add_option("--plan-order", c.plan_order,
+                  "Sub-goals earn rewards only in the plan's order (false: any order, as in the paper)")
+      ->capture_default_str();
   sub->add_option("--async-bc", c.async_bc, "BC while the actors collect the next round (actors lag one round)")
       ->capture_default_str();
   sub->add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);

@@ -227,8 +227,12 @@ TEST(AgentConfigJson, RoundTripsAndRejectsUnknownKeys) {
   c.seed = 77;
   c.act.epsilon = 0.25;
   c.env.horizon = 12;
+  c.plan_order = true;
+  c.bc.shards = 3;
   const AgentConfig back = AgentConfigFromJson(AgentConfigToJson(c), "test");
   EXPECT_EQ(AgentConfigToJson(back), AgentConfigToJson(c));
+  EXPECT_TRUE(back.plan_order);
+  EXPECT_EQ(back.bc.shards, 3);
   auto j = AgentConfigToJson(c);
   j["env"]["horizn"] = 3;
   EXPECT_THROW(AgentConfigFromJson(j, "test"), Error);

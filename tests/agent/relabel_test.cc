@@ -49,6 +49,33 @@ TEST(FindRewards, NoSubgoalsEnvRewardOnly) {
   EXPECT_EQ(r[0].length, 3);
 }
 
+// Plan order: a sub-goal counts from the step that credited the one before it; a sub-goal never
+// reached in order stops the chain.
+TEST(FindRewards, PlanOrderCreditsSubgoalsOnlyInSequence) {
+  // Sub-goals 0..2. Sub-goal 1 first holds at t = 1, before 0 (t = 2), and again at t = 3;
+  // sub-goal 2 holds at t = 2 only, before 1 is credited (t = 3).
+  const auto d = Rows({{false, false, false}, {false, true, false}, {true, false, true}, {false, true, false}});
+  const auto any = FindRewards(d, 0);
+  ASSERT_EQ(any.size(), 3u);
+  EXPECT_EQ(any[0].length, 1);  // sub-goal 1 at t = 1
+  EXPECT_EQ(any[0].subgoal, 1);
+  const auto ordered = FindRewards(d, 0, /*plan_order=*/true);
+  ASSERT_EQ(ordered.size(), 2u);
+  EXPECT_EQ(ordered[0].length, 2);
+  EXPECT_EQ(ordered[0].subgoal, 0);
+  EXPECT_EQ(ordered[1].length, 3);
+  EXPECT_EQ(ordered[1].subgoal, 1);  // its detection after 0, not the one at t = 1; 2 earns nothing
+  // Sub-goal 0 never reached: nothing after it counts, the env reward still does.
+  const auto stuck = FindRewards(Rows({{false, false}, {false, true}, {false, true}}), 2, true);
+  ASSERT_EQ(stuck.size(), 1u);
+  EXPECT_EQ(stuck[0].subgoal, -1);
+  // Two sub-goals detected in the same observation both count there; t = 0 never does.
+  const auto same = FindRewards(Rows({{true, true}, {true, true}}), 0, true);
+  ASSERT_EQ(same.size(), 2u);
+  EXPECT_EQ(same[0].length, 1);
+  EXPECT_EQ(same[1].length, 1);
+}
+
 TEST(FindRewards, RejectsRaggedRowsAndImpossibleRewardSteps) {
   EXPECT_THROW(FindRewards(Rows({{false, false}, {true}}), 0), Error);
   EXPECT_THROW(FindRewards(Rows({{false}, {true}}), 2), Error);
