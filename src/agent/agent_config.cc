@@ -63,6 +63,7 @@ json AgentConfigToJson(const AgentConfig& c) {
           {"prefix_decay", c.prefix_decay},
           {"balance_rewards", c.balance_rewards},
           {"plan_order", c.plan_order},
+          {"env_reward_share", c.env_reward_share},
           {"async_bc", c.async_bc},
           {"learner_threads", c.learner_threads},
           {"eval_episodes", c.eval_episodes},
@@ -93,6 +94,7 @@ AgentConfig AgentConfigFromJson(const json& j, const std::string& source) {
   r.Read("prefix_decay", c.prefix_decay);
   r.Read("balance_rewards", c.balance_rewards);
   r.Read("plan_order", c.plan_order);
+  r.Read("env_reward_share", c.env_reward_share);
   r.Read("async_bc", c.async_bc);
   r.Read("learner_threads", c.learner_threads);
   r.Read("eval_episodes", c.eval_episodes);

@@ -182,6 +182,9 @@ void CollectInferRun::Init() {
   if (!(config_.prefix_decay > 0.0 && config_.prefix_decay <= 1.0)) {
     throw Error("prefix_decay must lie in (0, 1], got " + std::to_string(config_.prefix_decay));
   }
+  if (!(config_.env_reward_share >= 0.0 && config_.env_reward_share < 1.0)) {
+    throw Error("env_reward_share must lie in [0, 1), got " + std::to_string(config_.env_reward_share));
+  }
   const Task task = ParseTask(config_.task);
   auto planner = MakePlanner(config_.planner);
   const PlanResult plan = planner->Plan(config_.task);
@@ -268,7 +271,7 @@ double CollectInferRun::RunBc(int round) {
   std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), round));
   double loss = 0;
   for (int s = 0; s < config_.bc_steps; ++s) {
-    const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards);
+    const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards, config_.env_reward_share);
     loss += trainer_->Step(b.goals, b.states, b.cells);
   }
   return loss / config_.bc_steps;

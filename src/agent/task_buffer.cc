@@ -52,11 +52,16 @@ void TaskBuffer::AddPrefix(const Episode& episode, int length, int goal, double 
   ++prefixes_;
 }
 
-BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng, bool balance_sources) const {
+BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng, bool balance_sources, double source0_share) const {
   if (cells_.empty()) throw Error("TaskBuffer: cannot sample from an empty buffer");
+  if (!(source0_share >= 0.0 && source0_share < 1.0)) {
+    throw Error("TaskBuffer: the share of source 0 must lie in [0, 1), got " + std::to_string(source0_share));
+  }
   std::vector<const Source*> sources;
   for (const auto& [id, src] : by_source_) sources.push_back(&src);
   std::uniform_int_distribution<size_t> pick_source(0, sources.size() - 1);
+  std::uniform_int_distribution<size_t> pick_other(1, sources.size() - 1);
+  const bool share0 = source0_share > 0.0 && sources.size() > 1 && by_source_.begin()->first == 0;
   std::uniform_real_distribution<double> u(0.0, 1.0);
   // The sample whose weight interval holds u * total, in running sums `cum`.
   auto draw = [&](const std::vector<double>& cum) {
@@ -74,7 +79,7 @@ BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng, bool balance_sources
   for (int i = 0; i < batch; ++i) {
     int64_t k;
     if (balance_sources) {
-      const Source& src = *sources[pick_source(rng)];
+      const Source& src = *sources[!share0 ? pick_source(rng) : u(rng) < source0_share ? 0 : pick_other(rng)];
       k = src.samples[draw(src.cumulative)];
     } else {
       k = draw(cumulative_);

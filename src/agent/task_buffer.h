@@ -47,8 +47,10 @@ class TaskBuffer {
   // `batch` samples drawn with replacement, each with probability proportional to its weight;
   // throws lcagent::Error when empty. With `balance_sources`, each draw first picks one of the
   // sources present uniformly, then a sample of that source by weight, so a reward that comes often
-  // (a sub-goal) cannot crowd out a rarer one (the task's own reward) in the minibatches.
-  BcBatch Sample(int batch, std::mt19937_64& rng, bool balance_sources = false) const;
+  // (a sub-goal) cannot crowd out a rarer one (the task's own reward) in the minibatches. With
+  // `source0_share` in (0, 1) as well, source 0 (the agent's env reward), when present with others,
+  // is picked with that probability and the other sources share the rest equally.
+  BcBatch Sample(int batch, std::mt19937_64& rng, bool balance_sources = false, double source0_share = 0) const;
   // Distinct reward sources present.
   int sources() const { return static_cast<int>(by_source_.size()); }
 

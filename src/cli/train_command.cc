@@ -53,6 +53,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--balance-rewards", c.balance_rewards,
                   "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
       ->capture_default_str();
+  sub->add_option("--env-share", c.env_reward_share,
+                  "With --balance-rewards: the env reward's share of each BC minibatch, the sub-goals sharing the rest (0: equal shares)")
+      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
   sub->add_option("--plan-order", c.plan_order,
                   "Sub-goals earn rewards only in the plan's order (false: any order, as in the paper)")
       ->capture_default_str();

@@ -104,6 +104,32 @@ TEST(TaskBuffer, BalancedSamplingGivesEachRewardSourceAnEqualShare) {
   std::filesystem::remove(path);
 }
 
+// With a share for source 0 (the env reward), it gets that share and the sub-goals split the rest.
+TEST(TaskBuffer, Source0ShareSetsTheEnvRewardsShare) {
+  TaskBuffer b(2);
+  const int g = b.AddGoal({0.6f, 0.8f});
+  Episode env = ThreeSteps(), second = ThreeSteps();
+  env.cells = {20, 21, 22};
+  second.cells = {30, 31, 32};
+  for (int i = 0; i < 9; ++i) b.AddPrefix(ThreeSteps(), 1, g, 1.0, 1);  // cell 10, source 1
+  b.AddPrefix(second, 1, g, 1.0, 2);                                     // cell 30, source 2
+  b.AddPrefix(env, 1, g, 1.0, 0);                                        // cell 20, source 0
+  std::mt19937_64 rng(5);
+  const BcBatch equal = b.Sample(6000, rng, true);
+  EXPECT_NEAR((equal.cells == 20).sum().item<int64_t>() / 6000.0, 1.0 / 3, 0.03);
+  const BcBatch half = b.Sample(6000, rng, true, 0.5);
+  EXPECT_NEAR((half.cells == 20).sum().item<int64_t>() / 6000.0, 0.5, 0.03);
+  EXPECT_NEAR((half.cells == 30).sum().item<int64_t>() / 6000.0, 0.25, 0.03);
+  EXPECT_THROW(b.Sample(10, rng, true, 1.0), Error);
+  // Without an env-reward prefix the share has nothing to apply to: sources stay equal.
+  TaskBuffer no_env(2);
+  const int g2 = no_env.AddGoal({0.6f, 0.8f});
+  no_env.AddPrefix(ThreeSteps(), 1, g2, 1.0, 1);
+  no_env.AddPrefix(second, 1, g2, 1.0, 2);
+  const BcBatch sub = no_env.Sample(6000, rng, true, 0.9);
+  EXPECT_NEAR((sub.cells == 30).sum().item<int64_t>() / 6000.0, 0.5, 0.03);
+}
+
 // A buffer file with a missing tensor or an impossible weight is an error naming the problem.
 TEST(TaskBuffer, LoadRejectsMissingSourcesAndBadWeights) {
   TaskBuffer b(2);
