@@ -10,6 +10,21 @@
 #include <vector>
 
 namespace lcagent {
+namespace {
+
+// Runs work(t, failed); an exception becomes `failure` (the first one wins) and sets `failed`.
+void RunRecordingFailure(const std::function<void(int, const std::atomic<bool>&)>& work, int t,
+                         std::atomic<bool>& failed, std::mutex& mu, std::exception_ptr& failure) {
+  try {
+    work(t, failed);
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (!failure) failure = std::current_exception();
+    failed = true;
+  }
+}
+
+}  // namespace
 
 void RunParallel(int threads, const std::function<void(int, const std::atomic<bool>&)>& work,
                  const std::function<void()>& poll, std::chrono::milliseconds poll_every) {
@@ -22,13 +37,7 @@ void RunParallel(int threads, const std::function<void(int, const std::atomic<bo
   pool.reserve(threads);
   for (int t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
-      try {
-        work(t, failed);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
-        failed = true;
-      }
+      RunRecordingFailure(work, t, failed, mu, failure);
       std::lock_guard<std::mutex> lock(mu);
       if (--running == 0) all_done.notify_all();
     });
@@ -69,13 +78,7 @@ struct WorkerThreads::State {
         seen = generation;
         work = job;
       }
-      try {
-        (*work)(t, failed);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
-        failed = true;
-      }
+      RunRecordingFailure(*work, t, failed, mu, failure);
       std::lock_guard<std::mutex> lock(mu);
       if (--remaining == 0) done.notify_all();
     }
