@@ -16,10 +16,9 @@
 namespace lcagent::agent {
 
 // BC settings of the agent: Adam at 3e-3 (1e-3 reached 49-62% greedy grasp success in 4,000 env
-// steps where 3e-3 reached 78-86%, oracle rewards, seed 3).
-// BC of the agent: each minibatch in two parts computed on two threads (the actors are idle during
-// sync BC, so both cores work: `lcagent bench train` measured 14.4k BC samples/s against 10.2k with
-// one part; Adam, clipping and the batch draw stay serial).
+// steps where 3e-3 reached 78-86%, oracle rewards, seed 3), each minibatch in two parts computed on
+// two threads (the actors are idle during sync BC, so both cores work: `lcagent bench train`
+// measured 14.4k BC samples/s against 10.2k with one part; Adam, clipping and the draw stay serial).
 inline policy::BcConfig AgentBcDefaults() {
   policy::BcConfig c;
   c.learning_rate = 3e-3;

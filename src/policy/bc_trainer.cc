@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <map>
 #include <set>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -13,6 +11,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "nn/state_dict_loader.h"
 #include "nn/tensor_file.h"
 
@@ -143,29 +142,17 @@ double BcTrainer::Step(const torch::Tensor& goals, const torch::Tensor& states, 
   // Part k: rows [k B / S, (k + 1) B / S). Its loss is its share of the batch mean, so the parts'
   // gradients add up to the whole batch's.
   std::vector<double> part_loss(shards, 0.0);
-  std::vector<std::exception_ptr> part_error(shards);
-  auto run_part = [&](int k) {
-    try {
-      const int64_t lo = batch * k / shards, hi = batch * (k + 1) / shards;
-      PolicyNetImpl& net = *nets[k];
-      net.train();
-      net.zero_grad();
-      // Cross-entropy through LogProb: without the [B, K*K] logit map (O(K) per row instead of O(K^2)).
-      const torch::Tensor loss = -net.LogProb(goals.slice(0, lo, hi), states.slice(0, lo, hi), cells.slice(0, lo, hi))
-                                      .sum() / double(batch);
-      part_loss[k] = loss.item<double>();
-      if (std::isfinite(part_loss[k])) loss.backward();
-    } catch (...) {
-      part_error[k] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int k = 1; k < shards; ++k) threads.emplace_back(run_part, k);
-  run_part(0);
-  for (auto& t : threads) t.join();
-  for (const auto& e : part_error) {
-    if (e) std::rethrow_exception(e);
-  }
+  RunParallel(shards, [&](int k, const std::atomic<bool>&) {
+    const int64_t lo = batch * k / shards, hi = batch * (k + 1) / shards;
+    PolicyNetImpl& net = *nets[k];
+    net.train();
+    net.zero_grad();
+    // Cross-entropy through LogProb: without the [B, K*K] logit map (O(K) per row instead of O(K^2)).
+    const torch::Tensor loss =
+        -net.LogProb(goals.slice(0, lo, hi), states.slice(0, lo, hi), cells.slice(0, lo, hi)).sum() / double(batch);
+    part_loss[k] = loss.item<double>();
+    if (std::isfinite(part_loss[k])) loss.backward();
+  });
   double value = 0.0;
   for (double v : part_loss) value += v;
   if (!std::isfinite(value)) {
