@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +14,18 @@ namespace lcagent::agent {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// The message of the lcagent::Error that `f` throws; "" when it returns.
+template <typename Fn>
+std::string ErrorOf(Fn&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 class CollectInferTest : public ::testing::Test {
  protected:
@@ -146,46 +159,31 @@ TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
   EXPECT_EQ(m.round, 2);
 }
 
-// A prefix decay outside (0, 1] is refused before anything is written; a run without a checkpoint
-// has nothing for `lcagent eval` to inspect, and a run opened for inspection refuses to train.
+// A prefix decay outside (0, 1] or an env share outside [0, 1) is refused before anything is
+// written; a run without a checkpoint has nothing for `lcagent eval` to inspect, and a run opened
+// for inspection refuses to train.
 TEST_F(CollectInferTest, BadDecayNoCheckpointAndReadOnlyAreClearErrors) {
   AgentConfig c = GraspConfig();
   c.prefix_decay = 0.0;
-  try {
-    CollectInferRun::Create(c, (root_ / "decay").string());
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("prefix_decay"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Create(c, (root_ / "decay").string()); }), HasSubstr("prefix_decay"));
   EXPECT_FALSE(fs::exists(root_ / "decay"));
+  c = GraspConfig();
+  c.env_reward_share = 1.0;  // nothing left for the sub-goals, and Sample refuses it
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Create(c, (root_ / "share").string()); }), HasSubstr("env_reward_share"));
+  EXPECT_FALSE(fs::exists(root_ / "share"));
   c = GraspConfig();
   c.eval_episodes = 5;
   CollectInferRun::Create(c, (root_ / "fresh").string());  // config.json, no checkpoint yet
-  try {
-    CollectInferRun::Open((root_ / "fresh").string());
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Open((root_ / "fresh").string()); }), HasSubstr("no checkpoint"));
   CollectInferRun::Resume((root_ / "fresh").string())->Step();  // round 0: a checkpoint
   auto opened = CollectInferRun::Open((root_ / "fresh").string());
-  try {
-    opened->Step();
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("read-only"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(ErrorOf([&] { opened->Step(); }), HasSubstr("read-only"));
 }
 
 TEST_F(CollectInferTest, RefusesAnExistingRunDirectoryWithoutTouchingIt) {
   fs::create_directories(root_ / "run");
   std::ofstream(root_ / "run" / "notes.txt") << "keep me";
-  try {
-    CollectInferRun::Create(GraspConfig(), (root_ / "run").string());
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Create(GraspConfig(), (root_ / "run").string()); }), HasSubstr("--resume"));
   EXPECT_EQ(ReadAll(root_ / "run" / "notes.txt"), "keep me");
 }
 
@@ -196,12 +194,7 @@ TEST_F(CollectInferTest, RefusedTaskAndMismatchedVlmLeaveNoDirectory) {
   EXPECT_FALSE(fs::exists(root_ / "a"));
   c = GraspConfig();
   c.vlm_dir = (root_ / "no_such_vlm").string();
-  try {
-    CollectInferRun::Create(c, (root_ / "b").string());
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--vlm"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Create(c, (root_ / "b").string()); }), HasSubstr("--vlm"));
   EXPECT_FALSE(fs::exists(root_ / "b"));
   c = GraspConfig();
   c.policy.goal_dim = 64;  // the VLM embeds into 128
@@ -212,12 +205,7 @@ TEST_F(CollectInferTest, ResumeOfSomethingElseIsAClearError) {
   EXPECT_THROW(CollectInferRun::Resume((root_ / "nothing").string()), Error);
   fs::create_directories(root_ / "bad");
   std::ofstream(root_ / "bad" / "config.json") << "{\"task\": \"Grasp the red object\", \"colour\": 1}";
-  try {
-    CollectInferRun::Resume((root_ / "bad").string());
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("colour"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Resume((root_ / "bad").string()); }), HasSubstr("colour"));
 }
 
 TEST(AgentConfigJson, RoundTripsAndRejectsUnknownKeys) {

@@ -67,6 +67,21 @@ TEST(TrainCli, RefusedTaskAndBadRewardsAreOneLineErrors) {
   EXPECT_FALSE(fs::exists(d));
 }
 
+// Out-of-range values of today's options are refused by name before a run directory exists.
+TEST(TrainCli, OutOfRangeEnvShareAndShardsAreRefused) {
+  const fs::path d = Fresh("ranges");
+  for (const char* bad : {"--env-share 1", "--env-share -0.1", "--bc-shards 0", "--bc-shards 65"}) {
+    const Result r = RunTrain(std::string(kSmallRun) + " " + bad + " --out " + d.string());
+    EXPECT_NE(r.exit_code, 0) << bad << ": " << r.out;  // a CLI11 usage error (105)
+    EXPECT_NE(r.out.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d)) << bad;
+  }
+  const Result v = lcagent::testing::RunLcagent("vlm-train --data nowhere.h5 --out " + d.string() + " --pos-weight 0");
+  EXPECT_NE(v.exit_code, 0) << v.out;
+  EXPECT_NE(v.out.find("--pos-weight"), std::string::npos) << v.out;
+  EXPECT_FALSE(fs::exists(d));
+}
+
 TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
   const fs::path straight = Fresh("straight"), killed = Fresh("killed");
   ASSERT_EQ(RunTrain(std::string(kSmallRun) + " --out " + straight.string()).exit_code, 0);
