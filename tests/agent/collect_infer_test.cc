@@ -9,23 +9,14 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "error_of.h"
 
 namespace lcagent::agent {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-// The message of the lcagent::Error that `f` throws; "" when it returns.
-template <typename Fn>
-std::string ErrorOf(Fn&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 class CollectInferTest : public ::testing::Test {
  protected:

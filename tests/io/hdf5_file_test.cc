@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "error_of.h"
 
 namespace lcagent {
 namespace {
@@ -37,14 +38,7 @@ class H5FileTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 // Pseudo-random bytes (xorshift) so compression cannot hide layout mistakes.
 std::vector<uint8_t> Bytes(size_t n, uint32_t seed) {

@@ -15,6 +15,7 @@
 #include <stb_image_write.h>
 
 #include "core/error.h"
+#include "error_of.h"
 #include "io/image_ops.h"
 
 namespace lcagent {
@@ -51,14 +52,7 @@ RgbImage Pattern(int w, int h) {
   return img;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 TEST_F(PngTest, RoundTripIsExact) {
   const RgbImage img = Pattern(37, 19);  // odd sizes catch stride mistakes

@@ -21,6 +21,7 @@ extern "C" {
 }
 
 #include "core/error.h"
+#include "error_of.h"
 
 namespace lcagent {
 namespace {
@@ -105,14 +106,7 @@ RgbImage Solid(int w, int h, uint8_t r, uint8_t g, uint8_t b) {
   return img;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 class VideoWriterTest : public ::testing::TestWithParam<VideoCodec> {
  protected:

@@ -6,20 +6,13 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "error_of.h"
 
 namespace lcagent {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 // Two Adam steps on a linear model's squared output.
 void Steps(torch::nn::Linear& m, torch::optim::Adam& opt, int n) {

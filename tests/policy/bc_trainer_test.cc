@@ -13,6 +13,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "error_of.h"
 #include "nn/state_dict_loader.h"
 #include "nn/tensor_file.h"
 #include "policy/policy_actor.h"
@@ -22,16 +23,7 @@ namespace lcagent::policy {
 namespace {
 
 using ::testing::HasSubstr;
-
-template <typename Fn>
-std::string ErrorOf(Fn&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 // A small config for the checkpoint tests (fast steps).
 PolicyConfig SmallConfig() {

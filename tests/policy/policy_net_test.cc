@@ -12,6 +12,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "error_of.h"
 #include "policy/policy_actor.h"
 #include "policy/policy_data.h"
 
@@ -19,17 +20,7 @@ namespace lcagent::policy {
 namespace {
 
 using ::testing::HasSubstr;
-
-// The error message of f() ("" if it does not throw lcagent::Error).
-template <typename Fn>
-std::string ErrorOf(Fn&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 std::array<float, kPolicyStateSize> Row(const torch::Tensor& states, int64_t i) {
   std::array<float, kPolicyStateSize> s{};

@@ -12,6 +12,7 @@
 
 #include "core/caption.h"
 #include "core/error.h"
+#include "error_of.h"
 #include "vlm/synthetic_data.h"
 #include "vlm/word_tokenizer.h"
 
@@ -42,14 +43,7 @@ Detector SmallDetector(uint64_t seed = 0) {
   return Detector(ClipModel(c), tok, /*chunk=*/4);
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 TEST(DetectorTest, EmbeddingsAreNormalisedAndScoresAreCosines) {
   const Detector d = SmallDetector();

@@ -10,6 +10,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "error_of.h"
 #include "nn/tensor_file.h"
 #include "vlm/synthetic_data.h"
 #include "vlm/word_tokenizer.h"
@@ -147,14 +148,7 @@ struct TempDir {
   std::string path;
 };
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using lcagent::testing::ErrorOf;
 
 TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   const VlmDataset data = SyntheticSquares(80, 16, 11);
