@@ -169,8 +169,6 @@ std::vector<RgbImage> Renderer::Render(const mjModel* model, const mjData* data)
   return images;
 }
 
-void Renderer::Acquire() { egl_->MakeCurrent(); }
-
 void Renderer::Release() {
   if (eglGetCurrentContext() == egl_->context) {
     eglMakeCurrent(egl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);

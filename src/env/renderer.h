@@ -40,10 +40,6 @@ class Renderer {
   // scene update takes a non-const pointer but only reads the simulation state).
   std::vector<RgbImage> Render(const mjModel* model, const mjData* data);
 
-  // Makes the context current on the calling thread now (Render does it too, lazily), so that a
-  // caller can do it under its own lock when threads hand renderers over.
-  void Acquire();
-
   // Detaches the context from the calling thread, so that another thread may render next
   // (EGL refuses a context that is still current on a different thread, even a finished one).
   void Release();
