@@ -62,10 +62,13 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
     std::unique_ptr<Renderer> renderer;
   };
   std::vector<Worker> workers(threads);
+  // Worker t renders on the same thread for every batch, so its EGL context never changes threads
+  // (handing contexts to new threads is what crashed Mesa in the agent's actors, agent/collector.cc).
+  WorkerThreads pool(threads);
   ProgressLine progress("vlm-data", spec.progress);
   for (int64_t first = 0; first < spec.pairs; first += batch) {
     const int64_t n = std::min(batch, spec.pairs - first);
-    RunParallel(threads, [&](int t, const std::atomic<bool>&) {
+    pool.Run([&](int t, const std::atomic<bool>&) {
       Worker& w = workers[t];
       if (!w.sampler) {
         w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
@@ -84,7 +87,6 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
                       views_rgb[v].pixels.size());
         }
       }
-      w.renderer->Release();  // the next batch runs on a new thread
     });
     for (int64_t i = 0; i < n; ++i) {
       writer.Append(images.data() + i * sample_bytes, labels[i]);
@@ -95,6 +97,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
                     std::to_string(static_cast<int64_t>((first + n) / std::max(progress.Elapsed(), 1e-9))) + " /s");
   }
   writer.Close();
+  pool.Run([&](int t, const std::atomic<bool>&) { workers[t].renderer.reset(); });  // freed where current
   summary.pairs = spec.pairs;
   summary.seconds = progress.Elapsed();
   progress.Finish(std::to_string(spec.pairs) + " samples in " + std::to_string(static_cast<int>(summary.seconds)) + " s");
