@@ -105,6 +105,8 @@ add_dependencies(lcagent_planner lcagent_sentencepiece)
 target_compile_definitions(lcagent_planner PRIVATE
     LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
 lcagent_layer(policy TORCH DEPS lcagent_core lcagent_nn)
+# The actors' batch-1 forward (policy_kernel.h): measured 50 us per call at -O3 against 75 us at -O2.
+set_source_files_properties(src/policy/policy_kernel.cc TARGET_DIRECTORY lcagent_policy PROPERTIES COMPILE_OPTIONS "-O3")
 get_property(lower_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 lcagent_layer(agent TORCH DEPS ${lower_layers})
 target_link_libraries(lcagent_agent PUBLIC MPI::MPI_C)

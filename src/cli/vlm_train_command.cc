@@ -36,6 +36,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--lr", opt->train.learning_rate, "Adam learning rate")->capture_default_str();
   sub->add_option("--gamma", opt->train.gamma, "Cosine threshold (saved in the config)")->capture_default_str();
   sub->add_option("--shift", opt->train.shift_pixels, "Augmentation: random shift of each view, pixels")->capture_default_str();
+  sub->add_flag("--mirror", opt->train.mirror, "Augmentation: mirror half the training samples left-right");
   sub->add_option("--pos-weight", opt->train.pos_weight, "Weight of the true (image, caption) pairs in the loss (< 1 trades recall for precision)")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--weight-decay", opt->train.weight_decay, "Adam L2 term")->capture_default_str()->check(CLI::NonNegativeNumber);

@@ -53,6 +53,7 @@ int SampleCell(const float* logits, int cells, const ActConfig& act, std::mt1993
 PolicyActor::PolicyActor(const PolicyNet& net) : net_(ClonePolicyNet(net).ptr()) {
   net_->eval();
   for (auto& p : net_->parameters()) p.set_requires_grad(false);
+  kernel_ = std::make_shared<const PolicyKernel>(*net_);
 }
 
 torch::Tensor PolicyActor::Logits(const torch::Tensor& goals, const torch::Tensor& states) const {
@@ -66,14 +67,13 @@ int PolicyActor::Act(const torch::Tensor& goal, const std::array<float, kPolicyS
   if (!goal.defined() || goal.dim() != 1 || goal.size(0) != c.goal_dim) {
     throw Error("policy actor: goal must be [" + std::to_string(c.goal_dim) + "]");
   }
-  // InferenceMode (thread-local like NoGradGuard) skips autograd and version-counter bookkeeping;
-  // the logits never leave this function.
-  c10::InferenceMode inference;
-  std::array<float, kPolicyStateSize> copy = state;
-  const torch::Tensor s = torch::from_blob(copy.data(), {1, kPolicyStateSize}, torch::kFloat32);
-  // forward, not a cached copy of the head: the actor must act exactly as the trained net scores.
-  const torch::Tensor logits = net_->forward(goal.unsqueeze(0), s).contiguous();
-  return SampleCell(logits.data_ptr<float>(), c.grid * c.grid, act, rng);
+  // The plain-C++ forward (policy_kernel.h): same function as net_->forward to ~1e-5, a fraction
+  // of its cost at batch 1.
+  const torch::Tensor g = goal.to(torch::kFloat32).contiguous();
+  thread_local PolicyKernel::Scratch scratch;
+  thread_local std::vector<float> logits;
+  kernel_->Logits(g.data_ptr<float>(), state, logits, scratch);
+  return SampleCell(logits.data(), c.grid * c.grid, act, rng);
 }
 
 const PolicyConfig& PolicyActor::config() const { return net_->config; }

@@ -2,13 +2,13 @@
 //
 // Built once per published weight snapshot (a deep copy in eval mode, never trained) and shared
 // by every actor thread; Act and Logits are const and safe to call concurrently (they only read
-// the weights; NoGradGuard is thread-local). The cell keys of the output head are computed once
-// at construction, so a batch-1 call costs the encoder and one [1, W] x [W, K*K] product.
+// the weights; NoGradGuard is thread-local). Act runs the plain-C++ PolicyKernel (policy_kernel.h:
+// the same function to ~1e-5, without libtorch's per-op dispatch); Logits runs the torch network.
 // Callers set torch::set_num_threads(1) in their own threads; nothing here changes threading.
 //
-// Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread, Release, the
-// shared 2-core dev machine at load ~4; PolicyActorTest.ActLatency): Act 0.28-0.30 ms wall,
-// 0.19 ms thread CPU per call (forward under c10::InferenceMode, then sampling).
+// Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread; the shared 2-core
+// dev machine with two trainings running; PolicyActorTest.ActLatency): Act 0.27 ms of thread CPU
+// per call through the torch forward, 0.05 ms through the kernel.
 //
 // Sampling (deterministic in the caller's rng; no torch RNG):
 //   greedy              argmax of the logits (lowest index on ties)
@@ -23,6 +23,7 @@
 
 #include <torch/types.h>
 
+#include "policy/policy_kernel.h"
 #include "policy/policy_net.h"
 
 namespace lcagent::policy {
@@ -55,6 +56,7 @@ class PolicyActor {
 
  private:
   std::shared_ptr<PolicyNetImpl> net_;
+  std::shared_ptr<const PolicyKernel> kernel_;  // Act's forward, built from net_
 };
 
 // A cell drawn from logits (float, K*K values) by the ActConfig rule above; exposed for tests and

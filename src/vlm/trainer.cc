@@ -69,6 +69,7 @@ nlohmann::json RunFingerprint(const TrainConfig& c, const VlmDataset& train, con
           {"pos_weight", c.pos_weight},
           {"holdout_fraction", eval_given ? 0.0 : c.holdout_fraction},
           {"shift_pixels", c.shift_pixels},
+          {"mirror", c.mirror},
           {"gamma", c.gamma},
           {"seed", c.seed},
           {"eval_set_given", eval_given},
@@ -206,6 +207,11 @@ torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Gen
   return out;
 }
 
+torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator) {
+  const torch::Tensor flip = torch::randint(0, 2, {images.size(0)}, generator, torch::kInt64).to(torch::kBool);
+  return torch::where(flip.view({-1, 1, 1, 1, 1}), images.flip({3}), images);
+}
+
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens) {
   const torch::Tensor img = Normalize(model->EncodeImage(PreprocessImages(images, model->config)));
   const torch::Tensor txt = Normalize(model->EncodeText(caption_tokens));
@@ -298,7 +304,8 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       const auto t0 = std::chrono::steady_clock::now();
       const int64_t e = std::min(n, b + cfg.batch_size);
       const torch::Tensor idx = torch::tensor(std::vector<int64_t>(perm.begin() + b, perm.begin() + e), torch::kInt64);
-      const torch::Tensor images = RandomShift(train_split.images.index_select(0, idx), cfg.shift_pixels, augment);
+      torch::Tensor images = RandomShift(train_split.images.index_select(0, idx), cfg.shift_pixels, augment);
+      if (cfg.mirror) images = RandomMirror(images, augment);
       const torch::Tensor labels = train_split.labels.index_select(0, idx);
       // Warm-up then cosine decay to 10% of the base rate.
       const int64_t step = state.step;

@@ -33,6 +33,8 @@ struct TrainConfig {
   double holdout_fraction = 0.1;   // share held out when no eval set is given
   int shift_pixels = 4;            // augmentation: shift each training view by up to this many pixels (edges replicated);
                                    // 1,000 renders, 40 epochs: held-out P/R 0.945/0.937 with 4, 0.921/0.882 with 0
+  bool mirror = false;             // augmentation: mirror a training sample's views left-right with probability 1/2
+                                   // (every caption is about grasping or stacking, which a mirror keeps)
   double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
   uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
   int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)
@@ -89,6 +91,10 @@ torch::Tensor MultiLabelLoss(const torch::Tensor& cosines, const torch::Tensor& 
 // per axis, replicating edge pixels (camera jitter; captions are invariant to it).
 torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Generator& generator);
 
+// Mirrors all views of each sample of uint8 images [B, V, H, W, 3] left-right with probability
+// 1/2 (one draw per sample, so the views stay one consistent, mirrored scene).
+torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator);
+
 // Cosine matrix [B, C] of images (uint8 [B, V, H, W, 3]) against caption tokens [C, L].
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens);
 
@@ -104,7 +110,7 @@ DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const
 // renamed, so a kill leaves the previous one) hold everything the rest of the run depends on:
 //   model/<name>        the weights (OpenAI state-dict names)
 //   adam/<name>/...     Adam's step, exp_avg, exp_avg_sq per parameter (nn/optim_state.h)
-//   rng/augment         the shift-augmentation generator's state
+//   rng/augment         the augmentation generator's state (shift, mirror)
 //   order/permutation   the sample order (each epoch reshuffles the previous epoch's order)
 //   metadata            format, epoch, step, samples, train_seconds, history (JSON), the training
 //                       settings and data sizes that must match on resume (JSON), the model config
