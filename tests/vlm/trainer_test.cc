@@ -71,6 +71,29 @@ TEST(TrainerTest, RandomShiftMovesViewsWithinTheBound) {
   EXPECT_TRUE(moved);
 }
 
+TEST(TrainerTest, RandomMirrorFlipsWholeSamplesLeftRight) {
+  constexpr int64_t kSamples = 64;
+  torch::Tensor img = torch::zeros({kSamples, 2, 8, 8, 3}, torch::kUInt8);
+  img.select(1, 0).select(2, 1).fill_(200);  // view 0: column 1 lit
+  img.select(1, 1).select(2, 6).fill_(100);  // view 1: column 6 lit
+  torch::Generator g1 = at::make_generator<at::CPUGeneratorImpl>(3), g2 = at::make_generator<at::CPUGeneratorImpl>(3);
+  const torch::Tensor a = RandomMirror(img, g1);
+  EXPECT_TRUE(torch::equal(a, RandomMirror(img, g2))) << "same generator seed, same mirrors";
+  int mirrored = 0;
+  for (int64_t i = 0; i < kSamples; ++i) {
+    const bool flipped = a[i][0][0][6][0].item<int>() == 200;  // column 1 -> 8 - 1 - 1
+    if (flipped) {
+      EXPECT_TRUE(torch::equal(a[i], img[i].flip({2}))) << "sample " << i << ": both views mirrored";
+    } else {
+      EXPECT_TRUE(torch::equal(a[i], img[i])) << "sample " << i << ": untouched";
+    }
+    mirrored += flipped;
+  }
+  // Binomial(64, 1/2): sd 4; 16..48 is 4 sd either side.
+  EXPECT_GT(mirrored, 16);
+  EXPECT_LT(mirrored, 48);
+}
+
 TEST(TrainerTest, LearnsSyntheticSquaresAboveThreshold) {
   const VlmDataset train = SyntheticSquares(640, 16, 1);
   const VlmDataset heldout = SyntheticSquares(200, 16, 2);
