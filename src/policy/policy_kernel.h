@@ -7,7 +7,8 @@
 //
 // Same function, not the same bits: the architecture is PolicyNetImpl's (policy/policy_net.h,
 // pointer head, free map or not), evaluated in float in a different summation order, so logits
-// agree with forward to ~1e-5 (tests/policy/policy_kernel_test.cc), not exactly.
+// agree with forward to float rounding (tested within 1e-4, same argmax:
+// tests/policy/policy_kernel_test.cc), not bit for bit.
 #pragma once
 
 #include <array>
@@ -23,9 +24,13 @@ class PolicyKernel {
   // Copies the weights of `net` (any mode; the policy has no dropout or batch statistics).
   explicit PolicyKernel(const PolicyNetImpl& net);
 
+  // Per-thread working memory, reused across calls.
+  struct Scratch {
+    std::vector<float> x, h, qkv, mixed, mlp, tmp, in;
+  };
+
   // logits [grid * grid] for goal [goal_dim] and the state vector (layout in policy_net.h).
-  // `logits` is resized; `scratch` is per-thread working memory (reused across calls).
-  struct Scratch;
+  // `logits` is resized.
   void Logits(const float* goal, const std::array<float, kPolicyStateSize>& state, std::vector<float>& logits,
               Scratch& scratch) const;
 
@@ -33,7 +38,7 @@ class PolicyKernel {
 
   struct Linear {
     int in = 0, out = 0;
-    std::vector<float> weight;  // [out, in] row-major
+    std::vector<float> weight;  // [in, out] row-major: the transpose of torch's [out, in]
     std::vector<float> bias;    // [out] (empty: none)
   };
   struct LayerNorm {
@@ -42,9 +47,6 @@ class PolicyKernel {
   struct Block {
     LayerNorm ln_1, ln_2;
     Linear qkv, out, fc1, fc2;
-  };
-  struct Scratch {
-    std::vector<float> x, h, qkv, mixed, mlp, tmp, in;
   };
 
  private:
