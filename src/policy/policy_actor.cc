@@ -67,8 +67,8 @@ int PolicyActor::Act(const torch::Tensor& goal, const std::array<float, kPolicyS
   if (!goal.defined() || goal.dim() != 1 || goal.size(0) != c.goal_dim) {
     throw Error("policy actor: goal must be [" + std::to_string(c.goal_dim) + "]");
   }
-  // The plain-C++ forward (policy_kernel.h): same function as net_->forward to ~1e-5, a fraction
-  // of its cost at batch 1.
+  // The plain-C++ forward (policy_kernel.h): net_->forward's function to float rounding, at a
+  // fifth of its cost for one state.
   const torch::Tensor g = goal.to(torch::kFloat32).contiguous();
   thread_local PolicyKernel::Scratch scratch;
   thread_local std::vector<float> logits;
