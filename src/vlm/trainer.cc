@@ -139,7 +139,10 @@ RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim
     const nlohmann::json model_config = nlohmann::json::parse(meta.at("model_config"));
     const std::string model_diff = Differences(model_config, ClipConfigToJson(model->config));
     if (!model_diff.empty()) throw Error(pre + "written for a different model: " + model_diff);
-    const std::string run_diff = Differences(nlohmann::json::parse(meta.at("run")), fingerprint);
+    nlohmann::json saved_run = nlohmann::json::parse(meta.at("run"));
+    // Checkpoints written before the mirror augmentation existed trained without it.
+    if (saved_run.is_object() && !saved_run.contains("mirror")) saved_run["mirror"] = false;
+    const std::string run_diff = Differences(saved_run, fingerprint);
     if (!run_diff.empty()) throw Error(pre + "written by a run with other settings or data: " + run_diff);
     const nlohmann::json counters = nlohmann::json::parse(meta.at("counters"));
     state.epoch = counters.at("epoch"), state.step = counters.at("step"), state.samples = counters.at("samples");

@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <ATen/CPUGeneratorImpl.h>
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "core/error.h"
@@ -181,6 +182,7 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   cfg.epochs = 4;
   cfg.batch_size = 16;
   cfg.shift_pixels = 2;  // the augmentation generator's state must survive the checkpoint
+  cfg.mirror = true;     // (both augmentations draw from it)
   cfg.eval_every = 3;
   cfg.progress = false;
   cfg.seed = 3;
@@ -259,6 +261,22 @@ TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
   ClipModel w(wider);
   EXPECT_THAT(ErrorOf([&] { TrainVlm(w, tok, data, nullptr, other); }),
               ::testing::AllOf(HasSubstr("different model"), HasSubstr("vision_width")));
+  other.mirror = true;
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }), HasSubstr("mirror false (checkpoint) vs true"));
+  other.mirror = false;
+  // A checkpoint from before the mirror option (no "mirror" key) resumes as a run without it.
+  {
+    const std::string file = dir.path + "/" + kCheckpointFile;
+    std::map<std::string, std::string> meta;
+    const TensorMap saved = LoadTensorFile(file, &meta);
+    nlohmann::json run = nlohmann::json::parse(meta.at("run"));
+    ASSERT_TRUE(run.contains("mirror"));
+    run.erase("mirror");
+    meta["run"] = run.dump();
+    std::vector<std::pair<std::string, torch::Tensor>> tensors(saved.begin(), saved.end());
+    SaveTensorFile(file, tensors, meta);
+  }
+  EXPECT_EQ(TrainVlm(m, tok, data, nullptr, other).epochs_done, 2);
   other.resume_from = dir.path + "/nothing_here";
   EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }), HasSubstr("not found"));
 }
