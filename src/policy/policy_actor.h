@@ -3,7 +3,8 @@
 // Built once per published weight snapshot (a deep copy in eval mode, never trained) and shared
 // by every actor thread; Act and Logits are const and safe to call concurrently (they only read
 // the weights; NoGradGuard is thread-local). Act runs the plain-C++ PolicyKernel (policy_kernel.h:
-// the same function to ~1e-5, without libtorch's per-op dispatch); Logits runs the torch network.
+// the same function to float rounding, without libtorch's per-op dispatch); Logits runs the torch
+// network.
 // Callers set torch::set_num_threads(1) in their own threads; nothing here changes threading.
 //
 // Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread; the shared 2-core

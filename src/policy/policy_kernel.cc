@@ -95,10 +95,11 @@ void Normalize(const PolicyKernel::LayerNorm& n, const float* x, float* y, int w
   for (int i = 0; i < w; ++i) y[i] = (x[i] - mean) * inv * n.weight[std::size_t(i)] + n.bias[std::size_t(i)];
 }
 
-// F(xy) of policy_net.h: sin x (B), cos x (B), sin y (B), cos y (B).
-void Fourier(float x, float y, float half, const std::vector<float>& freqs, float* out) {
+// A position's features as the network's tokens take them: F(xy) of policy_net.h (sin x (B),
+// cos x (B), sin y (B), cos y (B)), then x/h, y/h, z/kPolicyZScale (its ScaledXyz); 4 B + 3 floats.
+void PositionFeatures(const float* p, float half, const std::vector<float>& freqs, float* out) {
   const int b = static_cast<int>(freqs.size());
-  const float u[2] = {x / half, y / half};
+  const float u[2] = {p[0] / half, p[1] / half};
   for (int axis = 0; axis < 2; ++axis) {
     for (int i = 0; i < b; ++i) {
       const float ang = u[axis] * freqs[std::size_t(i)];
@@ -106,6 +107,7 @@ void Fourier(float x, float y, float half, const std::vector<float>& freqs, floa
       out[axis * 2 * b + b + i] = std::cos(ang);
     }
   }
+  out[4 * b] = u[0], out[4 * b + 1] = u[1], out[4 * b + 2] = p[2] / float(kPolicyZScale);
 }
 
 }  // namespace
@@ -141,24 +143,21 @@ void PolicyKernel::Logits(const float* goal, const std::array<float, kPolicyStat
                           std::vector<float>& logits, Scratch& s) const {
   const int w = config_.width, heads = config_.heads, d = w / heads, nf = 4 * config_.fourier_bands;
   constexpr int kTokens = kPolicyTokens;
-  const float half = float(config_.workspace_half), zscale = float(kPolicyZScale);
+  const float half = float(config_.workspace_half);
   const float* held = state.data() + 12;
-  s.x.assign(std::size_t(kTokens * w), 0.0f);
+  s.x.resize(std::size_t(kTokens * w));  // every row written by its projection below
   s.h.resize(std::size_t(kTokens * w));
   s.in.resize(std::size_t(std::max(3 * (nf + 4), config_.goal_dim + 3)));
 
   // Tokens: goal, effector, red, green, blue, each plus its type embedding.
   Apply(goal_proj_, goal, s.x.data());
-  Fourier(state[9], state[10], half, freqs_, s.in.data());
-  s.in[std::size_t(nf)] = state[9] / half, s.in[std::size_t(nf + 1)] = state[10] / half, s.in[std::size_t(nf + 2)] = state[11] / zscale;
+  PositionFeatures(state.data() + 9, half, freqs_, s.in.data());
   for (int j = 0; j < 3; ++j) s.in[std::size_t(nf + 3 + j)] = held[j];
   Apply(effector_proj_, s.in.data(), s.x.data() + w);
   const int obj_in = nf + 4;
   for (int e = 0; e < 3; ++e) {
-    const float* p = state.data() + 3 * e;
     float* in = s.in.data() + e * obj_in;
-    Fourier(p[0], p[1], half, freqs_, in);
-    in[nf] = p[0] / half, in[nf + 1] = p[1] / half, in[nf + 2] = p[2] / zscale;
+    PositionFeatures(state.data() + 3 * e, half, freqs_, in);
     in[nf + 3] = held[e];
   }
   Apply(object_proj_, s.in.data(), s.x.data() + 2 * w, 3);
