@@ -9,13 +9,14 @@ const std::vector<CommandEntry>& AllBenchTargets() {
       {"env", AddBenchEnvTarget},
       {"planner", AddBenchPlannerTarget},
       {"vlm", AddBenchVlmTarget},
+      {"policy", AddBenchPolicyTarget},
       {"train", AddBenchTrainTarget},
   };
   return targets;
 }
 
 void AddBenchCommand(CLI::App& app, const GlobalOptions& global) {
-  CLI::App* bench = app.add_subcommand("bench", "Measure speed: env, vlm, planner, train");
+  CLI::App* bench = app.add_subcommand("bench", "Measure speed: env, planner, vlm, policy, train");
   bench->require_subcommand(1);
   for (const CommandEntry& t : AllBenchTargets()) t.add(*bench, global);
 }

@@ -18,6 +18,8 @@ void AddBenchPlannerTarget(CLI::App& bench, const GlobalOptions& global);
 
 // `lcagent bench vlm`: VLM images/s embedded at batch 1 and 256, training samples/s.
 void AddBenchVlmTarget(CLI::App& bench, const GlobalOptions& global);
+// `lcagent bench policy`: PolicyActor::Act latency (kernel vs torch forward) and BC samples/s.
+void AddBenchPolicyTarget(CLI::App& bench, const GlobalOptions& global);
 // `lcagent bench train`: Collect & Infer loop env steps/s against the env's own share, BC samples/s, time shares.
 void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global);
 

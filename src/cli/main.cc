@@ -2,14 +2,34 @@
 // into one line "lcagent <cmd>: error: ..." and a non-zero exit.
 #include <cstdio>
 #include <exception>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <iostream>
 #include <vector>
 
 #include "cli/command.h"
 #include "cli/commands.h"
 
+namespace {
+
+// glibc hands large freed blocks back to the kernel (mmap above a threshold, trimming the heap top
+// above another), so every no-grad VLM forward at batch > 1 re-faulted and re-zeroed its
+// activations: `lcagent bench vlm --threads 1 --batch 32` embedded 190-292 images/s with glibc's
+// defaults and 641-713 with these (batch 1: 439-555 -> 630-707; training unchanged at ~260-270
+// samples/s). Fixing both thresholds keeps up to 256 MiB of freed memory for reuse.
+void KeepFreedMemoryForReuse() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace lcagent::cli;
+  KeepFreedMemoryForReuse();
   CLI::App app{"lcagent: a language-centric agent (LLM planner + VLM rewards + Transformer policy) "
                "for robotic stacking in MuJoCo"};
   app.require_subcommand(1);

@@ -218,14 +218,19 @@ void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global) {
                              {"min_epochs", opt->min_epochs},
                              {"min_samples", opt->min_samples},
                              {"evals", opt->evals},
-                             {"gamma", opt->gamma},
-                             {"init", opt->model.init},
-                             {"init_config", opt->model.init_config},
-                             {"tokenizer_file", opt->model.tokenizer_file}};
+                             {"gamma", opt->gamma}};
+    config.update(opt->model.ToJson());
     const std::string config_path = dir + "/config.json";
     if (opt->resume && std::filesystem::exists(config_path)) {
       std::ifstream in(config_path);
       nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
+      // Studies from before the image-tower flags existed ran the default size.
+      if (before.is_object()) {
+        const nlohmann::json defaults = VlmModelOptions{}.ToJson();
+        for (auto it = defaults.begin(); it != defaults.end(); ++it) {
+          if (!before.contains(it.key())) before[it.key()] = it.value();
+        }
+      }
       for (auto it = config.begin(); it != config.end(); ++it) {
         if (!before.is_object() || !before.contains(it.key()) || before.at(it.key()) != it.value()) {
           throw Error("--resume: " + config_path + " has " + it.key() + " = " +

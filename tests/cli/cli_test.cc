@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -150,6 +151,38 @@ TEST(CliVlmTest, TrainResumesFromItsCheckpoint) {
   const RunResult bad = RunLcagent(train + "--lr 0.01 --resume " + dir + "/part --out " + dir + "/x");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.out.find("learning_rate"), std::string::npos) << bad.out;
+}
+
+// The from-scratch image tower's size flags reach the saved config (and the weights: a wider,
+// shallower model loads back for vlm-eval); an inconsistent size names the field and the flag;
+// with --init the architecture is the OpenAI config's, so the flags are refused.
+TEST(CliVlmTest, TrainSizesTheImageTower) {
+  const std::string dir = TempDir("vlm_arch");
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(RunLcagent("vlm-data --pairs 8 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
+  const std::string train = "vlm-train --data " + dir + "/d.h5 --epochs 1 --threads 1 ";
+  const RunResult ok = RunLcagent(train + "--vision-width 48 --vision-heads 3 --vision-layers 1 --patch-size 32 --out " + dir + "/m");
+  ASSERT_EQ(ok.exit_code, 0) << ok.out;
+  std::ifstream in(dir + "/m/config.json");
+  const auto config = nlohmann::json::parse(in);
+  EXPECT_EQ(config["constructor_args"]["vision_width"].get<int>(), 48);
+  EXPECT_EQ(config["constructor_args"]["vision_layers"].get<int>(), 1);
+  EXPECT_EQ(config["constructor_args"]["vision_patch_size"].get<int>(), 32);
+  EXPECT_EQ(config["lcagent"]["vision_heads"].get<int>(), 3);
+  const RunResult eval = RunLcagent("vlm-eval --model " + dir + "/m --data " + dir + "/d.h5 --json", "", false);
+  EXPECT_EQ(eval.exit_code, 0) << eval.out;
+
+  const RunResult patch = RunLcagent(train + "--patch-size 12 --out " + dir + "/p");
+  EXPECT_EQ(patch.exit_code, 1);
+  EXPECT_NE(patch.out.find("vision_patch_size 12"), std::string::npos) << patch.out;
+  EXPECT_NE(patch.out.find("--patch-size"), std::string::npos) << patch.out;
+  const RunResult heads = RunLcagent(train + "--vision-width 64 --vision-heads 3 --out " + dir + "/h");
+  EXPECT_EQ(heads.exit_code, 1);
+  EXPECT_NE(heads.out.find("not divisible by vision_heads 3"), std::string::npos) << heads.out;
+  const RunResult init = RunLcagent(train + "--init clip.safetensors --vision-layers 4 --out " + dir + "/i");
+  EXPECT_EQ(init.exit_code, 1);
+  EXPECT_NE(init.out.find("--init-config's"), std::string::npos) << init.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/p/model.safetensors"));
 }
 
 // A tiny data-size study: CSV columns, one row per size, per-caption rows, the plot, the models,

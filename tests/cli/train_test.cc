@@ -128,6 +128,18 @@ TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
 
 namespace {
 
+// bench policy prints its figures as JSON: positive rates, and the kernel and torch latencies apart.
+TEST(TrainCli, BenchPolicyReportsActAndBc) {
+  const Result r = lcagent::testing::RunLcagent("bench policy --seconds 0.05 --batch 32 --shards 1 --json", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"act_us", "act_cpu_us", "torch_forward_us", "bc_samples_per_s"}) {
+    EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
+  }
+  EXPECT_EQ(j.at("bc_batch").get<int>(), 32);
+  EXPECT_GT(j.at("parameters").get<int>(), 0);
+}
+
 TEST(TrainCli, BenchTrainReportsTheLoopAgainstTheEnv) {
   const Result r = RunTrain("bench train --rounds 1 --episodes-per-round 10 --rewards oracle --actors 1 --json 2>/dev/null");
   ASSERT_EQ(r.exit_code, 0) << r.out;

@@ -1,8 +1,5 @@
 #include "policy/policy_net.h"
 
-#include <chrono>
-#include <cstdio>
-#include <ctime>
 #include <thread>
 #include <vector>
 
@@ -229,27 +226,6 @@ TEST(PolicyActorTest, ConcurrentActsMatchSequentialOnes) {
   }
   for (auto& th : threads) th.join();
   EXPECT_EQ(concurrent, sequential);
-}
-
-TEST(PolicyActorTest, ActLatency) {
-  const PolicyConfig c;
-  const PolicyActor actor(MakePolicyNet(c, 6));
-  const PickBatch x = MakePickBatch(c, 1, 9);
-  const torch::Tensor goal = x.goals[0].contiguous();
-  const auto row = Row(x.states, 0);
-  std::mt19937_64 rng(0);
-  for (int i = 0; i < 50; ++i) actor.Act(goal, row, ActConfig{}, rng);  // warm-up
-  constexpr int kCalls = 1000;
-  timespec c0{}, c1{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < kCalls; ++i) actor.Act(goal, row, ActConfig{}, rng);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / kCalls;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
-  const double cpu_ms = (double(c1.tv_sec - c0.tv_sec) * 1e3 + double(c1.tv_nsec - c0.tv_nsec) * 1e-6) / kCalls;
-  std::printf("[ info ] PolicyActor::Act: %.3f ms wall, %.3f ms thread CPU per call (batch 1, default config, %d thread(s))\n",
-              ms, cpu_ms, torch::get_num_threads());
-  EXPECT_LT(ms, 20.0);  // generous: only catches a pathological regression on a loaded machine
 }
 
 }  // namespace
