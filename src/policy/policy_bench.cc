@@ -1,46 +1,15 @@
 #include "policy/policy_bench.h"
 
-#include <time.h>
-
 #include <array>
-#include <chrono>
 #include <random>
 
 #include <torch/torch.h>
 
+#include "core/call_rate.h"
 #include "policy/policy_actor.h"
 
 namespace lcagent::policy {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double ThreadCpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
-struct Rates {
-  double calls_per_s = 0;      // wall
-  double cpu_s_per_call = 0;   // thread CPU
-};
-
-// Calls `f` until `seconds` have passed (after untimed warm-up calls).
-template <typename F>
-Rates Measure(double seconds, F&& f) {
-  for (int i = 0; i < 10; ++i) f();
-  int64_t calls = 0;
-  const double cpu0 = ThreadCpuSeconds();
-  const auto start = Clock::now();
-  double elapsed = 0;
-  do {
-    f();
-    ++calls;
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  } while (elapsed < seconds);
-  return {double(calls) / elapsed, (ThreadCpuSeconds() - cpu0) / double(calls)};
-}
 
 // States with the three objects and the tool at random workspace positions, nothing held.
 torch::Tensor RandomStates(int64_t n, const PolicyConfig& c, torch::Generator& gen) {
@@ -69,11 +38,11 @@ PolicyBenchResult RunPolicyBench(const PolicyBenchConfig& cfg) {
     for (int i = 0; i < kPolicyStateSize; ++i) row[std::size_t(i)] = state[0][i].item<float>();
     std::mt19937_64 rng(cfg.seed);
     const ActConfig act;
-    const Rates a = Measure(cfg.seconds, [&] { actor.Act(goal, row, act, rng); });
+    const CallRate a = MeasureCallRate(cfg.seconds, 10, [&] { actor.Act(goal, row, act, rng); });
     r.act_us = 1e6 / a.calls_per_s;
     r.act_cpu_us = 1e6 * a.cpu_s_per_call;
     const torch::Tensor goals = goal.unsqueeze(0);
-    r.torch_forward_us = 1e6 / Measure(cfg.seconds, [&] { actor.Logits(goals, state); }).calls_per_s;
+    r.torch_forward_us = 1e6 / MeasureCallRate(cfg.seconds, 10, [&] { actor.Logits(goals, state); }).calls_per_s;
   }
 
   BcTrainer trainer(net, cfg.bc);
@@ -81,7 +50,7 @@ PolicyBenchResult RunPolicyBench(const PolicyBenchConfig& cfg) {
   const torch::Tensor goals = torch::randn({b, c.goal_dim}, gen);
   const torch::Tensor states = RandomStates(b, c, gen);
   const torch::Tensor cells = torch::randint(0, int64_t(c.grid) * c.grid, {b}, gen, torch::kInt64);
-  r.bc_samples_per_s = double(b) * Measure(cfg.seconds, [&] { trainer.Step(goals, states, cells); }).calls_per_s;
+  r.bc_samples_per_s = double(b) * MeasureCallRate(cfg.seconds, 1, [&] { trainer.Step(goals, states, cells); }).calls_per_s;
   return r;
 }
 

@@ -1,9 +1,8 @@
 #include "vlm/vlm_bench.h"
 
-#include <chrono>
-
 #include <torch/torch.h>
 
+#include "core/call_rate.h"
 #include "core/caption.h"
 #include "vlm/detector.h"
 #include "vlm/trainer.h"
@@ -12,21 +11,10 @@
 namespace lcagent::vlm {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-// Calls `f` until `seconds` have passed (after one untimed warm-up call); returns calls per second.
+// Calls per second of `f` over `seconds` (after one untimed warm-up call).
 template <typename F>
 double Rate(double seconds, F&& f) {
-  f();
-  int64_t calls = 0;
-  const auto start = Clock::now();
-  double elapsed = 0;
-  do {
-    f();
-    ++calls;
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  } while (elapsed < seconds);
-  return double(calls) / elapsed;
+  return MeasureCallRate(seconds, 1, f).calls_per_s;
 }
 
 torch::Tensor RandomViews(int64_t n, const ClipConfig& c) {
