@@ -1,59 +1,18 @@
 // `lcagent bench env`: how fast the environment runs, against MuJoCo's own ceiling.
-#include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <memory>
-#include <random>
 #include <sstream>
 #include <thread>
 
 #include "cli/bench_targets.h"
 #include "cli/env_options.h"
-#include "core/rng.h"
-#include "env/renderer.h"
-#include "env/sparseness.h"
+#include "env/env_throughput.h"
+#include "env/stack_env.h"
 
 namespace lcagent::cli {
 namespace {
 
-struct Throughput {
-  int64_t env_steps = 0;
-  int64_t physics_steps = 0;
-  double seconds = 0;
-  double env_rate() const { return env_steps / seconds; }
-  double physics_rate() const { return physics_steps / seconds; }
-};
-
 using Clock = std::chrono::steady_clock;
-
-// Random-policy episodes on `threads` envs for `seconds`, rendering both cameras after each step.
-Throughput RunEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed) {
-  std::atomic<int64_t> env_steps{0}, physics_steps{0};
-  const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
-  const auto start = Clock::now();
-  auto worker = [&](int id) {
-    StackEnv env(prototype.model(), prototype.config(), prototype.task());
-    std::unique_ptr<Renderer> renderer = render ? std::make_unique<Renderer>(env.model()) : nullptr;
-    std::mt19937_64 rng(DeriveSeed(seed, id));
-    int64_t n = 0, p0 = env.total_physics_steps();
-    for (uint64_t episode = 0; Clock::now() < deadline; ++episode) {
-      env.Reset(DeriveSeed(seed, 1000 * id + episode));
-      if (renderer) renderer->Render(env.model(), env.data());
-      while (!env.done() && Clock::now() < deadline) {
-        env.Step(RandomAction(env.config(), rng));
-        if (renderer) renderer->Render(env.model(), env.data());
-        ++n;
-      }
-    }
-    env_steps += n;
-    physics_steps += env.total_physics_steps() - p0;
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
-  for (auto& t : pool) t.join();
-  Throughput r{env_steps.load(), physics_steps.load(), std::chrono::duration<double>(Clock::now() - start).count()};
-  return r;
-}
 
 // Raw mj_step rate of the scene at rest after a reset: the physics ceiling.
 double RawStepRate(const StackEnv& prototype, double seconds) {
@@ -103,10 +62,10 @@ void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
     StackEnv prototype(cfg, TripleStackTask());
     std::fprintf(stderr, "bench env: %.1f s per measurement...\n", opt->seconds);
     const double raw = RawStepRate(prototype, opt->seconds);
-    const Throughput plain = RunEnvs(prototype, 1, opt->seconds, false, opt->env.seed);
-    const Throughput rendered = RunEnvs(prototype, 1, opt->seconds, true, opt->env.seed);
-    const Throughput rendered_n = RunEnvs(prototype, opt->threads, opt->seconds, true, opt->env.seed);
-    const Throughput plain_n = RunEnvs(prototype, opt->threads, opt->seconds, false, opt->env.seed);
+    const EnvThroughput plain = RunRandomEnvs(prototype, 1, opt->seconds, false, opt->env.seed);
+    const EnvThroughput rendered = RunRandomEnvs(prototype, 1, opt->seconds, true, opt->env.seed);
+    const EnvThroughput rendered_n = RunRandomEnvs(prototype, opt->threads, opt->seconds, true, opt->env.seed);
+    const EnvThroughput plain_n = RunRandomEnvs(prototype, opt->threads, opt->seconds, false, opt->env.seed);
     const double testspeed = TestspeedRate(prototype.config().scene_path);
     const double physics_per_step = static_cast<double>(plain.physics_steps) / plain.env_steps;
     nlohmann::json j = {

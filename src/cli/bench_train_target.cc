@@ -1,9 +1,7 @@
 // `lcagent bench train`: the Collect & Infer loop's speed and where its time goes.
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <memory>
-#include <random>
 #include <thread>
 
 #include <fmt/format.h>
@@ -13,41 +11,17 @@
 #include "cli/bench_targets.h"
 #include "core/error.h"
 #include "core/task.h"
-#include "env/renderer.h"
+#include "env/env_throughput.h"
 #include "env/stack_env.h"
 
 namespace lcagent::cli {
-namespace {
-
-// The environment alone: env steps/s of one thread stepping a uniform random policy and rendering
-// every observation (what the VLM would see), as a reference for the loop.
-double EnvAloneStepsPerSecond(const agent::AgentConfig& c, int steps) {
-  StackEnv env(c.env, ParseTask(c.task));
-  Renderer renderer(env.model());
-  std::mt19937_64 rng(12345);
-  std::uniform_real_distribution<double> coord(-c.env.workspace_half, c.env.workspace_half);
-  const auto start = std::chrono::steady_clock::now();
-  uint64_t episode = 0;
-  env.Reset(episode++);
-  renderer.Render(env.model(), env.data());
-  for (int i = 0; i < steps; ++i) {
-    if (env.done()) {
-      env.Reset(episode++);
-      renderer.Render(env.model(), env.data());
-    }
-    env.Step(Action{coord(rng), coord(rng)});
-    renderer.Render(env.model(), env.data());
-  }
-  return steps / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
 
 void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
   struct Options {
     agent::AgentConfig config;
     std::string rewards = "vlm";
     int rounds = 3;
+    double env_seconds = 3;
   };
   auto opt = std::make_shared<Options>();
   opt->config.task = "Stack the red object on the blue object";
@@ -66,6 +40,9 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--bc-shards", opt->config.bc.shards, "BC minibatch parts computed on parallel threads")
       ->capture_default_str()->check(CLI::Range(1, 64));
+  sub->add_option("--env-seconds", opt->env_seconds,
+                  "Seconds of the env-alone measurement, taken before and after the loop (the mean is the reference)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     agent::AgentConfig c = opt->config;
@@ -74,6 +51,12 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     const std::filesystem::path dir =
         std::filesystem::temp_directory_path() / ("lcagent_bench_train_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
+    // The environment alone: as many envs as the loop runs actors, at once, stepping uniform random
+    // actions and rendering every observation (what the VLM would see); once before the loop and
+    // once after, so drift of the host during the loop shows as the gap between the two.
+    const int parallel = std::min<int>(c.actors, std::max(1u, std::thread::hardware_concurrency()));
+    const StackEnv env_prototype(c.env, ParseTask(c.task));
+    const double env_before = RunRandomEnvs(env_prototype, parallel, opt->env_seconds, true, 12345).env_rate();
     auto run = agent::CollectInferRun::Create(c, dir.string());
     run->Step();  // round 0: evaluation of the untrained policy, not timed
     agent::RoundMetrics sum;
@@ -90,9 +73,8 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     }
     run.reset();
     std::filesystem::remove_all(dir);
-    // Both cores or however many actors run: the env alone would scale with them at best.
-    const int parallel = std::min<int>(c.actors, std::max(1u, std::thread::hardware_concurrency()));
-    const double env_alone = EnvAloneStepsPerSecond(c, 1500) * parallel;
+    const double env_after = RunRandomEnvs(env_prototype, parallel, opt->env_seconds, true, 12345).env_rate();
+    const double env_alone = 0.5 * (env_before + env_after);
     const double steps = static_cast<double>(sum.collect.env_steps);
     // T + 1 observations per episode; the rest reused the previous frame's embedding (collector.h).
     const double observations = steps + static_cast<double>(opt->rounds) * c.episodes_per_round;
@@ -109,6 +91,8 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
         {"collect_env_steps_per_s", steps / sum.collect_s},
         {"env_own_steps_per_s", env_own},
         {"env_alone_steps_per_s", env_alone},
+        {"env_alone_before_after", {env_before, env_after}},
+        {"env_alone_threads", parallel},
         {"loop_slowdown_vs_env_alone", env_alone / (steps / loop_s)},
         {"loop_slowdown_vs_env_share", env_own / (steps / loop_s)},
         {"observations_embedded_share", embedded_share},
@@ -121,8 +105,8 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
     PrintResult(global, j,
                 fmt::format("bench train ({} rewards, {} actors, {} rounds of {} episodes):\n"
                             "  loop            {:.0f} env steps/s (collection alone {:.0f})\n"
-                            "  env alone       {:.0f} env steps/s (random actions, every observation rendered, x {} threads): "
-                            "loop is {:.2f}x slower\n"
+                            "  env alone       {:.0f} env steps/s ({:.0f} before, {:.0f} after; random actions, every observation "
+                            "rendered, {} threads at once): loop is {:.2f}x slower\n"
                             "  env's share     {:.0f} env steps/s (the loop's own physics + rendering time / actors): {:.2f}x\n"
                             "  BC              {:.0f} samples/s\n"
                             "  time shares     collect {:.0f}%, VLM scoring {:.1f}%, BC {:.0f}%{}\n"
@@ -130,7 +114,7 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
                             "({:.0f}% of observations rendered + embedded)\n"
                             "  (evaluation, not in the loop rate: {:.1f} s per round)\n",
                             opt->rewards, c.actors, opt->rounds, c.episodes_per_round, steps / loop_s,
-                            steps / sum.collect_s, env_alone, parallel, env_alone / (steps / loop_s), env_own,
+                            steps / sum.collect_s, env_alone, env_before, env_after, parallel, env_alone / (steps / loop_s), env_own,
                             env_own / (steps / loop_s),
                             sum.bc_s > 0 ? bc_samples / sum.bc_s : 0.0, 100 * sum.collect_s / loop_s, 100 * sum.infer_s / loop_s,
                             100 * sum.bc_s / loop_s, c.async_bc ? " (async: BC overlaps collection)" : "",

@@ -141,12 +141,18 @@ TEST(TrainCli, BenchPolicyReportsActAndBc) {
 }
 
 TEST(TrainCli, BenchTrainReportsTheLoopAgainstTheEnv) {
-  const Result r = RunTrain("bench train --rounds 1 --episodes-per-round 10 --rewards oracle --actors 1 --json 2>/dev/null");
+  const Result r = lcagent::testing::RunLcagent(
+      "bench train --rounds 1 --episodes-per-round 10 --rewards oracle --actors 1 --env-seconds 0.2 --json", "", false);
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const char* key : {"\"loop_env_steps_per_s\"", "\"env_own_steps_per_s\"", "\"env_alone_steps_per_s\"", "\"bc_samples_per_s\"", "\"share\"",
-                          "\"actor_share\""}) {
-    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"loop_env_steps_per_s", "env_own_steps_per_s", "env_alone_steps_per_s", "bc_samples_per_s"}) {
+    EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
   }
+  EXPECT_TRUE(j.contains("share") && j.contains("actor_share")) << r.out;
+  // The reference is the mean of the env-alone runs before and after the loop, on as many threads as actors.
+  const auto around = j.at("env_alone_before_after");
+  EXPECT_DOUBLE_EQ(j.at("env_alone_steps_per_s").get<double>(), 0.5 * (around[0].get<double>() + around[1].get<double>()));
+  EXPECT_EQ(j.at("env_alone_threads").get<int>(), 1);
 }
 
 }  // namespace

@@ -1,0 +1,93 @@
+#include "env/env_throughput.h"
+
+#include <atomic>
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "core/rng.h"
+#include "env/renderer.h"
+#include "env/sparseness.h"
+
+namespace lcagent {
+
+EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed) {
+  using Clock = std::chrono::steady_clock;
+  std::atomic<int64_t> env_steps{0}, physics_steps{0};
+  std::mutex mutex;  // EGL context creation and destruction touch Mesa's per-process state: one at a time
+  std::condition_variable started;
+  int ready = 0;
+  bool go = false;
+  Clock::time_point start, deadline, end;  // set under `mutex`
+  std::exception_ptr failure;
+  // Every env and renderer is built before the clock starts (EGL set-up takes longer than a short
+  // measurement); the wall time ends when the last env stops stepping, before the teardown.
+  auto worker = [&](int id) {
+    std::unique_ptr<StackEnv> env;
+    std::unique_ptr<Renderer> renderer;
+    try {
+      env = std::make_unique<StackEnv>(prototype.model(), prototype.config(), prototype.task());
+      if (render) {
+        std::lock_guard<std::mutex> lock(mutex);
+        renderer = std::make_unique<Renderer>(env->model());
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+    Clock::time_point stop_at;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      ++ready;
+      started.notify_all();
+      started.wait(lock, [&] { return go; });
+      stop_at = deadline;
+    }
+    try {
+      if (env && !failure) {
+        std::mt19937_64 rng(DeriveSeed(seed, id));
+        int64_t n = 0;
+        const int64_t p0 = env->total_physics_steps();
+        for (uint64_t episode = 0; Clock::now() < stop_at; ++episode) {
+          env->Reset(DeriveSeed(seed, 1000 * uint64_t(id) + episode));
+          if (renderer) renderer->Render(env->model(), env->data());
+          while (!env->done() && Clock::now() < stop_at) {
+            env->Step(RandomAction(env->config(), rng));
+            if (renderer) renderer->Render(env->model(), env->data());
+            ++n;
+          }
+        }
+        env_steps += n;
+        physics_steps += env->total_physics_steps() - p0;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    end = std::max(end, Clock::now());
+    renderer.reset();
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    started.wait(lock, [&] { return ready == threads; });
+    start = Clock::now();
+    deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    end = start;
+    go = true;
+  }
+  started.notify_all();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return {env_steps.load(), physics_steps.load(), std::chrono::duration<double>(end - start).count()};
+}
+
+}  // namespace lcagent
