@@ -16,8 +16,8 @@ namespace {
 // glibc hands large freed blocks back to the kernel (mmap above a threshold, trimming the heap top
 // above another), so every no-grad VLM forward at batch > 1 re-faulted and re-zeroed its
 // activations: `lcagent bench vlm --threads 1 --batch 32` embedded 190-292 images/s with glibc's
-// defaults and 641-713 with these (batch 1: 439-555 -> 630-707; training unchanged at ~260-270
-// samples/s). Fixing both thresholds keeps up to 256 MiB of freed memory for reuse.
+// defaults and 556-713 with these (batch 1: 410-555 -> 531-736; training unchanged; README, "The
+// VLM"). Fixing both thresholds keeps up to 256 MiB of freed memory for reuse.
 void KeepFreedMemoryForReuse() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
