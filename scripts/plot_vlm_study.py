@@ -5,7 +5,7 @@ usage: plot_vlm_study.py STUDY_CSV OUT_PNG [RECIPES_CSV]
 STUDY_CSV: rows size,epochs,precision,recall,... (`lcagent vlm-study`'s study.csv, or docs/vlm_study.csv,
 which adds the 10,000-pair point trained by `lcagent vlm-train` with the same recipe).
 RECIPES_CSV (optional): rows label,size,epochs,precision,recall: the same held-out set, other recipes
-(e.g. longer training at 1,000 pairs); drawn as markers beside the curve.
+(e.g. longer training at 1,000 pairs); drawn one row each in a second panel, their range beside the curve.
 The issue's target at 1,000 pairs (precision >= 0.99, recall >= 0.95) is drawn as a shaded box.
 """
 import csv
@@ -23,31 +23,52 @@ def main():
         rows = sorted(csv.DictReader(f), key=lambda r: int(r["size"]))
     if not rows:
         sys.exit(f"{sys.argv[1]}: no rows")
-    sizes = [int(r["size"]) for r in rows]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(sizes, [float(r["precision"]) for r in rows], "o-", color="tab:blue", label="precision (study recipe)")
-    ax.plot(sizes, [float(r["recall"]) for r in rows], "s-", color="tab:orange", label="recall (study recipe)")
+    recipes = []
     if len(sys.argv) == 4:
         with open(sys.argv[3]) as f:
-            markers = ["^", "v", "D", "P", "X"]
-            for i, r in enumerate(csv.DictReader(f)):
-                n = int(r["size"]) * (1.08 + 0.08 * i)  # nudge right of the curve's point
-                m = markers[i % len(markers)]
-                ax.plot([n], [float(r["precision"])], m, color="tab:blue", mfc="white", ms=8)
-                ax.plot([n], [float(r["recall"])], m, color="tab:orange", mfc="white", ms=8,
-                        label=f'{r["label"]} (P, R)')
+            recipes = list(csv.DictReader(f))
+    sizes = [int(r["size"]) for r in rows]
+    if recipes:
+        fig, (ax, rx) = plt.subplots(1, 2, figsize=(12, 0.5 + max(4.5, 0.32 * len(recipes))),
+                                     gridspec_kw={"width_ratios": [1, 1.15]})
+    else:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(sizes, [float(r["precision"]) for r in rows], "o-", color="tab:blue", label="precision (study recipe)")
+    ax.plot(sizes, [float(r["recall"]) for r in rows], "s-", color="tab:orange", label="recall (study recipe)")
     ax.axhspan(0.99, 1.0, xmin=0, xmax=1, color="tab:green", alpha=0.08)
     ax.axhline(0.99, color="tab:blue", ls=":", lw=1)
     ax.axhline(0.95, color="tab:orange", ls=":", lw=1)
     ax.axvline(1000, color="gray", ls=":", lw=1)
+    if recipes:
+        # The spread of the other recipes at their size, as one bar per measure beside the curve.
+        for key, color, dx in (("precision", "tab:blue", 1.12), ("recall", "tab:orange", 1.24)):
+            by_size = {}
+            for r in recipes:
+                by_size.setdefault(int(r["size"]), []).append(float(r[key]))
+            for n, values in by_size.items():
+                ax.plot([n * dx] * 2, [min(values), max(values)], "-", color=color, lw=3, alpha=0.6)
+        ax.plot([], [], "-", color="gray", lw=3, alpha=0.6, label=f"range of the {len(recipes)} recipes on the right")
     ax.set_xscale("log")
     ax.set_xlabel("training pairs (renders, each labelled with all 9 captions)")
     ax.set_ylabel("held-out precision / recall at gamma 0.8")
-    ax.set_title("VLM data-size study (2,000 held-out renders; dotted: the issue's targets at 1,000 pairs)")
+    ax.set_title("VLM data-size study, 2,000 held-out renders\n(dotted: the issue's targets at 1,000 pairs)")
     ax.title.set_fontsize(9)
     ax.set_ylim(min(0.7, min(float(r["recall"]) for r in rows) - 0.02), 1.005)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
+    if recipes:
+        ys = list(range(len(recipes)))[::-1]
+        rx.plot([float(r["precision"]) for r in recipes], ys, "o", color="tab:blue", label="precision")
+        rx.plot([float(r["recall"]) for r in recipes], ys, "s", color="tab:orange", label="recall")
+        rx.axvline(0.99, color="tab:blue", ls=":", lw=1, label="precision target 0.99")
+        rx.axvline(0.95, color="tab:orange", ls=":", lw=1, label="recall target 0.95")
+        rx.set_yticks(ys)
+        rx.set_yticklabels([r["label"] for r in recipes], fontsize=7)
+        rx.set_xlim(min(0.94, min(float(r["recall"]) for r in recipes) - 0.005), 1.0)
+        rx.set_xlabel("held-out precision / recall at gamma 0.8")
+        rx.set_title("other recipes, same held-out set", fontsize=9)
+        rx.grid(True, axis="x", alpha=0.3)
+        rx.legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     fig.savefig(sys.argv[2], dpi=120)
     print(f"wrote {sys.argv[2]}")
