@@ -1,6 +1,5 @@
 #include "env/env_throughput.h"
 
-#include <atomic>
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -19,12 +18,14 @@ namespace lcagent {
 
 EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed) {
   using Clock = std::chrono::steady_clock;
-  std::atomic<int64_t> env_steps{0}, physics_steps{0};
-  std::mutex mutex;  // EGL context creation and destruction touch Mesa's per-process state: one at a time
+  // Guards everything the threads share; it also serialises EGL context creation and destruction,
+  // which touch Mesa's per-process state.
+  std::mutex mutex;
+  EnvThroughput total;
   std::condition_variable started;
   int ready = 0;
   bool go = false;
-  Clock::time_point start, deadline, end;  // set under `mutex`
+  Clock::time_point start, deadline, end;
   std::exception_ptr failure;
   // Every env and renderer is built before the clock starts (EGL set-up takes longer than a short
   // measurement); the wall time ends when the last env stops stepping, before the teardown.
@@ -42,17 +43,19 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double secon
       if (!failure) failure = std::current_exception();
     }
     Clock::time_point stop_at;
+    bool set_up = false;
     {
       std::unique_lock<std::mutex> lock(mutex);
       ++ready;
       started.notify_all();
       started.wait(lock, [&] { return go; });
       stop_at = deadline;
+      set_up = env && !failure;
     }
+    int64_t n = 0, physics = 0;
     try {
-      if (env && !failure) {
+      if (set_up) {
         std::mt19937_64 rng(DeriveSeed(seed, id));
-        int64_t n = 0;
         const int64_t p0 = env->total_physics_steps();
         for (uint64_t episode = 0; Clock::now() < stop_at; ++episode) {
           env->Reset(DeriveSeed(seed, 1000 * uint64_t(id) + episode));
@@ -63,8 +66,7 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double secon
             ++n;
           }
         }
-        env_steps += n;
-        physics_steps += env->total_physics_steps() - p0;
+        physics = env->total_physics_steps() - p0;
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
@@ -72,6 +74,8 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double secon
     }
     std::lock_guard<std::mutex> lock(mutex);
     end = std::max(end, Clock::now());
+    total.env_steps += n;
+    total.physics_steps += physics;
     renderer.reset();
   };
   std::vector<std::thread> pool;
@@ -87,7 +91,8 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double secon
   started.notify_all();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-  return {env_steps.load(), physics_steps.load(), std::chrono::duration<double>(end - start).count()};
+  total.seconds = std::chrono::duration<double>(end - start).count();
+  return total;
 }
 
 }  // namespace lcagent
