@@ -218,6 +218,21 @@ TEST(CliVlmTest, StudyWritesCsvPlotAndModels) {
   EXPECT_NE(again.out.find("reusing training set"), std::string::npos) << again.out;
   EXPECT_NE(again.out.find("finished before"), std::string::npos) << again.out;
   EXPECT_EQ(ReadFile(dir + "/study.csv"), csv);
+  // Another image-tower size is another study: refused, naming the setting.
+  const RunResult deeper = RunLcagent(args + " --resume --vision-layers 4");
+  EXPECT_EQ(deeper.exit_code, 1);
+  EXPECT_NE(deeper.out.find("vision_layers = 3 but this run 4"), std::string::npos) << deeper.out;
+  // A study written before the size flags existed (no size keys) resumes as the default size.
+  auto old_config = nlohmann::json::parse(ReadFile(dir + "/config.json"));
+  for (const char* key : {"vision_width", "vision_layers", "vision_heads", "patch_size"}) {
+    ASSERT_TRUE(old_config.contains(key)) << key;
+    old_config.erase(key);
+  }
+  std::ofstream(dir + "/config.json") << old_config.dump(1) << "\n";
+  const RunResult old = RunLcagent(args + " --resume");
+  ASSERT_EQ(old.exit_code, 0) << old.out;
+  EXPECT_NE(old.out.find("finished before"), std::string::npos) << old.out;
+  EXPECT_EQ(ReadFile(dir + "/study.csv"), csv);
 }
 
 TEST(CliVlmTest, StudyRejectsBadSizes) {
