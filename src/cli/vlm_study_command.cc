@@ -294,6 +294,7 @@ void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global) {
       vlm::VlmDataset subset = train;
       subset.images = train.images.slice(0, 0, n);
       subset.labels = train.labels.slice(0, 0, n);
+      if (train.has_states()) subset.states = train.states.slice(0, 0, n);
       if (subset.size() != n) throw Error(train_path + " has " + std::to_string(train.size()) + " renders, fewer than " + std::to_string(n));
       torch::manual_seed(opt->train_seed);
       const VlmModelChoice built = opt->model.Build(subset, opt->gamma, /*load_weights=*/tc.resume_from.empty());

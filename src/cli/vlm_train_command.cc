@@ -39,6 +39,10 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--mirror", opt->train.mirror, "Augmentation: mirror half the training samples left-right");
   sub->add_option("--pos-weight", opt->train.pos_weight, "Weight of the true (image, caption) pairs in the loss (< 1 trades recall for precision)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--state-loss", opt->train.state_loss_weight,
+                  "Weight of the auxiliary loss that regresses the simulator state (object and tool positions) from the "
+                  "image embedding during training (needs /states in --data, which `lcagent vlm-data` writes); 0: off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--weight-decay", opt->train.weight_decay, "Adam L2 term")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--holdout", opt->train.holdout_fraction, "Held-out share when --eval is absent")->capture_default_str();
   sub->add_option("--eval-every", opt->train.eval_every, "Evaluate the held-out set after every k-th epoch (and the last)")
@@ -83,7 +87,8 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
     }
     nlohmann::json history = nlohmann::json::array();
     for (const vlm::EpochStats& e : r.history) {
-      history.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss}, {"heldout_loss", e.heldout.loss},
+      history.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss}, {"train_state_loss", e.train_state_loss},
+                         {"heldout_loss", e.heldout.loss},
                          {"precision", e.heldout.Precision()}, {"recall", e.heldout.Recall()},
                          {"logit_scale_exp", e.logit_scale_exp}});
     }
@@ -94,6 +99,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
                               {"train_samples", r.train_samples},
                               {"heldout_samples", r.heldout_samples},
                               {"gamma", opt->train.gamma},
+                              {"state_loss_weight", opt->train.state_loss_weight},
                               {"precision", r.heldout.Precision()},
                               {"recall", r.heldout.Recall()},
                               {"heldout_loss", r.heldout.loss},

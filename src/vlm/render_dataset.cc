@@ -14,6 +14,7 @@
 #include "core/text.h"
 #include "env/annotator.h"
 #include "env/renderer.h"
+#include "env/world_state.h"
 #include "io/hdf5_file.h"
 #include "vlm/vlm_dataset.h"
 
@@ -48,7 +49,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
   const RenderConfig rc;
   const int views = static_cast<int>(rc.cameras.size());
   const size_t sample_bytes = static_cast<size_t>(views) * rc.height * rc.width * 3;
-  VlmDatasetWriter writer(path, summary.captions, views, rc.height, rc.width, VlmDataAttributes(spec));
+  VlmDatasetWriter writer(path, summary.captions, views, rc.height, rc.width, VlmDataAttributes(spec), kStateSize);
 
   // Batches: each thread renders samples t, t+T, ... of the batch into its slot; the calling thread
   // writes the batch in index order (HDF5 is not thread-safe), so the file does not depend on T.
@@ -56,6 +57,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
   std::vector<uint8_t> images(batch * sample_bytes);
   std::vector<std::vector<uint8_t>> labels(batch, std::vector<uint8_t>(kNumCaptions));
   std::vector<std::string> kinds(batch);
+  std::vector<std::array<float, kStateSize>> states(batch);
   summary.positives.assign(kNumCaptions, 0);
   struct Worker {
     std::unique_ptr<SceneSampler> sampler;
@@ -79,6 +81,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
         const SceneKind kind = spec.kind ? *spec.kind : SceneKindFor(spec.seed, index);
         const WorldState& s = w.sampler->Sample(kind, DeriveSeed(spec.seed, index));
         const auto truth = CaptionLabels(s);
+        states[i] = StateVector(s);
         for (int c = 0; c < kNumCaptions; ++c) labels[i][c] = truth[c];
         kinds[i] = SceneKindName(kind);
         const auto views_rgb = w.renderer->Render(w.sampler->env().model(), w.sampler->env().data());
@@ -89,7 +92,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
       }
     });
     for (int64_t i = 0; i < n; ++i) {
-      writer.Append(images.data() + i * sample_bytes, labels[i]);
+      writer.Append(images.data() + i * sample_bytes, labels[i], states[i].data());
       for (int c = 0; c < kNumCaptions; ++c) summary.positives[c] += labels[i][c];
       ++summary.kind_counts[kinds[i]];
     }

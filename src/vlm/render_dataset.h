@@ -1,5 +1,6 @@
 // Rendering labelled VLM datasets from the simulator: scenes from the SceneSampler, both cameras,
-// every caption's truth from the annotator (what `lcagent vlm-data` and `lcagent vlm-study` write).
+// every caption's truth from the annotator, and the state vector of the scene (/states, the
+// trainer's auxiliary targets) (what `lcagent vlm-data` and `lcagent vlm-study` write).
 //
 // Sample i is drawn from DeriveSeed(seed, i) alone, so the file depends on neither the thread count
 // nor the batch size, and two files of one seed agree on their common prefix.

@@ -70,6 +70,7 @@ nlohmann::json RunFingerprint(const TrainConfig& c, const VlmDataset& train, con
           {"holdout_fraction", eval_given ? 0.0 : c.holdout_fraction},
           {"shift_pixels", c.shift_pixels},
           {"mirror", c.mirror},
+          {"state_loss_weight", c.state_loss_weight},
           {"gamma", c.gamma},
           {"seed", c.seed},
           {"eval_set_given", eval_given},
@@ -97,7 +98,14 @@ struct RunState {
   std::vector<EpochStats> history;
 };
 
-void SaveCheckpoint(const std::string& dir, ClipModel& model, const torch::optim::Adam& opt,
+// The auxiliary state head and its optimiser (trainer.h); absent (null) when the state loss is off.
+struct StateHead {
+  torch::nn::Linear head{nullptr};
+  std::unique_ptr<torch::optim::Adam> opt;
+  torch::Tensor mean, scale;  // per-column standardisation of the targets over the training split
+};
+
+void SaveCheckpoint(const std::string& dir, ClipModel& model, const torch::optim::Adam& opt, const StateHead& aux,
                     const torch::Generator& augment, const std::vector<int64_t>& perm, const RunState& state,
                     const nlohmann::json& fingerprint) {
   std::error_code ec;
@@ -105,12 +113,16 @@ void SaveCheckpoint(const std::string& dir, ClipModel& model, const torch::optim
   if (ec) throw Error("VLM training: cannot create checkpoint directory '" + dir + "': " + ec.message());
   NamedTensors tensors = NamedStateTensors(*model, [](const std::string& n) { return "model/" + n; });
   AppendAdamState(opt, *model, "adam/", tensors);
+  if (aux.head) {
+    for (auto& t : NamedStateTensors(*aux.head, [](const std::string& n) { return "state_head/" + n; })) tensors.push_back(t);
+    AppendAdamState(*aux.opt, *aux.head, "state_adam/", tensors);
+  }
   tensors.emplace_back("rng/augment", GeneratorState(augment));
   tensors.emplace_back("order/permutation", torch::tensor(perm, torch::kInt64));
   nlohmann::json history = nlohmann::json::array();
   for (const EpochStats& e : state.history) {
-    history.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss}, {"logit_scale_exp", e.logit_scale_exp},
-                       {"heldout", MetricsToJson(e.heldout)}});
+    history.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss}, {"train_state_loss", e.train_state_loss},
+                       {"logit_scale_exp", e.logit_scale_exp}, {"heldout", MetricsToJson(e.heldout)}});
   }
   const nlohmann::json counters = {{"epoch", state.epoch}, {"step", state.step}, {"samples", state.samples},
                                    {"train_seconds", state.train_seconds}};
@@ -125,8 +137,8 @@ void SaveCheckpoint(const std::string& dir, ClipModel& model, const torch::optim
   if (ec) throw Error("VLM training: cannot move checkpoint '" + tmp + "' to '" + path + "': " + ec.message());
 }
 
-RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim::Adam& opt, torch::Generator& augment,
-                        std::vector<int64_t>& perm, const nlohmann::json& fingerprint) {
+RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim::Adam& opt, StateHead& aux,
+                        torch::Generator& augment, std::vector<int64_t>& perm, const nlohmann::json& fingerprint) {
   std::error_code ec;
   const std::string path = std::filesystem::is_directory(where, ec) ? where + "/" + kCheckpointFile : where;
   const std::string pre = "VLM training: checkpoint '" + path + "': ";
@@ -140,8 +152,9 @@ RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim
     const std::string model_diff = Differences(model_config, ClipConfigToJson(model->config));
     if (!model_diff.empty()) throw Error(pre + "written for a different model: " + model_diff);
     nlohmann::json saved_run = nlohmann::json::parse(meta.at("run"));
-    // Checkpoints written before the mirror augmentation existed trained without it.
+    // Checkpoints written before the mirror augmentation / the state loss existed trained without them.
     if (saved_run.is_object() && !saved_run.contains("mirror")) saved_run["mirror"] = false;
+    if (saved_run.is_object() && !saved_run.contains("state_loss_weight")) saved_run["state_loss_weight"] = 0.0;
     const std::string run_diff = Differences(saved_run, fingerprint);
     if (!run_diff.empty()) throw Error(pre + "written by a run with other settings or data: " + run_diff);
     const nlohmann::json counters = nlohmann::json::parse(meta.at("counters"));
@@ -150,6 +163,7 @@ RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim
     for (const nlohmann::json& e : nlohmann::json::parse(meta.at("history"))) {
       EpochStats s;
       s.epoch = e.at("epoch"), s.train_loss = e.at("train_loss"), s.logit_scale_exp = e.at("logit_scale_exp");
+      s.train_state_loss = e.value("train_state_loss", 0.0);
       s.heldout = MetricsFromJson(e.at("heldout"));
       state.history.push_back(s);
     }
@@ -168,6 +182,10 @@ RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim
   }
   LoadStateDict(*model, WithPrefix(tensors, "model/"), path);
   RestoreAdamState(opt, *model, tensors, "adam/", path);
+  if (aux.head) {
+    LoadStateDict(*aux.head, WithPrefix(tensors, "state_head/"), path);
+    RestoreAdamState(*aux.opt, *aux.head, tensors, "state_adam/", path);
+  }
   RestoreGeneratorState(augment, tensors.at("rng/augment"), path);
   std::copy(order.data_ptr<int64_t>(), order.data_ptr<int64_t>() + order.numel(), perm.begin());
   return state;
@@ -210,8 +228,9 @@ torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Gen
   return out;
 }
 
-torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator) {
+torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator, torch::Tensor* flipped) {
   const torch::Tensor flip = torch::randint(0, 2, {images.size(0)}, generator, torch::kInt64).to(torch::kBool);
+  if (flipped) *flipped = flip;
   return torch::where(flip.view({-1, 1, 1, 1, 1}), images.flip({3}), images);
 }
 
@@ -283,6 +302,19 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
 
   torch::Generator augment = at::make_generator<at::CPUGeneratorImpl>(DeriveSeed(cfg.seed, 1u << 20));
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
+  StateHead aux;
+  if (!(cfg.state_loss_weight >= 0.0)) throw Error("VLM training: the state loss weight must be >= 0");
+  if (cfg.state_loss_weight > 0.0) {
+    if (!train_split.has_states()) {
+      throw Error("VLM training: the state loss needs the simulator state of every training render (dataset /states), "
+                  "which this dataset lacks; render it again with `lcagent vlm-data` (files it writes now carry them)");
+    }
+    aux.head = torch::nn::Linear(model->config.embed_dim, train_split.states.size(1));
+    aux.opt = std::make_unique<torch::optim::Adam>(
+        aux.head->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
+    aux.mean = train_split.states.mean(0);
+    aux.scale = train_split.states.std(0).clamp_min(1e-3);  // a constant column (nothing ever held) stays finite
+  }
   TrainResult result;
   result.train_samples = n;
   result.heldout_samples = heldout_split.size();
@@ -292,7 +324,7 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
   const nlohmann::json fingerprint = RunFingerprint(cfg, train_split, heldout_split, eval != nullptr);
   RunState state;
   if (!cfg.resume_from.empty()) {
-    state = LoadCheckpoint(cfg.resume_from, model, opt, augment, perm, fingerprint);
+    state = LoadCheckpoint(cfg.resume_from, model, opt, aux, augment, perm, fingerprint);
     result.resumed_from_epoch = state.epoch;
     progress.Update(fmt::format("resumed from {} at epoch {}/{}", cfg.resume_from, state.epoch, cfg.epochs), true);
   }
@@ -302,13 +334,14 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
     model->train();
     std::mt19937_64 epoch_rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     std::shuffle(perm.begin(), perm.end(), epoch_rng);
-    double loss_sum = 0.0;
+    double loss_sum = 0.0, state_loss_sum = 0.0;
     for (int64_t b = 0; b < n; b += cfg.batch_size) {
       const auto t0 = std::chrono::steady_clock::now();
       const int64_t e = std::min(n, b + cfg.batch_size);
       const torch::Tensor idx = torch::tensor(std::vector<int64_t>(perm.begin() + b, perm.begin() + e), torch::kInt64);
       torch::Tensor images = RandomShift(train_split.images.index_select(0, idx), cfg.shift_pixels, augment);
-      if (cfg.mirror) images = RandomMirror(images, augment);
+      torch::Tensor flipped;
+      if (cfg.mirror) images = RandomMirror(images, augment, &flipped);
       const torch::Tensor labels = train_split.labels.index_select(0, idx);
       // Warm-up then cosine decay to 10% of the base rate.
       const int64_t step = state.step;
@@ -316,22 +349,37 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       const double lr = step < warmup ? cfg.learning_rate * double(step + 1) / double(warmup)
                                       : cfg.learning_rate * (0.1 + 0.9 * 0.5 * (1 + std::cos(M_PI * progress_frac)));
       for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      const torch::Tensor loss =
-          MultiLabelLoss(CosineScores(model, images, tokens), labels, model->logit_scale, cfg.gamma, cfg.pos_weight);
-      const double lv = loss.item<double>();
-      if (!std::isfinite(lv)) {
-        throw Error("VLM training: loss is " + std::to_string(lv) + " at epoch " + std::to_string(epoch) +
-                    " (lower the learning rate)");
+      const torch::Tensor features = model->EncodeImage(PreprocessImages(images, model->config));
+      const torch::Tensor cosines = torch::matmul(Normalize(features), Normalize(model->EncodeText(tokens)).t());
+      const torch::Tensor caption_loss = MultiLabelLoss(cosines, labels, model->logit_scale, cfg.gamma, cfg.pos_weight);
+      torch::Tensor loss = caption_loss;
+      double state_lv = 0.0;
+      if (aux.head) {
+        for (auto& group : aux.opt->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+        const torch::Tensor target = (train_split.states.index_select(0, idx) - aux.mean) / aux.scale;
+        const torch::Tensor per_sample = (aux.head(features) - target).pow(2).mean(1);
+        const torch::Tensor kept = flipped.defined() ? (~flipped).to(torch::kFloat32) : torch::ones_like(per_sample);
+        const torch::Tensor state_loss = (per_sample * kept).sum() / kept.sum().clamp_min(1.0);
+        state_lv = state_loss.item<double>();
+        loss = loss + cfg.state_loss_weight * state_loss;
+      }
+      const double lv = caption_loss.item<double>();
+      if (!std::isfinite(lv) || !std::isfinite(state_lv)) {
+        throw Error("VLM training: loss is " + std::to_string(lv) + (aux.head ? " (state loss " + std::to_string(state_lv) + ")" : "") +
+                    " at epoch " + std::to_string(epoch) + " (lower the learning rate)");
       }
       opt.zero_grad();
+      if (aux.head) aux.opt->zero_grad();
       loss.backward();
       opt.step();
+      if (aux.head) aux.opt->step();
       {
         torch::NoGradGuard no_grad;
         model->logit_scale.clamp_(0.0, kMaxLogitScale);
       }
       state.train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       loss_sum += lv * double(e - b);
+      state_loss_sum += state_lv * double(e - b);
       state.samples += e - b;
       ++state.step;
       progress.Update(fmt::format("epoch {}/{} step {}/{} loss {:.4f} | {} | {:.0f} samples/s", epoch, cfg.epochs,
@@ -344,15 +392,17 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       EpochStats stats;
       stats.epoch = epoch;
       stats.train_loss = loss_sum / double(n);
+      stats.train_state_loss = state_loss_sum / double(n);
       stats.heldout = EvaluateVlm(model, tokenizer, heldout_split, cfg.gamma, cfg.eval_batch_size);
       stats.logit_scale_exp = model->logit_scale.exp().item<double>();
       last_eval = "held-out " + MetricsText(stats.heldout);
       state.history.push_back(stats);
-      progress.Update(fmt::format("epoch {}/{} train loss {:.4f} | {}", epoch, cfg.epochs, stats.train_loss, last_eval),
+      const std::string state_text = aux.head ? fmt::format(" state {:.4f}", stats.train_state_loss) : "";
+      progress.Update(fmt::format("epoch {}/{} train loss {:.4f}{} | {}", epoch, cfg.epochs, stats.train_loss, state_text, last_eval),
                       true);
     }
     if (!cfg.checkpoint_dir.empty() && (epoch % std::max(1, cfg.checkpoint_every) == 0 || epoch == last)) {
-      SaveCheckpoint(cfg.checkpoint_dir, model, opt, augment, perm, state, fingerprint);
+      SaveCheckpoint(cfg.checkpoint_dir, model, opt, aux, augment, perm, state, fingerprint);
     }
   }
   result.history = state.history;

@@ -9,6 +9,13 @@
 // the detector thresholds the cosine: the learned scale only sharpens the boundary, it cannot
 // move it (a free bias would put it at -b/s and make gamma meaningless). Every true caption of
 // an image is a positive; every other caption a negative; no softmax over captions.
+//
+// Auxiliary state loss (state_loss_weight > 0, off by default): a linear head on the image
+// embedding (before normalisation) regresses the simulator state the render came from (the
+// dataset's /states: object and tool positions, the held object), standardised per column over
+// the training split, and w * MSE is added to the loss. It asks the image tower to locate every
+// object, which is what "X on top of Y" turns on; the head is dropped after training (the model
+// stays a plain CLIP). Mirrored samples are left out of it (a mirror moves the positions).
 #pragma once
 
 #include <array>
@@ -35,6 +42,7 @@ struct TrainConfig {
                                    // 1,000 renders, 40 epochs: held-out P/R 0.945/0.937 with 4, 0.921/0.882 with 0
   bool mirror = false;             // augmentation: mirror a training sample's views left-right with probability 1/2
                                    // (every caption is about grasping or stacking, which a mirror keeps)
+  double state_loss_weight = 0.0;  // weight of the auxiliary state loss (above; needs /states); 0: off
   double gamma = 0.8;              // decision threshold on the cosine (also the loss's boundary)
   uint64_t seed = 0;               // shuffling and the split; same seed and data -> same model
   int eval_batch_size = 32;        // images per evaluation forward (CPU: fastest per image near 32)
@@ -61,7 +69,8 @@ struct DetectionMetrics {
 // One line of the training history.
 struct EpochStats {
   int epoch = 0;
-  double train_loss = 0.0;       // mean over the epoch's steps
+  double train_loss = 0.0;       // mean over the epoch's steps (the caption loss)
+  double train_state_loss = 0.0; // mean auxiliary state MSE over the epoch's steps (0 when off)
   DetectionMetrics heldout;      // after the epoch
   double logit_scale_exp = 0.0;  // s
 };
@@ -92,8 +101,9 @@ torch::Tensor MultiLabelLoss(const torch::Tensor& cosines, const torch::Tensor& 
 torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Generator& generator);
 
 // Mirrors all views of each sample of uint8 images [B, V, H, W, 3] left-right with probability
-// 1/2 (one draw per sample, so the views stay one consistent, mirrored scene).
-torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator);
+// 1/2 (one draw per sample, so the views stay one consistent, mirrored scene). `flipped`, when
+// given, receives which samples were mirrored (bool [B]).
+torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator, torch::Tensor* flipped = nullptr);
 
 // Cosine matrix [B, C] of images (uint8 [B, V, H, W, 3]) against caption tokens [C, L].
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens);
@@ -110,6 +120,7 @@ DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const
 // renamed, so a kill leaves the previous one) hold everything the rest of the run depends on:
 //   model/<name>        the weights (OpenAI state-dict names)
 //   adam/<name>/...     Adam's step, exp_avg, exp_avg_sq per parameter (nn/optim_state.h)
+//   state_head/..., state_adam/...  the auxiliary state head and its Adam state (when on)
 //   rng/augment         the augmentation generator's state (shift, mirror)
 //   order/permutation   the sample order (each epoch reshuffles the previous epoch's order)
 //   metadata            format, epoch, step, samples, train_seconds, history (JSON), the training

@@ -109,6 +109,32 @@ torch::Tensor ReadUint8(hid_t file, const char* name, int rank, int64_t limit, c
   return out;
 }
 
+// Reads the first `limit` rows of the float32 [N, S] dataset `name`, or an undefined tensor when absent.
+torch::Tensor ReadOptionalFloat2(hid_t file, const char* name, int64_t limit, const std::string& path) {
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return {};
+  H5Handle ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  if (!ds.ok()) throw Error("VLM dataset '" + path + "': cannot open '/" + name + "'");
+  H5Handle type(H5Dget_type(ds.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_FLOAT || H5Tget_size(type.get()) != 4) {
+    throw Error("VLM dataset '" + path + "': '/" + name + "' must be float32");
+  }
+  H5Handle space(H5Dget_space(ds.get()), H5Sclose);
+  if (H5Sget_simple_extent_ndims(space.get()) != 2) throw Error("VLM dataset '" + path + "': '/" + name + "' must have rank 2");
+  hsize_t dims[2];
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (limit >= 0 && static_cast<hsize_t>(limit) < dims[0]) dims[0] = static_cast<hsize_t>(limit);
+  torch::Tensor out = torch::empty({static_cast<int64_t>(dims[0]), static_cast<int64_t>(dims[1])}, torch::kFloat32);
+  if (dims[0] == 0) return out;
+  const hsize_t start[2] = {0, 0};
+  Check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, dims, nullptr),
+        "VLM dataset '" + path + "': selection failed");
+  H5Handle mem(H5Screate_simple(2, dims, nullptr), H5Sclose);
+  if (H5Dread(ds.get(), H5T_NATIVE_FLOAT, mem.get(), space.get(), H5P_DEFAULT, out.data_ptr()) < 0) {
+    throw Error("VLM dataset '" + path + "': reading '/" + name + "' failed (file truncated or corrupt?)");
+  }
+  return out;
+}
+
 }  // namespace
 
 void VlmDataset::Validate(const std::string& source) const {
@@ -125,6 +151,10 @@ void VlmDataset::Validate(const std::string& source) const {
     throw Error(pre + std::to_string(captions.size()) + " captions but " + std::to_string(labels.size(1)) +
                 " label columns");
   }
+  if (states.defined() && (states.scalar_type() != torch::kFloat32 || states.dim() != 2 ||
+                           states.size(0) != images.size(0) || states.size(1) == 0)) {
+    throw Error(pre + "states must be float32 [N, S] with one row per image, got " + c10::str(states.sizes()));
+  }
   if (images.size(0) == 0) throw Error(pre + "no samples (empty dataset)");
   if (labels.gt(1).any().item<bool>()) throw Error(pre + "labels must be 0 or 1");
 }
@@ -134,6 +164,7 @@ VlmDataset VlmDataset::Subset(const std::vector<int64_t>& indices) const {
   VlmDataset d;
   d.images = images.index_select(0, idx);
   d.labels = labels.index_select(0, idx);
+  if (states.defined()) d.states = states.index_select(0, idx);
   d.captions = captions;
   d.attributes = attributes;
   return d;
@@ -169,28 +200,31 @@ VlmDataset LoadVlmDataset(const std::string& path, int64_t limit) {
   d.attributes.erase("captions");
   d.images = ReadUint8(file.get(), "images", 5, limit, path);
   d.labels = ReadUint8(file.get(), "labels", 2, limit, path);
+  d.states = ReadOptionalFloat2(file.get(), "states", limit, path);
   d.Validate(path);
   return d;
 }
 
 struct VlmDatasetWriter::Handles {
-  H5Handle file, images, labels;
+  H5Handle file, images, labels, states;
 };
 
 VlmDatasetWriter::VlmDatasetWriter(const std::string& path, const std::vector<std::string>& captions, int num_views,
-                                   int height, int width, const std::map<std::string, std::string>& attributes)
+                                   int height, int width, const std::map<std::string, std::string>& attributes,
+                                   int state_size)
     : h_(std::make_unique<Handles>()),
       path_(path),
       num_views_(num_views),
       height_(height),
       width_(width),
-      num_captions_(static_cast<int>(captions.size())) {
+      num_captions_(static_cast<int>(captions.size())),
+      state_size_(state_size) {
   const std::string pre = "VLM dataset '" + path + "': ";
-  if (captions.empty() || num_views <= 0 || height <= 0 || width <= 0) throw Error(pre + "empty layout");
+  if (captions.empty() || num_views <= 0 || height <= 0 || width <= 0 || state_size < 0) throw Error(pre + "empty layout");
   H5E_BEGIN_TRY { h_->file = H5Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose); }
   H5E_END_TRY;
   if (!h_->file.ok()) throw Error(pre + "cannot create (does the directory exist?)");
-  auto make = [&](const char* name, std::vector<hsize_t> row) {
+  auto make = [&](const char* name, std::vector<hsize_t> row, hid_t type) {
     std::vector<hsize_t> dims = {0}, maxdims = {H5S_UNLIMITED}, chunk = {1};
     for (hsize_t r : row) dims.push_back(r), maxdims.push_back(r), chunk.push_back(r);
     if (row.size() == 1) chunk[0] = 256;  // label rows are tiny: many per chunk
@@ -199,13 +233,14 @@ VlmDatasetWriter::VlmDatasetWriter(const std::string& path, const std::vector<st
     Check(H5Pset_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data()), pre + "chunking");
     Check(H5Pset_shuffle(plist.get()), pre + "shuffle filter");
     Check(H5Pset_deflate(plist.get(), 4), pre + "deflate filter");
-    H5Handle ds(H5Dcreate2(h_->file.get(), name, H5T_STD_U8LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+    H5Handle ds(H5Dcreate2(h_->file.get(), name, type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
                 H5Dclose);
     if (!ds.ok()) throw Error(pre + "cannot create dataset '/" + name + "'");
     return ds;
   };
-  h_->images = make("images", {hsize_t(num_views), hsize_t(height), hsize_t(width), 3});
-  h_->labels = make("labels", {hsize_t(num_captions_)});
+  h_->images = make("images", {hsize_t(num_views), hsize_t(height), hsize_t(width), 3}, H5T_STD_U8LE);
+  h_->labels = make("labels", {hsize_t(num_captions_)}, H5T_STD_U8LE);
+  if (state_size_ > 0) h_->states = make("states", {hsize_t(state_size_)}, H5T_IEEE_F32LE);
   H5Handle root(H5Gopen2(h_->file.get(), "/", H5P_DEFAULT), H5Gclose);
   WriteStringAttribute(root.get(), "captions", Join(captions, "\n"), path);
   WriteStringAttribute(root.get(), "format", "lcagent-vlm-data", path);
@@ -220,27 +255,32 @@ VlmDatasetWriter::~VlmDatasetWriter() {
   }
 }
 
-void VlmDatasetWriter::Append(const uint8_t* views, const std::vector<uint8_t>& labels) {
+void VlmDatasetWriter::Append(const uint8_t* views, const std::vector<uint8_t>& labels, const float* state) {
   const std::string pre = "VLM dataset '" + path_ + "': ";
   if (!h_->file.ok()) throw Error(pre + "writer already closed");
   if (static_cast<int>(labels.size()) != num_captions_) {
     throw Error(pre + "sample has " + std::to_string(labels.size()) + " labels, expected " + std::to_string(num_captions_));
   }
-  auto append = [&](H5Handle& ds, std::vector<hsize_t> row, const void* data) {
+  if ((state != nullptr) != (state_size_ > 0)) {
+    throw Error(pre + (state ? "a state given but the file was created without states"
+                             : "the file was created with " + std::to_string(state_size_) + " state floats per sample but none given"));
+  }
+  auto append = [&](H5Handle& ds, std::vector<hsize_t> row, const void* data, hid_t mem_type) {
     std::vector<hsize_t> dims = {hsize_t(count_ + 1)}, start = {hsize_t(count_)}, count = {1};
     for (hsize_t r : row) dims.push_back(r), start.push_back(0), count.push_back(r);
     Check(H5Dset_extent(ds.get(), dims.data()), pre + "cannot extend");
     H5Handle space(H5Dget_space(ds.get()), H5Sclose);
     Check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), pre + "select");
     H5Handle mem(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
-    Check(H5Dwrite(ds.get(), H5T_NATIVE_UINT8, mem.get(), space.get(), H5P_DEFAULT, data), pre + "write failed (disk full?)");
+    Check(H5Dwrite(ds.get(), mem_type, mem.get(), space.get(), H5P_DEFAULT, data), pre + "write failed (disk full?)");
   };
-  append(h_->images, {hsize_t(num_views_), hsize_t(height_), hsize_t(width_), 3}, views);
-  append(h_->labels, {hsize_t(num_captions_)}, labels.data());
+  append(h_->images, {hsize_t(num_views_), hsize_t(height_), hsize_t(width_), 3}, views, H5T_NATIVE_UINT8);
+  append(h_->labels, {hsize_t(num_captions_)}, labels.data(), H5T_NATIVE_UINT8);
+  if (state) append(h_->states, {hsize_t(state_size_)}, state, H5T_NATIVE_FLOAT);
   ++count_;
 }
 
-void VlmDatasetWriter::Append(const torch::Tensor& images, const torch::Tensor& labels) {
+void VlmDatasetWriter::Append(const torch::Tensor& images, const torch::Tensor& labels, const torch::Tensor& states) {
   const std::string pre = "VLM dataset '" + path_ + "': ";
   if (images.scalar_type() != torch::kUInt8 || images.dim() != 5 || images.size(1) != num_views_ ||
       images.size(2) != height_ || images.size(3) != width_ || images.size(4) != 3) {
@@ -250,11 +290,17 @@ void VlmDatasetWriter::Append(const torch::Tensor& images, const torch::Tensor& 
   if (labels.scalar_type() != torch::kUInt8 || labels.dim() != 2 || labels.size(0) != images.size(0)) {
     throw Error(pre + "labels must be uint8 [B, C] with B matching the images");
   }
+  if (states.defined() && (states.scalar_type() != torch::kFloat32 || states.dim() != 2 ||
+                           states.size(0) != images.size(0) || states.size(1) != state_size_)) {
+    throw Error(pre + "states must be float32 [B, " + std::to_string(state_size_) + "] with B matching the images");
+  }
   const torch::Tensor im = images.contiguous(), lb = labels.contiguous();
+  const torch::Tensor st = states.defined() ? states.contiguous() : states;
   const int64_t per = im[0].numel();
   for (int64_t i = 0; i < im.size(0); ++i) {
     const uint8_t* row = lb.data_ptr<uint8_t>() + i * lb.size(1);
-    Append(im.data_ptr<uint8_t>() + i * per, std::vector<uint8_t>(row, row + lb.size(1)));
+    const float* state = st.defined() ? st.data_ptr<float>() + i * state_size_ : nullptr;
+    Append(im.data_ptr<uint8_t>() + i * per, std::vector<uint8_t>(row, row + lb.size(1)), state);
   }
 }
 
@@ -262,6 +308,7 @@ void VlmDatasetWriter::Close() {
   if (!h_ || !h_->file.ok()) return;
   h_->images.Reset();
   h_->labels.Reset();
+  h_->states.Reset();
   H5Fflush(h_->file.get(), H5F_SCOPE_GLOBAL);
   h_->file.Reset();
 }

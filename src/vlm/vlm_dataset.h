@@ -3,6 +3,9 @@
 // HDF5 layout (written by VlmDatasetWriter, e.g. by `lcagent vlm-data`):
 //   /images   uint8 [N, V, H, W, 3]  RGB views as rendered, chunked one sample per chunk, deflate
 //   /labels   uint8 [N, C]           1 where caption c is true of sample n (the annotator's output)
+//   /states   float32 [N, S]         optional: the simulator state each sample was rendered from
+//                                    (env/world_state.h StateVector: object and tool positions, held
+//                                    object), the targets of the trainer's auxiliary state loss
 //   root attributes (strings): "captions" (the C caption texts joined by '\n', column order),
 //   "format" = "lcagent-vlm-data", plus free-form ones (seed, scene parameters, ...).
 #pragma once
@@ -21,11 +24,14 @@ namespace lcagent::vlm {
 struct VlmDataset {
   torch::Tensor images;               // uint8 [N, V, H, W, 3]
   torch::Tensor labels;               // uint8 [N, C], 0/1
+  torch::Tensor states;               // float32 [N, S], or undefined when the file has no /states
   std::vector<std::string> captions;  // C texts, in label-column order
   std::map<std::string, std::string> attributes;  // file attributes (seed, ...)
 
   // Number of samples.
   int64_t size() const { return images.defined() ? images.size(0) : 0; }
+  // Whether every sample has a state row.
+  bool has_states() const { return states.defined(); }
   // Throws lcagent::Error naming `source` when shapes, dtypes or captions disagree, or it is empty.
   void Validate(const std::string& source) const;
   // The samples at `indices` (copies).
@@ -41,17 +47,20 @@ VlmDataset LoadVlmDataset(const std::string& path, int64_t limit = -1);
 // thread at a time (render in workers, write from the collecting thread).
 class VlmDatasetWriter {
  public:
-  // Creates `path` (truncating) for views of `num_views` x height x width RGB and these captions.
+  // Creates `path` (truncating) for views of `num_views` x height x width RGB and these captions;
+  // with `state_size` > 0 every sample also carries that many state floats (/states).
   VlmDatasetWriter(const std::string& path, const std::vector<std::string>& captions, int num_views, int height,
-                   int width, const std::map<std::string, std::string>& attributes = {});
+                   int width, const std::map<std::string, std::string>& attributes = {}, int state_size = 0);
   ~VlmDatasetWriter();
   VlmDatasetWriter(const VlmDatasetWriter&) = delete;
   VlmDatasetWriter& operator=(const VlmDatasetWriter&) = delete;
 
-  // Appends one sample: `views` is V*H*W*3 bytes (view-major, row-major RGB), `labels` C values of 0/1.
-  void Append(const uint8_t* views, const std::vector<uint8_t>& labels);
-  // Appends a batch: images uint8 [B, V, H, W, 3], labels uint8 [B, C].
-  void Append(const torch::Tensor& images, const torch::Tensor& labels);
+  // Appends one sample: `views` is V*H*W*3 bytes (view-major, row-major RGB), `labels` C values of
+  // 0/1, `state` state_size floats (required exactly when the writer has states).
+  void Append(const uint8_t* views, const std::vector<uint8_t>& labels, const float* state = nullptr);
+  // Appends a batch: images uint8 [B, V, H, W, 3], labels uint8 [B, C], states float32 [B, S]
+  // (undefined when the writer has none).
+  void Append(const torch::Tensor& images, const torch::Tensor& labels, const torch::Tensor& states = {});
   // Samples written so far.
   int64_t size() const { return count_; }
   // Flushes and closes the file.
@@ -62,7 +71,7 @@ class VlmDatasetWriter {
   std::unique_ptr<Handles> h_;
   std::string path_;
   int64_t count_ = 0;
-  int num_views_, height_, width_, num_captions_;
+  int num_views_, height_, width_, num_captions_, state_size_;
 };
 
 }  // namespace lcagent::vlm

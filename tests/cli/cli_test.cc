@@ -185,6 +185,25 @@ TEST(CliVlmTest, TrainSizesTheImageTower) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/p/model.safetensors"));
 }
 
+// vlm-data writes the scenes' states, so vlm-train's auxiliary state loss runs on its files and
+// reports the loss in metrics.json.
+TEST(CliVlmTest, TrainWithTheStateLoss) {
+  const std::string dir = TempDir("vlm_state_loss");
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(RunLcagent("vlm-data --pairs 8 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
+  const RunResult r = RunLcagent("vlm-train --data " + dir + "/d.h5 --epochs 2 --threads 1 --state-loss 0.1 --out " +
+                                 dir + "/m --json", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(dir + "/m/metrics.json");
+  const auto metrics = nlohmann::json::parse(in);
+  EXPECT_EQ(metrics["state_loss_weight"].get<double>(), 0.1);
+  ASSERT_EQ(metrics["history"].size(), 2u);
+  EXPECT_GT(metrics["history"][0]["train_state_loss"].get<double>(), 0.0);
+  const RunResult bad = RunLcagent("vlm-train --data " + dir + "/d.h5 --state-loss -1 --out " + dir + "/x");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.out.find("--state-loss"), std::string::npos) << bad.out;
+}
+
 // A tiny data-size study: CSV columns, one row per size, per-caption rows, the plot, the models,
 // and a --resume that reuses the data and reads the finished sizes back.
 TEST(CliVlmTest, StudyWritesCsvPlotAndModels) {

@@ -59,6 +59,39 @@ TEST(RenderDatasetTest, MatchesOnlyTheSameSpec) {
   std::filesystem::remove(path);
 }
 
+// Rendered files carry each sample's state vector, and it agrees with the annotator's labels: the
+// held one-hot is exactly the "grasping" captions, and a stacked object stands higher than its support.
+TEST(RenderDatasetTest, StatesAgreeWithTheLabels) {
+  const std::string path =
+      (std::filesystem::path(::testing::TempDir()) / ("rendered_" + std::to_string(::getpid()) + ".h5")).string();
+  VlmDataSpec spec;
+  spec.seed = 5;
+  spec.pairs = 24;
+  spec.progress = false;
+  RenderVlmDataset(path, spec);
+  const VlmDataset d = LoadVlmDataset(path);
+  ASSERT_TRUE(d.has_states());
+  ASSERT_EQ(d.states.size(0), 24);
+  ASSERT_EQ(d.states.size(1), 15);
+  int stacked = 0;
+  for (int64_t i = 0; i < d.size(); ++i) {
+    for (std::size_t c = 0; c < AllCaptions().size(); ++c) {
+      const Caption& cap = AllCaptions()[c];
+      const bool truth = d.labels[i][static_cast<int64_t>(c)].item<int>() == 1;
+      const int obj = ColorIndex(cap.object), sup = ColorIndex(cap.support);
+      if (cap.kind == CaptionKind::kGrasping) {
+        EXPECT_EQ(truth, d.states[i][12 + obj].item<float>() == 1.0f) << "sample " << i << ", " << CaptionText(cap);
+      } else if (truth) {
+        ++stacked;
+        EXPECT_GT(d.states[i][3 * obj + 2].item<float>(), d.states[i][3 * sup + 2].item<float>() + 0.01f)
+            << "sample " << i << ", " << CaptionText(cap);
+      }
+    }
+  }
+  EXPECT_GT(stacked, 0) << "the scene mix should include stacks";
+  std::filesystem::remove(path);
+}
+
 TEST(RenderDatasetTest, IncompleteOldOrForeignFiles) {
   VlmDataSpec spec;
   spec.pairs = 4;

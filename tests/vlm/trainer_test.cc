@@ -20,6 +20,7 @@ namespace lcagent::vlm {
 namespace {
 
 using ::testing::HasSubstr;
+using lcagent::testing::ErrorOf;
 
 // A model small enough to train in seconds on one core: 16x16 views, 2x2 patches per view.
 ClipConfig TinyConfig(const WordTokenizer& tok) {
@@ -119,6 +120,39 @@ TEST(TrainerTest, LearnsSyntheticSquaresAboveThreshold) {
   EXPECT_GT(r.samples_per_second, 0.0);
 }
 
+// The auxiliary state loss learns its targets (the squares' positions) alongside the captions, and
+// leaves the caption detector intact; without states in the data it is refused, naming /states.
+TEST(TrainerTest, StateLossLearnsTheStatesAndNeedsThem) {
+  const VlmDataset train = SyntheticSquares(640, 16, 1);
+  const VlmDataset heldout = SyntheticSquares(100, 16, 2);
+  const WordTokenizer tok = WordTokenizer::FromTexts(train.captions);
+  TrainConfig cfg;
+  cfg.epochs = 12;
+  cfg.batch_size = 16;
+  cfg.shift_pixels = 0;
+  // 0.1: at 1.0 this 32-wide model's captions suffered (held-out recall 0.70 against 0.98).
+  cfg.state_loss_weight = 0.1;
+  cfg.progress = false;
+  torch::manual_seed(0);
+  ClipModel model(TinyConfig(tok));
+  const DetectionMetrics before = EvaluateVlm(model, tok, heldout, cfg.gamma);
+  const TrainResult r = TrainVlm(model, tok, train, &heldout, cfg);
+  ASSERT_EQ(static_cast<int>(r.history.size()), cfg.epochs);
+  // Standardised targets: predicting the mean scores 1; the head must do far better.
+  EXPECT_GT(r.history.front().train_state_loss, 0.0);
+  EXPECT_LT(r.history.back().train_state_loss, 0.5 * r.history.front().train_state_loss);
+  EXPECT_LT(r.history.back().train_state_loss, 0.5);
+  EXPECT_LT(r.heldout.loss, 0.5 * before.loss);
+  EXPECT_GE(r.heldout.Recall(), 0.9);
+
+  VlmDataset no_states = train;
+  no_states.states = torch::Tensor();
+  ClipModel other(TinyConfig(tok));
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(other, tok, no_states, &heldout, cfg); }), HasSubstr("/states"));
+  cfg.state_loss_weight = -1.0;
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(other, tok, train, &heldout, cfg); }), HasSubstr(">= 0"));
+}
+
 TEST(TrainerTest, SameSeedSameModel) {
   const VlmDataset data = SyntheticSquares(96, 16, 5);
   const WordTokenizer tok = WordTokenizer::FromTexts(data.captions);
@@ -172,7 +206,6 @@ struct TempDir {
   std::string path;
 };
 
-using lcagent::testing::ErrorOf;
 
 TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   const VlmDataset data = SyntheticSquares(80, 16, 11);
@@ -183,6 +216,7 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   cfg.batch_size = 16;
   cfg.shift_pixels = 2;  // the augmentation generator's state must survive the checkpoint
   cfg.mirror = true;     // (both augmentations draw from it)
+  cfg.state_loss_weight = 0.5;  // the state head and its Adam state are in the checkpoint too
   cfg.eval_every = 3;
   cfg.progress = false;
   cfg.seed = 3;
@@ -205,7 +239,8 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   const TensorMap saved = LoadTensorFile(dir.path + "/" + kCheckpointFile, &meta);
   EXPECT_EQ(meta.at("format"), "lcagent-vlm-checkpoint");
   EXPECT_TRUE(saved.count("model/visual.proj") && saved.count("adam/visual.proj/exp_avg_sq") &&
-              saved.count("adam/visual.proj/step") && saved.count("rng/augment") && saved.count("order/permutation"));
+              saved.count("adam/visual.proj/step") && saved.count("rng/augment") && saved.count("order/permutation") &&
+              saved.count("state_head/weight") && saved.count("state_adam/weight/exp_avg"));
   EXPECT_EQ(saved.at("adam/visual.proj/step").item<int64_t>(), 2 * 5);  // 2 epochs of 5 steps
 
   // A different model (new random weights) continues from the checkpoint: weights, Adam, RNG restored.
@@ -230,6 +265,7 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
     EXPECT_EQ(rest.history[i].epoch, full.history[i].epoch);
     EXPECT_EQ(rest.history[i].heldout.tp, full.history[i].heldout.tp);
     EXPECT_DOUBLE_EQ(rest.history[i].train_loss, full.history[i].train_loss);
+    EXPECT_DOUBLE_EQ(rest.history[i].train_state_loss, full.history[i].train_state_loss);
   }
   EXPECT_EQ(rest.heldout.fp, full.heldout.fp);
 }

@@ -48,6 +48,40 @@ TEST(VlmDatasetTest, WriteReadRoundTripWithAttributesAndLimit) {
   std::remove(path.c_str());
 }
 
+// States (/states, float32) round-trip with the samples; a file without them loads without them.
+TEST(VlmDatasetTest, StatesRoundTripAndAreOptional) {
+  const std::string path = ::testing::TempDir() + "/vlm_states.h5";
+  const VlmDataset d = SyntheticSquares(6, 16, 4);
+  {
+    VlmDatasetWriter w(path, d.captions, 2, 16, 16, {}, 6);
+    w.Append(d.images.slice(0, 0, 4), d.labels.slice(0, 0, 4), d.states.slice(0, 0, 4));
+    std::vector<uint8_t> labels(6);
+    for (int c = 0; c < 6; ++c) labels[c] = d.labels[4][c].item<uint8_t>();
+    const torch::Tensor row = d.states[4].contiguous();
+    w.Append(d.images[4].contiguous().data_ptr<uint8_t>(), labels, row.data_ptr<float>());
+    w.Append(d.images.slice(0, 5, 6), d.labels.slice(0, 5, 6), d.states.slice(0, 5, 6));
+    // The writer holds states: a sample without one, or states of the wrong width, are refused.
+    EXPECT_THROW(w.Append(d.images.slice(0, 0, 1), d.labels.slice(0, 0, 1)), Error);
+    EXPECT_THROW(w.Append(d.images.slice(0, 0, 1), d.labels.slice(0, 0, 1), torch::zeros({1, 5})), Error);
+    EXPECT_EQ(w.size(), 6);
+  }
+  const VlmDataset r = LoadVlmDataset(path);
+  ASSERT_TRUE(r.has_states());
+  EXPECT_TRUE(torch::equal(r.states, d.states));
+  EXPECT_TRUE(torch::equal(LoadVlmDataset(path, 2).states, d.states.slice(0, 0, 2)));
+  EXPECT_TRUE(torch::equal(r.Subset({5, 1}).states, d.states.index_select(0, torch::tensor({5, 1}))));
+  std::remove(path.c_str());
+
+  const std::string plain = ::testing::TempDir() + "/vlm_no_states.h5";
+  {
+    VlmDatasetWriter w(plain, d.captions, 2, 16, 16);
+    EXPECT_THROW(w.Append(d.images.slice(0, 0, 1), d.labels.slice(0, 0, 1), d.states.slice(0, 0, 1)), Error);
+    w.Append(d.images.slice(0, 0, 2), d.labels.slice(0, 0, 2));
+  }
+  EXPECT_FALSE(LoadVlmDataset(plain).has_states());
+  std::remove(plain.c_str());
+}
+
 TEST(VlmDatasetTest, EmptyMissingAndForeignFilesAreClearErrors) {
   const std::string dir = ::testing::TempDir();
   { VlmDatasetWriter w(dir + "/vlm_empty.h5", {"a caption"}, 2, 16, 16); }
