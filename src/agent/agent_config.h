@@ -51,11 +51,14 @@ struct AgentConfig {
   // BC minibatches draw each reward source (the env reward, each sub-goal) equally often; without it
   // the frequent grasp rewards crowd out the task's own (ours reached 90% at 8.1k instead of 14.4k).
   bool balance_rewards = true;
-  // With balance_rewards: the env reward's share of the BC minibatches, the sub-goals sharing the
-  // rest (0: an equal share with each sub-goal). At 0.5 ours reached Triple Stack's 50% at 8.9k env
-  // steps (3 seeds) instead of 13.8k with equal shares, where the plan's order (taught by 4 of 5
-  // sources) fought the env successes' orders; stack red on blue 90% at 7.5k instead of 8.3k.
-  double env_reward_share = 0.5;
+  // With balance_rewards: the env reward's share of the BC minibatches once there are env rewards,
+  // the sub-goals sharing the rest (0: an equal share with each sub-goal; before the first env
+  // reward the sub-goals have it all). At 0.5 ours reached Triple Stack's 50% at 8.9k env steps (3
+  // seeds) instead of 13.8k with equal shares, where the plan's order (taught by 4 of 5 sources)
+  // fought the env successes' orders. At 0.8, stack red on blue (6 seeds): 90% at 4.7k env steps
+  // against 8.4k at 0.5 and 5.4k at 0.9: the sub-goals' grasp prefixes help until the env successes
+  // come, after which placing, which only those successes teach, needs most of each minibatch.
+  double env_reward_share = 0.8;
   // Sub-goals earn rewards only in the plan's order (relabel.h FindRewards); false: any order (paper).
   bool plan_order = false;
   bool async_bc = false;                    // BC runs while the actors collect the next round (one round of lag)
