@@ -309,6 +309,10 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       throw Error("VLM training: the state loss needs the simulator state of every training render (dataset /states), "
                   "which this dataset lacks; render it again with `lcagent vlm-data` (files it writes now carry them)");
     }
+    if (!torch::isfinite(train_split.states).all().item<bool>()) {
+      throw Error("VLM training: the dataset's /states hold non-finite values (a corrupt file?); render it again "
+                  "with `lcagent vlm-data`");
+    }
     aux.head = torch::nn::Linear(model->config.embed_dim, train_split.states.size(1));
     aux.opt = std::make_unique<torch::optim::Adam>(
         aux.head->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include <gmock/gmock.h>
@@ -121,7 +122,8 @@ TEST(TrainerTest, LearnsSyntheticSquaresAboveThreshold) {
 }
 
 // The auxiliary state loss learns its targets (the squares' positions) alongside the captions, and
-// leaves the caption detector intact; without states in the data it is refused, naming /states.
+// leaves the caption detector intact; without states in the data (or with NaN in them) it is
+// refused, naming /states.
 TEST(TrainerTest, StateLossLearnsTheStatesAndNeedsThem) {
   const VlmDataset train = SyntheticSquares(640, 16, 1);
   const VlmDataset heldout = SyntheticSquares(100, 16, 2);
@@ -149,6 +151,10 @@ TEST(TrainerTest, StateLossLearnsTheStatesAndNeedsThem) {
   no_states.states = torch::Tensor();
   ClipModel other(TinyConfig(tok));
   EXPECT_THAT(ErrorOf([&] { TrainVlm(other, tok, no_states, &heldout, cfg); }), HasSubstr("/states"));
+  VlmDataset corrupt = train;
+  corrupt.states = train.states.clone();
+  corrupt.states[3][1] = std::nanf("");
+  EXPECT_THAT(ErrorOf([&] { TrainVlm(other, tok, corrupt, &heldout, cfg); }), HasSubstr("non-finite"));
   cfg.state_loss_weight = -1.0;
   EXPECT_THAT(ErrorOf([&] { TrainVlm(other, tok, train, &heldout, cfg); }), HasSubstr(">= 0"));
 }
