@@ -234,10 +234,18 @@ torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& genera
   return torch::where(flip.view({-1, 1, 1, 1, 1}), images.flip({3}), images);
 }
 
+namespace {
+
+// The cosine matrix [B, C] of image embeddings [B, D] (EncodeImage, not normalised) against caption tokens.
+torch::Tensor CosinesOfImageFeatures(ClipModel& model, const torch::Tensor& image_features,
+                                     const torch::Tensor& caption_tokens) {
+  return torch::matmul(Normalize(image_features), Normalize(model->EncodeText(caption_tokens)).t());
+}
+
+}  // namespace
+
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens) {
-  const torch::Tensor img = Normalize(model->EncodeImage(PreprocessImages(images, model->config)));
-  const torch::Tensor txt = Normalize(model->EncodeText(caption_tokens));
-  return torch::matmul(img, txt.t());
+  return CosinesOfImageFeatures(model, model->EncodeImage(PreprocessImages(images, model->config)), caption_tokens);
 }
 
 DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& data, double gamma,
@@ -353,9 +361,10 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       const double lr = step < warmup ? cfg.learning_rate * double(step + 1) / double(warmup)
                                       : cfg.learning_rate * (0.1 + 0.9 * 0.5 * (1 + std::cos(M_PI * progress_frac)));
       for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+      // The image embedding feeds the captions' cosines and the state head alike.
       const torch::Tensor features = model->EncodeImage(PreprocessImages(images, model->config));
-      const torch::Tensor cosines = torch::matmul(Normalize(features), Normalize(model->EncodeText(tokens)).t());
-      const torch::Tensor caption_loss = MultiLabelLoss(cosines, labels, model->logit_scale, cfg.gamma, cfg.pos_weight);
+      const torch::Tensor caption_loss = MultiLabelLoss(CosinesOfImageFeatures(model, features, tokens), labels,
+                                                        model->logit_scale, cfg.gamma, cfg.pos_weight);
       torch::Tensor loss = caption_loss;
       double state_lv = 0.0;
       if (aux.head) {
