@@ -291,10 +291,7 @@ void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global) {
       std::fprintf(stderr, "vlm-study: size %lld (%zu/%zu): %d epochs, %lld samples%s\n", static_cast<long long>(n),
                    k + 1, sizes.size(), tc.epochs, static_cast<long long>(tc.epochs * n),
                    tc.resume_from.empty() ? "" : " (resuming from its checkpoint)");
-      vlm::VlmDataset subset = train;
-      subset.images = train.images.slice(0, 0, n);
-      subset.labels = train.labels.slice(0, 0, n);
-      if (train.has_states()) subset.states = train.states.slice(0, 0, n);
+      const vlm::VlmDataset subset = train.First(n);
       if (subset.size() != n) throw Error(train_path + " has " + std::to_string(train.size()) + " renders, fewer than " + std::to_string(n));
       torch::manual_seed(opt->train_seed);
       const VlmModelChoice built = opt->model.Build(subset, opt->gamma, /*load_weights=*/tc.resume_from.empty());

@@ -170,6 +170,14 @@ VlmDataset VlmDataset::Subset(const std::vector<int64_t>& indices) const {
   return d;
 }
 
+VlmDataset VlmDataset::First(int64_t n) const {
+  VlmDataset d = *this;
+  d.images = images.slice(0, 0, n);
+  d.labels = labels.slice(0, 0, n);
+  if (states.defined()) d.states = states.slice(0, 0, n);
+  return d;
+}
+
 VlmDataset LoadVlmDataset(const std::string& path, int64_t limit) {
   htri_t is_h5 = -1;
   H5E_BEGIN_TRY { is_h5 = H5Fis_hdf5(path.c_str()); }

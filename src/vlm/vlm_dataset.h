@@ -36,6 +36,8 @@ struct VlmDataset {
   void Validate(const std::string& source) const;
   // The samples at `indices` (copies).
   VlmDataset Subset(const std::vector<int64_t>& indices) const;
+  // The first min(n, size()) samples, every per-sample field (views, not copies).
+  VlmDataset First(int64_t n) const;
 };
 
 // Reads a dataset file; `limit` >= 0 reads only the first `limit` samples. Throws lcagent::Error

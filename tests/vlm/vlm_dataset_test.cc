@@ -70,6 +70,12 @@ TEST(VlmDatasetTest, StatesRoundTripAndAreOptional) {
   EXPECT_TRUE(torch::equal(r.states, d.states));
   EXPECT_TRUE(torch::equal(LoadVlmDataset(path, 2).states, d.states.slice(0, 0, 2)));
   EXPECT_TRUE(torch::equal(r.Subset({5, 1}).states, d.states.index_select(0, torch::tensor({5, 1}))));
+  const VlmDataset first = r.First(4);
+  EXPECT_EQ(first.size(), 4);
+  EXPECT_TRUE(torch::equal(first.images, d.images.slice(0, 0, 4)));
+  EXPECT_TRUE(torch::equal(first.labels, d.labels.slice(0, 0, 4)));
+  EXPECT_TRUE(torch::equal(first.states, d.states.slice(0, 0, 4)));
+  EXPECT_EQ(r.First(100).size(), 6);
   std::remove(path.c_str());
 
   const std::string plain = ::testing::TempDir() + "/vlm_no_states.h5";
