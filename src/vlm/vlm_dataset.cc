@@ -79,15 +79,19 @@ herr_t CollectAttribute(hid_t obj, const char* name, const H5A_info_t*, void* op
   return 0;
 }
 
-// Reads the first `n` rows of a uint8 dataset of the given rank into a tensor.
-torch::Tensor ReadUint8(hid_t file, const char* name, int rank, int64_t limit, const std::string& path) {
+// Reads the first `limit` rows (all when < 0) of the rank-`rank` dataset `name`, whose elements
+// must be `type` (kUInt8 or kFloat32), into a tensor of that type.
+torch::Tensor ReadRows(hid_t file, const char* name, int rank, torch::ScalarType type, int64_t limit,
+                       const std::string& path) {
+  const bool is_float = type == torch::kFloat32;
   H5Handle ds;
   H5E_BEGIN_TRY { ds = H5Handle(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose); }
   H5E_END_TRY;
   if (!ds.ok()) throw Error("VLM dataset '" + path + "': no dataset '/" + name + "' (not written by lcagent vlm-data?)");
-  H5Handle type(H5Dget_type(ds.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_INTEGER || H5Tget_size(type.get()) != 1) {
-    throw Error("VLM dataset '" + path + "': '/" + name + "' must be uint8");
+  H5Handle file_type(H5Dget_type(ds.get()), H5Tclose);
+  if (H5Tget_class(file_type.get()) != (is_float ? H5T_FLOAT : H5T_INTEGER) ||
+      H5Tget_size(file_type.get()) != (is_float ? 4u : 1u)) {
+    throw Error("VLM dataset '" + path + "': '/" + name + "' must be " + (is_float ? "float32" : "uint8"));
   }
   H5Handle space(H5Dget_space(ds.get()), H5Sclose);
   if (H5Sget_simple_extent_ndims(space.get()) != rank) {
@@ -97,39 +101,14 @@ torch::Tensor ReadUint8(hid_t file, const char* name, int rank, int64_t limit, c
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
   if (limit >= 0 && static_cast<hsize_t>(limit) < dims[0]) dims[0] = static_cast<hsize_t>(limit);
   std::vector<int64_t> shape(dims.begin(), dims.end());
-  torch::Tensor out = torch::empty(shape, torch::kUInt8);
+  torch::Tensor out = torch::empty(shape, type);
   if (dims[0] == 0) return out;
   std::vector<hsize_t> start(dims.size(), 0);
   Check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, dims.data(), nullptr),
         "VLM dataset '" + path + "': selection failed");
   H5Handle mem(H5Screate_simple(rank, dims.data(), nullptr), H5Sclose);
-  if (H5Dread(ds.get(), H5T_NATIVE_UINT8, mem.get(), space.get(), H5P_DEFAULT, out.data_ptr()) < 0) {
-    throw Error("VLM dataset '" + path + "': reading '/" + name + "' failed (file truncated or corrupt?)");
-  }
-  return out;
-}
-
-// Reads the first `limit` rows of the float32 [N, S] dataset `name`, or an undefined tensor when absent.
-torch::Tensor ReadOptionalFloat2(hid_t file, const char* name, int64_t limit, const std::string& path) {
-  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return {};
-  H5Handle ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
-  if (!ds.ok()) throw Error("VLM dataset '" + path + "': cannot open '/" + name + "'");
-  H5Handle type(H5Dget_type(ds.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_FLOAT || H5Tget_size(type.get()) != 4) {
-    throw Error("VLM dataset '" + path + "': '/" + name + "' must be float32");
-  }
-  H5Handle space(H5Dget_space(ds.get()), H5Sclose);
-  if (H5Sget_simple_extent_ndims(space.get()) != 2) throw Error("VLM dataset '" + path + "': '/" + name + "' must have rank 2");
-  hsize_t dims[2];
-  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-  if (limit >= 0 && static_cast<hsize_t>(limit) < dims[0]) dims[0] = static_cast<hsize_t>(limit);
-  torch::Tensor out = torch::empty({static_cast<int64_t>(dims[0]), static_cast<int64_t>(dims[1])}, torch::kFloat32);
-  if (dims[0] == 0) return out;
-  const hsize_t start[2] = {0, 0};
-  Check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, dims, nullptr),
-        "VLM dataset '" + path + "': selection failed");
-  H5Handle mem(H5Screate_simple(2, dims, nullptr), H5Sclose);
-  if (H5Dread(ds.get(), H5T_NATIVE_FLOAT, mem.get(), space.get(), H5P_DEFAULT, out.data_ptr()) < 0) {
+  if (H5Dread(ds.get(), is_float ? H5T_NATIVE_FLOAT : H5T_NATIVE_UINT8, mem.get(), space.get(), H5P_DEFAULT,
+              out.data_ptr()) < 0) {
     throw Error("VLM dataset '" + path + "': reading '/" + name + "' failed (file truncated or corrupt?)");
   }
   return out;
@@ -206,9 +185,11 @@ VlmDataset LoadVlmDataset(const std::string& path, int64_t limit) {
     }
   }
   d.attributes.erase("captions");
-  d.images = ReadUint8(file.get(), "images", 5, limit, path);
-  d.labels = ReadUint8(file.get(), "labels", 2, limit, path);
-  d.states = ReadOptionalFloat2(file.get(), "states", limit, path);
+  d.images = ReadRows(file.get(), "images", 5, torch::kUInt8, limit, path);
+  d.labels = ReadRows(file.get(), "labels", 2, torch::kUInt8, limit, path);
+  if (H5Lexists(file.get(), "states", H5P_DEFAULT) > 0) {  // optional: files from before the state loss lack it
+    d.states = ReadRows(file.get(), "states", 2, torch::kFloat32, limit, path);
+  }
   d.Validate(path);
   return d;
 }

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <hdf5.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -85,6 +87,20 @@ TEST(VlmDatasetTest, StatesRoundTripAndAreOptional) {
     w.Append(d.images.slice(0, 0, 2), d.labels.slice(0, 0, 2));
   }
   EXPECT_FALSE(LoadVlmDataset(plain).has_states());
+  // A /states that is not float32 (here uint8, written by another tool) is named in the error.
+  {
+    const hid_t f = H5Fopen(plain.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hsize_t dims[2] = {2, 6};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t ds = H5Dcreate2(f, "states", H5T_STD_U8LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const std::vector<uint8_t> zeros(12, 0);
+    H5Dwrite(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros.data());
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+  EXPECT_THAT(LoadError(plain), HasSubstr("'/states' must be float32"));
   std::remove(plain.c_str());
 }
 
