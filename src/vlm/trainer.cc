@@ -152,9 +152,11 @@ RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim
     const std::string model_diff = Differences(model_config, ClipConfigToJson(model->config));
     if (!model_diff.empty()) throw Error(pre + "written for a different model: " + model_diff);
     nlohmann::json saved_run = nlohmann::json::parse(meta.at("run"));
-    // Checkpoints written before the mirror augmentation / the state loss existed trained without them.
-    if (saved_run.is_object() && !saved_run.contains("mirror")) saved_run["mirror"] = false;
-    if (saved_run.is_object() && !saved_run.contains("state_loss_weight")) saved_run["state_loss_weight"] = 0.0;
+    // Settings added after the first checkpoints, with the value those older runs trained with.
+    const nlohmann::json added_later = {{"mirror", false}, {"state_loss_weight", 0.0}};
+    for (auto it = added_later.begin(); saved_run.is_object() && it != added_later.end(); ++it) {
+      if (!saved_run.contains(it.key())) saved_run[it.key()] = it.value();
+    }
     const std::string run_diff = Differences(saved_run, fingerprint);
     if (!run_diff.empty()) throw Error(pre + "written by a run with other settings or data: " + run_diff);
     const nlohmann::json counters = nlohmann::json::parse(meta.at("counters"));

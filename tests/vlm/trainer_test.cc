@@ -306,7 +306,7 @@ TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
   other.mirror = true;
   EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }), HasSubstr("mirror false (checkpoint) vs true"));
   other.mirror = false;
-  // A checkpoint from before the mirror option (no "mirror" key) resumes as a run without it.
+  // A checkpoint from before the mirror option and the state loss (neither key) resumes as a run without them.
   {
     const std::string file = dir.path + "/" + kCheckpointFile;
     std::map<std::string, std::string> meta;
@@ -314,6 +314,8 @@ TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
     nlohmann::json run = nlohmann::json::parse(meta.at("run"));
     ASSERT_TRUE(run.contains("mirror"));
     run.erase("mirror");
+    ASSERT_TRUE(run.contains("state_loss_weight"));
+    run.erase("state_loss_weight");
     meta["run"] = run.dump();
     std::vector<std::pair<std::string, torch::Tensor>> tensors(saved.begin(), saved.end());
     SaveTensorFile(file, tensors, meta);
