@@ -13,9 +13,15 @@ option(LCAGENT_SANITIZE "Build with address and undefined-behaviour sanitizers" 
 option(LCAGENT_BENCH "Build Google Benchmark micro-benchmarks" ON)
 option(LCAGENT_MPI "Build MPI actor support" ON)
 
+# ccache, set up so that another clone of the tree (CI's, a second worktree) hits the same cache:
+# paths under the source tree hashed relative to it, the working directory left out (debug info
+# may then name the other tree), and precompiled headers accepted. The absolute paths the code
+# needs (assets, fixtures, the binary) are compiled into the few files that use them only.
 find_program(CCACHE ccache)
 if(CCACHE)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+      CCACHE_NOHASHDIR=1 CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      ${CCACHE})
 endif()
 if(LCAGENT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -36,6 +42,8 @@ find_package(Torch REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 # OpenMPI: the actor ranks of `mpirun ... lcagent train` (agent/mpi_collector.h).
 find_package(MPI REQUIRED COMPONENTS C)
+# OpenSSL's libcrypto: SHA-256 of user-supplied model files (io/sha256.h).
+find_package(OpenSSL REQUIRED)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
@@ -63,13 +71,20 @@ function(lcagent_layer name)
   add_library(lcagent_${name} STATIC ${srcs})
   target_include_directories(lcagent_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(lcagent_${name} PUBLIC ${L_DEPS})
-  target_compile_definitions(lcagent_${name} PRIVATE
-      LCAGENT_ASSET_DIR="${LCAGENT_ASSET_DIR}")
   if(L_TORCH)
     target_link_libraries(lcagent_${name} PUBLIC torch)
     target_precompile_headers(lcagent_${name} PRIVATE <torch/torch.h>)
   endif()
 endfunction()
+
+# How the tests are registered with CTest. By default each GoogleTest binary is a few CTest
+# entries (every libtorch-linked process pays libtorch's start-up, so one process per case made
+# the suite several times slower): one entry for its fast cases and LCAGENT_TEST_SHARDS shards
+# (GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX) for the cases listed as slow in tests/slow_tests.cmake.
+# Labels: `ctest -L fast` is the edit-test loop, `ctest -L slow` the rest; `ctest` runs both.
+option(LCAGENT_TEST_PER_CASE "Register every GoogleTest case as its own CTest test (gtest_discover_tests)" OFF)
+set(LCAGENT_TEST_SHARDS 2 CACHE STRING "Shards per test binary for its slow cases (tests/slow_tests.cmake may set more)")
+include(${CMAKE_CURRENT_SOURCE_DIR}/tests/slow_tests.cmake)
 
 # lcagent_tests(LAYER): one GoogleTest binary per tests/ folder, linked against that layer.
 function(lcagent_tests name)
@@ -80,17 +95,52 @@ function(lcagent_tests name)
   add_executable(test_${name} ${srcs})
   target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  target_compile_definitions(test_${name} PRIVATE
-      LCAGENT_ASSET_DIR="${LCAGENT_ASSET_DIR}"
-      LCAGENT_FIXTURE_DIR="${LCAGENT_FIXTURE_DIR}"
-      LCAGENT_BINARY="$<TARGET_FILE:lcagent>")
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60
-      PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;OMP_NUM_THREADS=1")
+  add_dependencies(test_${name} lcagent)  # the CLI tests run the binary
+  foreach(src ${srcs})
+    file(STRINGS ${src} uses REGEX "LCAGENT_(ASSET_DIR|FIXTURE_DIR|BINARY)|run_lcagent[.]h")
+    if(uses)
+      set_source_files_properties(${src} TARGET_DIRECTORY test_${name} PROPERTIES COMPILE_DEFINITIONS
+          "LCAGENT_ASSET_DIR=\"${LCAGENT_ASSET_DIR}\";LCAGENT_FIXTURE_DIR=\"${LCAGENT_FIXTURE_DIR}\";LCAGENT_BINARY=\"$<TARGET_FILE:lcagent>\"")
+    endif()
+  endforeach()
+  set(env "EGL_PLATFORM=surfaceless;OMP_NUM_THREADS=1")
+  # The slow cases of this binary as a GoogleTest filter ("A.*:B.c"), from tests/slow_tests.cmake.
+  list(JOIN LCAGENT_SLOW_TESTS_${name} ":" slow)
+  if(LCAGENT_TEST_PER_CASE)
+    if(slow)
+      gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow}"
+          PROPERTIES ENVIRONMENT "${env}" LABELS fast)
+      gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow}"
+          PROPERTIES ENVIRONMENT "${env}" LABELS slow)
+    else()
+      gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${env}" LABELS fast)
+    endif()
+    return()
+  endif()
+  if(NOT slow STREQUAL "*")
+    add_test(NAME ${name}.fast COMMAND test_${name} --gtest_filter=-${slow})
+    set_tests_properties(${name}.fast PROPERTIES ENVIRONMENT "${env}" LABELS fast)
+  endif()
+  if(slow)
+    set(shards ${LCAGENT_TEST_SHARDS})
+    if(DEFINED LCAGENT_SLOW_SHARDS_${name})
+      set(shards ${LCAGENT_SLOW_SHARDS_${name}})
+    endif()
+    math(EXPR last "${shards} - 1")
+    foreach(i RANGE ${last})
+      set(t ${name}.slow.${i})
+      add_test(NAME ${t} COMMAND test_${name} --gtest_filter=${slow})
+      set_tests_properties(${t} PROPERTIES LABELS slow ENVIRONMENT
+          "${env};GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${i}")
+    endforeach()
+  endif()
 endfunction()
 
+set_source_files_properties(src/core/assets.cc PROPERTIES
+    COMPILE_DEFINITIONS LCAGENT_ASSET_DIR="${LCAGENT_ASSET_DIR}")
 lcagent_layer(core DEPS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 lcagent_layer(env DEPS lcagent_core mujoco::mujoco PkgConfig::EGL PkgConfig::GL Threads::Threads)
-lcagent_layer(io DEPS lcagent_core PkgConfig::FFMPEG PkgConfig::STB HDF5::HDF5 z)
+lcagent_layer(io DEPS lcagent_core PkgConfig::FFMPEG PkgConfig::STB HDF5::HDF5 OpenSSL::Crypto z)
 # nn: torch helpers shared by the model layers (safetensors <-> tensors, checked state-dict loading).
 lcagent_layer(nn TORCH DEPS lcagent_io)
 lcagent_layer(vlm TORCH DEPS lcagent_env lcagent_nn)
@@ -102,8 +152,8 @@ target_link_libraries(lcagent_sentencepiece PRIVATE PkgConfig::SENTENCEPIECE)
 set_target_properties(lcagent_sentencepiece PROPERTIES CXX_VISIBILITY_PRESET hidden)
 lcagent_layer(planner TORCH DEPS lcagent_nn PkgConfig::HTTPLIB ${CMAKE_DL_LIBS})
 add_dependencies(lcagent_planner lcagent_sentencepiece)
-target_compile_definitions(lcagent_planner PRIVATE
-    LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
+set_source_files_properties(src/planner/sentencepiece_tokenizer.cc TARGET_DIRECTORY lcagent_planner PROPERTIES
+    COMPILE_DEFINITIONS LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
 lcagent_layer(policy TORCH DEPS lcagent_core lcagent_nn)
 # The actors' batch-1 forward (policy_kernel.h): measured 50 us per call at -O3 against 75 us at -O2.
 set_source_files_properties(src/policy/policy_kernel.cc TARGET_DIRECTORY lcagent_policy PROPERTIES COMPILE_OPTIONS "-O3")
@@ -117,7 +167,6 @@ get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(lcagent ${cli_srcs})
 target_link_libraries(lcagent PRIVATE ${all_layers} CLI11::CLI11 spdlog::spdlog)
-target_compile_definitions(lcagent PRIVATE LCAGENT_ASSET_DIR="${LCAGENT_ASSET_DIR}")
 
 lcagent_tests(core lcagent_core)
 lcagent_tests(env lcagent_env lcagent_io)

@@ -57,10 +57,13 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double secon
       if (set_up) {
         std::mt19937_64 rng(DeriveSeed(seed, id));
         const int64_t p0 = env->total_physics_steps();
-        for (uint64_t episode = 0; Clock::now() < stop_at; ++episode) {
+        // Every env takes at least one step, however loaded the machine: a measurement of a
+        // positive budget is never empty (a renderer's first frame can outlast a short budget).
+        auto more = [&] { return n == 0 || Clock::now() < stop_at; };
+        for (uint64_t episode = 0; seconds > 0 && more(); ++episode) {
           env->Reset(DeriveSeed(seed, 1000 * uint64_t(id) + episode));
           if (renderer) renderer->Render(env->model(), env->data());
-          while (!env->done() && Clock::now() < stop_at) {
+          while (!env->done() && more()) {
             env->Step(RandomAction(env->config(), rng));
             if (renderer) renderer->Render(env->model(), env->data());
             ++n;

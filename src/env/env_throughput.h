@@ -17,7 +17,7 @@ struct EnvThroughput {
 };
 
 // Runs `threads` envs at once (copies of `prototype`'s model, config and task), each taking uniform
-// random actions in episodes seeded from `seed` and the thread, until `seconds` have passed; with
+// random actions in episodes seeded from `seed` and the thread, until `seconds` have passed (each env at least one step when `seconds` > 0); with
 // `render`, both of the default cameras are rendered at every reset and after every step (what the
 // VLM would see). Throws lcagent::Error when rendering is asked for and EGL is unavailable.
 EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed);

@@ -126,6 +126,15 @@ class H5File {
     return out;
   }
 
+  // Reads rows [first, first + count) of a dataset into `out`, which holds `capacity` elements
+  // (count x the row size); for callers that own the memory (a tensor). Throws as ReadRows.
+  template <typename T>
+  void ReadRowsInto(const std::string& name, std::int64_t first, std::int64_t count, T* out,
+                    std::size_t capacity) const {
+    CheckRowRange(name, Info(name).shape, first, count);
+    ReadRaw(name, H5TypeOf<T>::kType, first, count, out, capacity);
+  }
+
   // Element type and shape of dataset `name`; throws naming the dataset (and the ones that exist) if missing.
   H5DatasetInfo Info(const std::string& name) const;
   // Whether dataset `name` exists.

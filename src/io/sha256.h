@@ -1,4 +1,4 @@
-// SHA-256 of files and buffers (FIPS 180-4), to check user-supplied model files against known sums.
+// SHA-256 of files and buffers (OpenSSL EVP), to check user-supplied model files against known sums.
 #pragma once
 
 #include <cstddef>

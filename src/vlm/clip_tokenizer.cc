@@ -8,12 +8,17 @@
 #include <zlib.h>
 
 #include "core/error.h"
+#include "io/sha256.h"
 
 namespace lcagent::vlm {
 namespace {
 
 // Merges used by the reference: lines[1 : 49152 - 256 - 2 + 1].
 constexpr int kNumMerges = 49152 - 256 - 2;
+
+// SHA-256 of openai/CLIP's clip/bpe_simple_vocab_16e6.txt.gz: every OpenAI CLIP checkpoint was
+// trained with these ids, so any other merges file would silently give the weights wrong tokens.
+constexpr const char* kOpenAiMergesSha256 = "924691ac288e54409236115652ad4aa250f48203de50a9e4722a6ecd48d6804a";
 
 std::string ReadGzip(const std::string& path) {
   gzFile f = gzopen(path.c_str(), "rb");
@@ -302,6 +307,11 @@ ClipTokenizer ClipTokenizer::Load(const std::string& merges_gz_path) {
   if (rank != kNumMerges) {
     throw Error("CLIP tokenizer: merges file '" + merges_gz_path + "' has " + std::to_string(rank) + " merges, " +
                 std::to_string(kNumMerges) + " needed (not bpe_simple_vocab_16e6.txt.gz?)");
+  }
+  if (const std::string sum = Sha256File(merges_gz_path); sum != kOpenAiMergesSha256) {
+    throw Error("CLIP tokenizer: merges file '" + merges_gz_path + "' has SHA-256 " + sum +
+                ", not that of openai/CLIP's bpe_simple_vocab_16e6.txt.gz (" + kOpenAiMergesSha256 +
+                "): its token ids would not match CLIP weights; supply the original file");
   }
   t.vocab_.push_back("<|startoftext|>");
   t.vocab_.push_back("<|endoftext|>");

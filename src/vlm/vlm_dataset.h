@@ -2,6 +2,7 @@
 //
 // HDF5 layout (written by VlmDatasetWriter, e.g. by `lcagent vlm-data`):
 //   /images   uint8 [N, V, H, W, 3]  RGB views as rendered, chunked one sample per chunk, deflate
+//             (every dataset through io/hdf5_file.h: gzip and a Fletcher-32 checksum per chunk)
 //   /labels   uint8 [N, C]           1 where caption c is true of sample n (the annotator's output)
 //   /states   float32 [N, S]         optional: the simulator state each sample was rendered from
 //                                    (env/world_state.h StateVector: object and tool positions, held
@@ -70,6 +71,8 @@ class VlmDatasetWriter {
 
  private:
   struct Handles;
+  // Shape of one sample's views: [V, H, W, 3].
+  std::vector<int64_t> ImageRow() const;
   std::unique_ptr<Handles> h_;
   std::string path_;
   int64_t count_ = 0;

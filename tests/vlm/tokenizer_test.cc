@@ -4,6 +4,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 #include <nlohmann/json.hpp>
 
 #include "core/caption.h"
@@ -142,6 +143,28 @@ TEST_F(ClipTokenizerTest, BadMergesFilesAreClearErrors) {
     EXPECT_THAT(e.what(), HasSubstr("merges"));
   }
   std::remove(plain.c_str());
+}
+
+TEST_F(ClipTokenizerTest, AlteredMergesFileIsRefusedByItsSha256) {
+  // The fixture's text with its first two merges swapped: well-formed, right count, wrong ids.
+  gzFile in = gzopen((kTokDir + "/bpe_simple_vocab_16e6.txt.gz").c_str(), "rb");
+  ASSERT_NE(in, nullptr);
+  std::string text;
+  char buf[1 << 16];
+  for (int n; (n = gzread(in, buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  gzclose(in);
+  const std::size_t a = text.find('\n') + 1, b = text.find('\n', a) + 1, c = text.find('\n', b) + 1;
+  const std::string swapped = text.substr(0, a) + text.substr(b, c - b) + text.substr(a, b - a) + text.substr(c);
+  const std::string path = ::testing::TempDir() + "/altered_merges.txt";
+  std::ofstream(path, std::ios::binary) << swapped;  // zlib reads uncompressed files transparently
+  try {
+    ClipTokenizer::Load(path);
+    FAIL() << "an altered merges file was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("SHA-256"));
+    EXPECT_THAT(e.what(), HasSubstr(path));
+  }
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -1,0 +1,25 @@
+# The GoogleTest cases that are slow (seconds each: they train, render many frames or run the
+# lcagent binary), per test binary: LCAGENT_SLOW_TESTS_<layer> is a list of GoogleTest filter
+# patterns. CMakeLists.txt registers them as sharded CTest entries labelled `slow`; every other
+# case runs in the binary's one `fast` entry. Measured per case with
+# `ctest -DLCAGENT_TEST_PER_CASE=ON` timings (see README, "Tests").
+#
+# LCAGENT_SLOW_SHARDS_<layer> overrides LCAGENT_TEST_SHARDS for a binary whose slow cases are
+# many or uneven (more shards: ctest -j spreads them over the cores with less idle time at the end).
+
+# Collect & Infer runs that train, resume and compare curves.
+set(LCAGENT_SLOW_TESTS_agent "CollectInferTest.*" "ThreadCollector.*")
+set(LCAGENT_SLOW_SHARDS_agent 3)
+# Every CLI test runs the lcagent binary (libtorch start-up each time), several of them train.
+set(LCAGENT_SLOW_TESTS_cli "*")
+set(LCAGENT_SLOW_SHARDS_cli 4)
+# The plan command tests run the binary.
+set(LCAGENT_SLOW_TESTS_planner "PlanCommandTest.*")
+# VLM training to a threshold, the state loss, rendering a labelled set.
+set(LCAGENT_SLOW_TESTS_vlm "TrainerTest.LearnsSyntheticSquaresAboveThreshold"
+    "TrainerTest.StateLossLearnsTheStatesAndNeedsThem" "RenderDatasetTest.*")
+# BC learning to pick the named object.
+set(LCAGENT_SLOW_TESTS_policy "BcTrainerTest.LearnsToPickTheNamedObject")
+set(LCAGENT_SLOW_SHARDS_policy 1)
+# Sparseness estimates over thousands of random env steps.
+set(LCAGENT_SLOW_TESTS_env "SplittingTest.*" "SparsenessTest.*")
