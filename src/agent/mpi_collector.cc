@@ -217,13 +217,7 @@ MpiSession::~MpiSession() {
 std::vector<uint8_t> SerializeCollectRequest(const CollectRequest& q) {
   ByteWriter w;
   w.Put(kRequestMagic);
-  w.Put<int32_t>(static_cast<int32_t>(q.task.kind));
-  w.Put<int32_t>(static_cast<int32_t>(q.task.grasp));
-  w.Put<uint64_t>(q.task.steps.size());
-  for (const StackStep& s : q.task.steps) {
-    w.Put<int32_t>(static_cast<int32_t>(s.object));
-    w.Put<int32_t>(static_cast<int32_t>(s.support));
-  }
+  w.PutString(TaskText(q.task));  // the task travels as its text: ParseTask reads every kind
   w.PutBytes(reinterpret_cast<const uint8_t*>(q.goal.data()), q.goal.size() * sizeof(float));
   w.Put<double>(q.act.temperature);
   w.Put<double>(q.act.epsilon);
@@ -239,21 +233,11 @@ CollectRequest DeserializeCollectRequest(const uint8_t* bytes, size_t size) {
   ByteReader r(bytes, size, "collect request");
   if (r.Get<uint32_t>() != kRequestMagic) r.Fail("bad magic");
   CollectRequest q;
-  auto color = [&](int32_t v) {
-    if (v < 0 || v >= kNumColors) r.Fail("colour " + std::to_string(v));
-    return static_cast<Color>(v);
-  };
-  const int32_t kind = r.Get<int32_t>();
-  if (kind < 0 || kind > static_cast<int32_t>(TaskKind::kSequence)) r.Fail("task kind " + std::to_string(kind));
-  q.task.kind = static_cast<TaskKind>(kind);
-  q.task.grasp = color(r.Get<int32_t>());
-  const uint64_t steps = r.Get<uint64_t>();
-  if (steps > size) r.Fail(std::to_string(steps) + " task steps");
-  for (uint64_t i = 0; i < steps; ++i) {
-    StackStep s;
-    s.object = color(r.Get<int32_t>());
-    s.support = color(r.Get<int32_t>());
-    q.task.steps.push_back(s);
+  const std::string task = r.GetString();
+  try {
+    q.task = ParseTask(task);
+  } catch (const Error& e) {
+    r.Fail(std::string("the task: ") + e.what());
   }
   const auto [goal, goal_bytes] = r.GetBytes();
   if (goal_bytes % sizeof(float)) r.Fail("a goal of " + std::to_string(goal_bytes) + " bytes");

@@ -6,8 +6,6 @@
 #include "cli/commands.h"
 #include "cli/env_options.h"
 #include "core/progress.h"
-#include "core/error.h"
-#include "env/annotator.h"
 #include "env/sparseness.h"
 
 namespace lcagent::cli {
@@ -21,26 +19,15 @@ void RunSplitting(const Options& opt, const GlobalOptions& global) {
   cfg.env = opt.env.Config();
   cfg.threads = opt.threads;
   cfg.seed = opt.env.seed;
-  std::function<bool(const WorldState&)> level1;
-  std::string level1_text;
-  if (cfg.task.kind == TaskKind::kTripleStack) {
-    level1 = AnyOnTop;
-    level1_text = "some object on top of another";
-  } else if (!cfg.task.steps.empty()) {
-    const Color first = cfg.task.steps[0].object;
-    level1 = [first](const WorldState& s) { return IsGrasping(s, first); };
-    level1_text = CaptionText(GraspingCaption(first));
-  } else {
-    throw Error("--method split needs a stacking task; measure grasp tasks with --method direct");
-  }
+  const SplittingLevel level1 = SplittingLevelFor(cfg.task);
   SplittingConfig split;
   split.episodes = opt.episodes;
   split.continuations = opt.continuations;
   ProgressLine progress("sparseness (split)");
   cfg.progress = [&](int64_t steps, int64_t) { progress.Update(std::to_string(steps) + " steps"); };
-  const SplittingResult r = EstimateSparsenessBySplitting(cfg, split, level1);
+  const SplittingResult r = EstimateSparsenessBySplitting(cfg, split, level1.holds);
   progress.Finish("done in " + Sci(r.seconds) + " s");
-  nlohmann::json j = {{"task", TaskText(cfg.task)}, {"method", "split"}, {"level1", level1_text},
+  nlohmann::json j = {{"task", TaskText(cfg.task)}, {"method", "split"}, {"level1", level1.text},
                       {"episodes", r.episodes}, {"level1_hits", r.level1_hits},
                       {"continuations", r.continuations}, {"continuation_successes", r.continuation_successes},
                       {"p_level1", r.p_level1}, {"p_success_given_level1", r.p_success_given_level1},
@@ -51,7 +38,7 @@ void RunSplitting(const Options& opt, const GlobalOptions& global) {
                       {"total_steps", r.total_steps}, {"seed", cfg.seed}, {"horizon", cfg.env.horizon},
                       {"workspace_half", cfg.env.workspace_half}, {"seconds", r.seconds}};
   std::ostringstream human;
-  human << "task: " << TaskText(cfg.task) << " (two-level splitting, level 1: " << level1_text << ")\n"
+  human << "task: " << TaskText(cfg.task) << " (two-level splitting, level 1: " << level1.text << ")\n"
         << "level 1 reached in " << r.level1_hits << " of " << r.episodes << " random episodes; "
         << r.continuation_successes << " successes in " << r.continuations << " continuations; "
         << r.total_steps << " env steps spent\n";

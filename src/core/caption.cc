@@ -4,6 +4,46 @@
 #include "core/text.h"
 
 namespace lcagent {
+namespace {
+
+constexpr bool RowsInEnumOrder() {
+  for (size_t k = 0; k < kCaptionKinds.size(); ++k) {
+    if (static_cast<size_t>(kCaptionKinds[k].kind) != k) return false;
+  }
+  return true;
+}
+static_assert(RowsInEnumOrder(), "kCaptionKinds rows must be in CaptionKind order");
+
+constexpr bool AritiesFitCaption() {
+  for (const CaptionKindSpec& spec : kCaptionKinds) {
+    if (spec.arity < 1 || spec.arity > 2) return false;
+  }
+  return true;
+}
+static_assert(AritiesFitCaption(), "a Caption names one or two objects");
+
+// The colours a caption names, in its wording's placeholder order.
+std::array<Color, 2> Arguments(const Caption& c) { return {c.object, c.support}; }
+
+Caption Make(CaptionKind kind, const std::array<Color, 2>& args) {
+  return Caption{kind, args[0], CaptionKindOf(kind).arity < 2 ? args[0] : args[1]};
+}
+
+// A kind's wording with "{0}" and "{1}" replaced by `names`.
+std::string Fill(const CaptionKindSpec& spec, const std::array<std::string_view, 2>& names) {
+  std::string out;
+  for (const char* p = spec.wording; *p; ++p) {
+    if (p[0] == '{' && p[1] && p[2] == '}') {
+      out += names[p[1] - '0'];
+      p += 2;
+    } else {
+      out += *p;
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 Caption GraspingCaption(Color object) { return Caption{CaptionKind::kGrasping, object, object}; }
 
@@ -19,27 +59,37 @@ const std::array<Caption, kNumCaptions>& AllCaptions() {
   static const std::array<Caption, kNumCaptions> all = [] {
     std::array<Caption, kNumCaptions> a{};
     int i = 0;
-    for (Color c : kAllColors) a[i++] = GraspingCaption(c);
-    for (Color x : kAllColors)
-      for (Color y : kAllColors)
-        if (x != y) a[i++] = OnTopCaption(x, y);
+    for (const CaptionKindSpec& spec : kCaptionKinds) {
+      // Ordered choices of `arity` distinct colours, in colour order (the first varies slowest).
+      for (Color x : kAllColors) {
+        if (spec.arity == 1) {
+          a[i++] = Make(spec.kind, {x, x});
+          continue;
+        }
+        for (Color y : kAllColors)
+          if (x != y) a[i++] = Make(spec.kind, {x, y});
+      }
+    }
     return a;
   }();
   return all;
 }
 
 int CaptionIndex(const Caption& c) {
-  if (c.kind == CaptionKind::kGrasping) return ColorIndex(c.object);
-  const int x = ColorIndex(c.object), y = ColorIndex(c.support);
-  return 3 + 2 * x + (y > x ? y - 1 : y);
+  const int arity = CaptionKindOf(c.kind).arity;
+  const std::array<Color, 2> args = Arguments(c);
+  // Rank of the ordered colour choice: each colour counts the unused colours below it.
+  int rank = 0;
+  for (int p = 0; p < arity; ++p) {
+    int below = ColorIndex(args[p]);
+    for (int q = 0; q < p; ++q) below -= ColorIndex(args[q]) < ColorIndex(args[p]);
+    rank = rank * (kNumColors - p) + below;
+  }
+  return FirstCaptionOf(c.kind) + rank;
 }
 
 std::string CaptionText(const Caption& c) {
-  if (c.kind == CaptionKind::kGrasping) {
-    return "The robot is grasping the " + std::string(ColorName(c.object)) + " object";
-  }
-  return "The " + std::string(ColorName(c.object)) + " object is on top of the " +
-         std::string(ColorName(c.support)) + " object";
+  return Fill(CaptionKindOf(c.kind), {ColorName(c.object), ColorName(c.support)});
 }
 
 std::optional<Caption> TryParseCaption(std::string_view text) {
@@ -54,9 +104,12 @@ std::optional<Caption> TryParseCaption(std::string_view text) {
 
 Caption ParseCaption(std::string_view text) {
   if (auto c = TryParseCaption(text)) return *c;
-  throw Error("not a caption: '" + std::string(text) +
-              "'; captions read 'The robot is grasping the X object' or "
-              "'The X object is on top of the Y object' with X, Y among red, green, blue");
+  std::string forms;
+  for (const CaptionKindSpec& spec : kCaptionKinds) {
+    forms += std::string(forms.empty() ? "'" : " or '") + Fill(spec, {"X", "Y"}) + "'";
+  }
+  throw Error("not a caption: '" + std::string(text) + "'; captions read " + forms +
+              " with X, Y among red, green, blue");
 }
 
 }  // namespace lcagent

@@ -6,28 +6,23 @@
 #include <string>
 #include <string_view>
 
+#include "core/caption_kind.h"
 #include "core/color.h"
 
 namespace lcagent {
-
-// What a caption asserts.
-enum class CaptionKind { kGrasping, kOnTop };
 
 // One caption: "The robot is grasping the <object> object" or
 // "The <object> object is on top of the <support> object".
 struct Caption {
   CaptionKind kind = CaptionKind::kGrasping;
   Color object = Color::kRed;   // grasped object, or the upper object
-  Color support = Color::kRed;  // lower object (kOnTop only; equals object for kGrasping)
+  Color support = Color::kRed;  // lower object (kinds of arity 2 only; equals object for kGrasping)
 
   bool operator==(const Caption& o) const {
-    return kind == o.kind && object == o.object && (kind == CaptionKind::kGrasping || support == o.support);
+    return kind == o.kind && object == o.object && (CaptionKindOf(kind).arity < 2 || support == o.support);
   }
   bool operator!=(const Caption& o) const { return !(*this == o); }
 };
-
-// Number of captions in the vocabulary: 3 grasping + 6 ordered on-top pairs.
-inline constexpr int kNumCaptions = 9;
 
 // Builds "The robot is grasping the X object".
 Caption GraspingCaption(Color object);
@@ -35,7 +30,8 @@ Caption GraspingCaption(Color object);
 // Builds "The X object is on top of the Y object"; throws lcagent::Error when X == Y.
 Caption OnTopCaption(Color object, Color support);
 
-// The caption vocabulary in a fixed order (index table):
+// The caption vocabulary in a fixed order: kinds in kCaptionKinds order, each kind's captions over
+// its ordered colour choices in colour order (index table):
 //   0 grasping red, 1 grasping green, 2 grasping blue,
 //   3 red on green, 4 red on blue, 5 green on red, 6 green on blue, 7 blue on red, 8 blue on green.
 const std::array<Caption, kNumCaptions>& AllCaptions();

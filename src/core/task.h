@@ -10,7 +10,7 @@
 
 namespace lcagent {
 
-// Which family a task belongs to.
+// Which family a task belongs to; each kind has a row in core/task_kind.h and env/kind_table.h.
 enum class TaskKind {
   kGrasp,        // "Grasp the X object"
   kStack,        // "Stack the X object on the Y object"
@@ -62,5 +62,16 @@ Task ParseTask(std::string_view text);
 
 // The captions that are true once the task is solved (the goal state), in task order.
 std::vector<Caption> GoalCaptions(const Task& task);
+
+// The paper's decomposition of a task into sub-goal captions (the template planner's plan):
+//   grasp X            -> [grasping X]
+//   stack X on Y       -> [grasping X, X on top of Y]
+//   compositions       -> the concatenation of each step's decomposition, in order
+//   stack all three    -> the canonical tower blue (bottom), red, green (top):
+//                         [grasping red, red on blue, grasping green, green on red]
+//                         (the same as "Stack the red object on the blue object and then the
+//                         green object on the red object", the paper's composition example)
+// Validates the task first (ValidateTask).
+std::vector<Caption> DecomposeTask(const Task& task);
 
 }  // namespace lcagent

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "env/kind_table.h"
+
 namespace lcagent {
 
 bool IsOnTop(const WorldState& s, Color object, Color support, const OnTopRule& rule) {
@@ -17,8 +19,7 @@ bool IsOnTop(const WorldState& s, Color object, Color support, const OnTopRule& 
 bool IsGrasping(const WorldState& s, Color object) { return s.held == ColorIndex(object); }
 
 bool CaptionHolds(const WorldState& s, const Caption& c, const OnTopRule& rule) {
-  return c.kind == CaptionKind::kGrasping ? IsGrasping(s, c.object)
-                                          : IsOnTop(s, c.object, c.support, rule);
+  return CaptionKindEnvOf(c.kind).holds(s, c, rule);
 }
 
 std::vector<Caption> TrueCaptions(const WorldState& s, const OnTopRule& rule) {
@@ -35,22 +36,7 @@ std::array<bool, kNumCaptions> CaptionLabels(const WorldState& s, const OnTopRul
 }
 
 bool TaskSolved(const Task& task, const WorldState& s, const OnTopRule& rule) {
-  switch (task.kind) {
-    case TaskKind::kGrasp: return IsGrasping(s, task.grasp);
-    case TaskKind::kStack:
-    case TaskKind::kSequence:
-      for (const StackStep& step : task.steps)
-        if (!IsOnTop(s, step.object, step.support, rule)) return false;
-      return true;
-    case TaskKind::kTripleStack:
-      for (Color a : kAllColors)
-        for (Color b : kAllColors)
-          for (Color c : kAllColors)
-            if (a != b && b != c && a != c && IsOnTop(s, a, b, rule) && IsOnTop(s, b, c, rule))
-              return true;
-      return false;
-  }
-  return false;
+  return TaskKindEnvOf(task.kind).solved(task, s, rule);
 }
 
 }  // namespace lcagent

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include "env/kind_table.h"
 
 namespace lcagent {
 namespace {
@@ -92,6 +93,12 @@ bool AnyOnTop(const WorldState& s) {
     for (Color b : kAllColors)
       if (IsOnTop(s, a, b)) return true;
   return false;
+}
+
+SplittingLevel SplittingLevelFor(const Task& task) {
+  if (std::optional<SplittingLevel> level = TaskKindEnvOf(task.kind).splitting_level(task)) return *level;
+  throw Error("sparseness by splitting needs a task with a level 1 (a stacking task), not '" + TaskText(task) +
+              "'; measure grasp tasks directly (--method direct)");
 }
 
 SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, const SplittingConfig& split,

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "core/stats.h"
 #include "core/task.h"
@@ -72,6 +73,16 @@ SplittingResult EstimateSparsenessBySplitting(const SparsenessConfig& config, co
 
 // Level 1 for Triple Stack: some object rests on top of another.
 bool AnyOnTop(const WorldState& s);
+
+// The level 1 of the splitting estimate for one task: a state every success passes through.
+struct SplittingLevel {
+  std::function<bool(const WorldState&)> holds;  // true once an episode has reached the level
+  std::string text;                              // what it is, for reports ("some object on top of another")
+};
+
+// The task's level 1, from its kind's row in env/kind_table.h; throws lcagent::Error naming the
+// task when its kind has none (a grasp is measured directly).
+SplittingLevel SplittingLevelFor(const Task& task);
 
 // Samples a uniform random action of the workspace.
 template <class Rng>

@@ -1,10 +1,10 @@
 #include "planner/plan_parser.h"
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 
 #include "core/text.h"
+#include "core/vocabulary.h"
 
 namespace lcagent {
 namespace {
@@ -13,7 +13,7 @@ namespace {
 struct Word {
   std::string orig;   // original spelling
   std::string lower;  // ASCII lower case
-  std::string norm;   // canonical token (synonyms folded: "cube" -> "object", "onto" -> "on")
+  std::string norm;   // canonical token (core/vocabulary.h: "cube" -> "object", "onto" -> "on")
 };
 
 // A run of words between two breaks (newline, list punctuation, brackets, quotes).
@@ -24,46 +24,9 @@ struct Segment {
 
 bool IsAlnum(unsigned char ch) { return std::isalnum(ch) != 0; }
 
-// Folds synonyms onto the tokens the caption patterns use.
-std::string Normalize(const std::string& w) {
-  static const std::vector<std::pair<std::vector<const char*>, const char*>> kMap = {
-      {{"object", "objects", "block", "blocks", "cube", "cubes", "box", "boxes", "brick", "one",
-        "item", "piece"},
-       "object"},
-      {{"on", "onto", "atop", "upon"}, "on"},
-      {{"grasping", "grasp", "grasps", "grasped", "holding", "hold", "holds", "held", "grabbing",
-        "grab", "grabs", "grabbed", "gripping", "grip", "grips", "gripped", "picking", "pick",
-        "picks", "picked", "lifting", "lift", "lifts", "lifted"},
-       "grasping"},
-      {{"robot", "robots", "robot's", "arm", "gripper"}, "robot"},
-      {{"is", "was", "has", "are", "be", "been", "now", "currently", "will", "should"}, "is"},
-      {{"stack", "stacks", "stacked", "stacking", "place", "places", "placed", "placing", "put",
-        "puts", "putting", "set", "move", "moved", "lay", "laid", "sitting", "sits", "resting",
-        "rests", "lying", "lies", "standing", "stands", "positioned", "located"},
-       "put"},
-      {{"the", "a", "an"}, "the"},
-  };
-  for (const auto& [words, canon] : kMap) {
-    for (const char* s : words) {
-      if (w == s) return canon;
-    }
-  }
-  return w;
-}
-
-bool IsColorWord(const std::string& norm) {
-  return norm == "red" || norm == "green" || norm == "blue";
-}
-
-Color ColorOf(const std::string& norm) { return ParseColor(norm); }
-
 bool IsNegation(const std::string& lower) {
-  static const std::array<const char*, 9> kNeg = {"not",    "no",      "never", "without", "cannot",
-                                                  "avoid",  "except",  "unless", "nor"};
-  for (const char* n : kNeg) {
-    if (lower == n) return true;
-  }
-  return lower.size() > 3 && lower.compare(lower.size() - 3, 3, "n't") == 0;
+  return HasWordRole(lower, WordRole::kNegation) ||
+         (lower.size() > 3 && lower.compare(lower.size() - 3, 3, "n't") == 0);
 }
 
 // Splits text into segments. Breaks: newlines, ASCII punctuation other than a hyphen or
@@ -76,7 +39,7 @@ std::vector<Segment> Segments(std::string_view text) {
     Word w;
     w.orig = cur;
     w.lower = ToLower(cur);
-    w.norm = Normalize(w.lower);
+    w.norm = FoldWord(w.lower, kPlanReader);
     segs.back().words.push_back(std::move(w));
     cur.clear();
   };
@@ -140,18 +103,21 @@ class Matcher {
     for (int k = 0; k < 2; ++k) Opt(i, "is");
   }
   std::optional<Color> ColorAt(size_t* i) const {
-    if (*i < w_.size() && IsColorWord(w_[*i].norm)) return ColorOf(w_[(*i)++].norm);
-    return std::nullopt;
+    if (*i >= w_.size()) return std::nullopt;
+    const std::optional<Color> c = ColorWord(w_[*i].norm);
+    if (c) ++*i;
+    return c;
   }
 
-  // [the] robot [is] grasping [up] [the] C [object]   |   grasping [up] [the] C [object]
+  // [the] robot [is] grasp [up] [the] C [object]   |   grasp [up] [the] C [object]
+  // (the words as folded: "grasping", "holds", "picked" read "grasp")
   std::optional<Caption> Grasping(size_t i, size_t* end) const {
     Opt(&i, "the");
     if (Is(i, "robot")) {
       ++i;
       OptCopula(&i);
     }
-    if (!Is(i, "grasping")) return std::nullopt;
+    if (!Is(i, "grasp")) return std::nullopt;
     ++i;
     Opt(&i, "up");
     Opt(&i, "the");
@@ -162,10 +128,10 @@ class Matcher {
     return GraspingCaption(*c);
   }
 
-  // [put] [the] C [object] [is] [put] on [the] [top] [of] [the] C' [object]
+  // [stack] [the] C [object] [is] [stack] on [the] [top] [of] [the] C' [object]
   std::optional<Caption> OnTop(size_t i, std::optional<Color> last_object, size_t* end,
                                std::string* problem) const {
-    Opt(&i, "put");
+    Opt(&i, "stack");
     Opt(&i, "the");
     std::optional<Color> x = ColorAt(&i);
     if (!x && last_object && i < w_.size() && w_[i].lower == "it") {
@@ -175,7 +141,7 @@ class Matcher {
     if (!x) return std::nullopt;
     Opt(&i, "object");
     OptCopula(&i);
-    Opt(&i, "put");
+    Opt(&i, "stack");
     if (!Is(i, "on")) return std::nullopt;
     ++i;
     Opt(&i, "the");
@@ -208,21 +174,13 @@ std::string JoinOrig(const std::vector<Word>& w, size_t b, size_t e) {
 }  // namespace
 
 bool IsPlanFillerWord(std::string_view lower_word) {
-  static const std::array<const char*, 27> kFiller = {
-      "and",   "then",      "first",    "firstly",  "second",   "secondly", "third",
-      "thirdly", "fourth",  "next",     "finally",  "lastly",   "after",    "afterwards",
-      "that",  "step",      "steps",    "subgoal",  "subgoals", "sub-goal", "sub-goals",
-      "goal",  "goals",     "the",      "ii",       "iii",      "iv"};
   if (lower_word.empty()) return true;
   if (lower_word.size() == 1 && std::isalpha(static_cast<unsigned char>(lower_word[0]))) return true;
   if (std::all_of(lower_word.begin(), lower_word.end(),
                   [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; })) {
     return true;
   }
-  for (const char* f : kFiller) {
-    if (lower_word == f) return true;
-  }
-  return false;
+  return HasWordRole(lower_word, WordRole::kListFiller);
 }
 
 std::vector<Caption> ParsedPlan::Subgoals() const {

@@ -5,6 +5,8 @@
 
 #include "core/error.h"
 #include "core/text.h"
+#include "core/vocabulary.h"
+#include "core/word_cursor.h"
 #include "planner/plan_parser.h"
 
 namespace lcagent {
@@ -16,41 +18,12 @@ constexpr const char* kUnderstands =
     "'block'/'cube' for 'object'), 'Stack all three objects', and compositions of stacking steps "
     "joined by 'and then'; for free-form instructions use --planner t5 or --planner http";
 
-// Colour words that are not objects of the scene: named as unknown colours, not unknown words.
-bool IsOtherColourWord(const std::string& w) {
-  static const char* kOther[] = {"yellow", "purple", "orange", "black", "white", "pink", "brown",
-                                 "grey",   "gray",   "cyan",   "magenta", "violet", "gold", "silver"};
-  for (const char* o : kOther) {
-    if (w == o) return true;
-  }
-  return false;
-}
-
-// Folds the paraphrases onto the canonical words of the grammar.
-std::string Canon(const std::string& w) {
-  static const std::vector<std::pair<std::vector<const char*>, const char*>> kMap = {
-      {{"object", "block", "cube", "box", "brick", "one", "piece"}, "object"},
-      {{"objects", "blocks", "cubes", "boxes", "bricks", "ones", "pieces"}, "objects"},
-      {{"stack", "put", "place", "set", "move", "lay", "position"}, "stack"},
-      {{"grasp", "grab", "grip", "hold", "take", "lift", "pick", "seize"}, "grasp"},
-      {{"on", "onto", "atop", "upon"}, "on"},
-      {{"the", "a", "an"}, "the"},
-      {{"build", "make", "form", "create"}, "build"},
-  };
-  for (const auto& [words, canon] : kMap) {
-    for (const char* s : words) {
-      if (w == s) return canon;
-    }
-  }
-  return w;
-}
-
 // Lower-cased words with sentence punctuation turned into "," (a step separator).
 std::vector<std::string> Tokens(std::string_view text) {
   std::vector<std::string> out;
   std::string cur;
   auto end = [&] {
-    if (!cur.empty()) out.push_back(Canon(ToLower(cur)));
+    if (!cur.empty()) out.emplace_back(FoldWord(ToLower(cur), kInstructionReader));
     cur.clear();
   };
   for (size_t i = 0; i < text.size(); ++i) {
@@ -68,13 +41,16 @@ std::vector<std::string> Tokens(std::string_view text) {
     }
   }
   end();
-  while (!out.empty() && out.back() == ",") out.pop_back();  // final punctuation
+  // Final punctuation and a trailing "please" say nothing.
+  while (!out.empty() && (out.back() == "," || out.back() == "please")) out.pop_back();
   return out;
 }
 
-class Grammar {
+class Grammar : WordCursor {
  public:
-  Grammar(std::string_view text) : text_(text), w_(Tokens(text)) {}
+  Grammar(std::string_view text)
+      : WordCursor(Tokens(text), "template planner: cannot plan '" + std::string(text) + "': ",
+                   std::string("; ") + kUnderstands) {}
 
   Task Parse() {
     SkipPoliteness();
@@ -85,7 +61,7 @@ class Grammar {
       if (Done()) return GraspTask(x);
       // "pick up the red block and put it on the blue block"
       if (Peek("and") || Peek(",")) {
-        const size_t save = i_;
+        const size_t save = Position();
         while (Accept(",") || Accept("and") || Accept("then")) {
         }
         if (Accept("stack")) {
@@ -94,7 +70,7 @@ class Grammar {
           steps.push_back({x, y});
           return Steps(std::move(steps));
         }
-        i_ = save;
+        Rewind(save);
       }
       Fail("a grasp is a task of its own: nothing may follow 'grasp the " +
            std::string(ColorName(x)) + " object' (unexpected " + Where() + ")");
@@ -110,8 +86,8 @@ class Grammar {
       return Finish(TripleStackTask());
     }
     if (!Accept("stack")) {
-      if (!Done() && w_[i_] != ",") {
-        Fail("unknown command '" + w_[i_] + "' (commands: grasp, stack, put, place, pick up)");
+      if (!Done() && Current() != ",") {
+        Fail("unknown command '" + Current() + "' (commands: grasp, stack, put, place, pick up)");
       }
       Fail("expected a command such as 'stack' or 'grasp'");
     }
@@ -167,37 +143,34 @@ class Grammar {
   // "all three objects", "all the objects", "all objects", "the three objects", "all three";
   // with `required`, failure is an error, otherwise it rewinds and returns false.
   bool AllThree(bool required) {
-    const size_t save = i_;
+    const size_t save = Position();
     const bool all = Accept("all");
     Accept("the");
-    const std::string count = Done() ? "" : w_[i_];
     const bool three = Accept("three") || Accept("3");
-    if (!three && !Done() && (w_[i_] == "two" || w_[i_] == "four" || w_[i_] == "five" ||
-                              w_[i_] == "2" || w_[i_] == "4" || w_[i_] == "5")) {
-      Fail("there are three objects (red, green and blue), not " + w_[i_]);
+    if (!three && !Done() && HasWordRole(Current(), WordRole::kWrongCount)) {
+      Fail("there are three objects (red, green and blue), not " + Current());
     }
     const bool objects = Accept("objects");
     if ((all && (three || objects)) || (three && objects)) return true;
     if (required) Fail("expected 'all three objects' " + Where());
-    i_ = save;
+    Rewind(save);
     return false;
   }
 
   // "on", "on top of", "onto", "on the top of".
   void On() {
     if (!Accept("on")) {
-      if (Peek("under") || Peek("below") || Peek("beneath") || Peek("beside") || Peek("next") ||
-          Peek("near") || Peek("behind")) {
-        Fail("only stacking on top is supported, not '" + w_[i_] + "'");
+      if (!Done() && HasWordRole(Current(), WordRole::kOtherRelation)) {
+        Fail("only stacking on top is supported, not '" + Current() + "'");
       }
       Fail("expected 'on' " + Where());
     }
-    const size_t save = i_;
+    const size_t save = Position();
     Accept("the");
     if (Accept("top")) {
       Expect("of");
     } else {
-      i_ = save;
+      Rewind(save);
     }
   }
 
@@ -206,61 +179,26 @@ class Grammar {
     if (self && (Accept("itself") || Accept("it"))) return *self;
     Accept("the");
     if (Done()) Fail("expected an object such as 'the red object' at the end");
-    const std::string word = w_[i_];
-    if (word == "red" || word == "green" || word == "blue") {
-      ++i_;
+    const std::string word = Current();
+    if (const std::optional<Color> c = ColorWord(word)) {
+      Accept(word);
       Accept("object");
-      return ParseColor(word);
+      return *c;
     }
-    if (IsOtherColourWord(word) || (i_ + 1 < w_.size() && w_[i_ + 1] == "object")) {
+    if (HasWordRole(word, WordRole::kOtherColour) || Peek("object", 1)) {
       Fail("unknown colour '" + word + "' (the objects are red, green and blue)");
     }
     Fail("expected an object such as 'the red object' " + Where());
   }
 
   void SkipPoliteness() {
-    static const char* kPolite[] = {"please", "can", "could", "would", "will", "you", "kindly",
-                                    "robot", "now", ","};
-    bool again = true;
-    while (again && !Done()) {
-      again = false;
-      for (const char* p : kPolite) {
-        if (w_[i_] == p) {
-          ++i_;
-          again = true;
-          break;
-        }
-      }
-    }
-    while (!w_.empty() && (w_.back() == "please" || w_.back() == ",")) w_.pop_back();
+    while (!Done() && HasWordRole(Current(), WordRole::kPolite)) Accept(Current());
   }
 
   Task Finish(Task t) {
     if (!Done()) Fail("unexpected words " + Where());
     return t;
   }
-
-  bool Done() const { return i_ >= w_.size(); }
-  bool Peek(const char* w) const { return !Done() && w_[i_] == w; }
-  bool Accept(const char* w) {
-    if (!Peek(w)) return false;
-    ++i_;
-    return true;
-  }
-  void Expect(const char* w) {
-    if (!Accept(w)) Fail("expected '" + std::string(w) + "' " + Where());
-  }
-  std::string Where() const {
-    return Done() ? std::string("at the end") : "before '" + w_[i_] + "'";
-  }
-  [[noreturn]] void Fail(const std::string& why) const {
-    throw Error("template planner: cannot plan '" + std::string(text_) + "': " + why + "; " +
-                kUnderstands);
-  }
-
-  std::string_view text_;
-  std::vector<std::string> w_;
-  size_t i_ = 0;
 };
 
 }  // namespace
@@ -268,25 +206,6 @@ class Grammar {
 Task UnderstandInstruction(std::string_view instruction) {
   CheckInstruction(instruction);
   return Grammar(instruction).Parse();
-}
-
-std::vector<Caption> DecomposeTask(const Task& task) {
-  switch (task.kind) {
-    case TaskKind::kGrasp: return {GraspingCaption(task.grasp)};
-    case TaskKind::kTripleStack:
-      return DecomposeTask(SequenceTask({{Color::kRed, Color::kBlue}, {Color::kGreen, Color::kRed}}));
-    case TaskKind::kStack:
-    case TaskKind::kSequence: {
-      ValidateTask(task);
-      std::vector<Caption> out;
-      for (const StackStep& s : task.steps) {
-        out.push_back(GraspingCaption(s.object));
-        out.push_back(OnTopCaption(s.object, s.support));
-      }
-      return out;
-    }
-  }
-  throw Error("DecomposeTask: unknown task kind");
 }
 
 PlanResult TemplatePlanner::Plan(const std::string& instruction) {

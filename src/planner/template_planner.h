@@ -19,17 +19,8 @@ namespace lcagent {
 // naming the problem (unknown colour, object on itself, contradictory orders, unknown words).
 Task UnderstandInstruction(std::string_view instruction);
 
-// The paper's decomposition of a task into sub-goal captions:
-//   grasp X            -> [grasping X]
-//   stack X on Y       -> [grasping X, X on top of Y]
-//   compositions       -> the concatenation of each step's decomposition, in order
-//   stack all three    -> the canonical tower blue (bottom), red, green (top):
-//                         [grasping red, red on blue, grasping green, green on red]
-//                         (the same as "Stack the red object on the blue object and then the
-//                         green object on the red object", the paper's composition example)
-std::vector<Caption> DecomposeTask(const Task& task);
-
-// Backend "template": UnderstandInstruction + DecomposeTask; model "builtin".
+// Backend "template": UnderstandInstruction + DecomposeTask (core/task.h: the paper's
+// decompositions, one per row of the task-kind table); model "builtin".
 class TemplatePlanner : public Planner {
  public:
   // Plans with the grammar above; raw_text is the list as FormatPlanText writes it.
