@@ -25,33 +25,25 @@ TEST(VocabularyTest, TheTaskReaderFoldsNothing) {
   EXPECT_EQ(FoldWord("cube", kTaskReader), "cube");
 }
 
-TEST(VocabularyTest, InstructionsKeepPluralsAndBaseVerbs) {
-  EXPECT_EQ(FoldWord("cube", kInstructionReader), "object");
-  EXPECT_EQ(FoldWord("one", kInstructionReader), "object");
-  EXPECT_EQ(FoldWord("blocks", kInstructionReader), "objects");
-  EXPECT_EQ(FoldWord("pieces", kInstructionReader), "objects");
-  EXPECT_EQ(FoldWord("item", kInstructionReader), "item");
-  EXPECT_EQ(FoldWord("position", kInstructionReader), "stack");
-  EXPECT_EQ(FoldWord("take", kInstructionReader), "grasp");
-  EXPECT_EQ(FoldWord("lift", kInstructionReader), "grasp");
-  EXPECT_EQ(FoldWord("grasping", kInstructionReader), "grasping");
-  EXPECT_EQ(FoldWord("create", kInstructionReader), "build");
-  EXPECT_EQ(FoldWord("robot", kInstructionReader), "robot");
-  EXPECT_EQ(FoldWord("now", kInstructionReader), "now");
-}
-
-TEST(VocabularyTest, PlanListsFoldNumberInflectionsAndCopulas) {
-  EXPECT_EQ(FoldWord("blocks", kPlanReader), "object");
-  EXPECT_EQ(FoldWord("item", kPlanReader), "object");
-  EXPECT_EQ(FoldWord("bricks", kPlanReader), "bricks");
-  EXPECT_EQ(FoldWord("placed", kPlanReader), "stack");
-  EXPECT_EQ(FoldWord("position", kPlanReader), "position");
-  EXPECT_EQ(FoldWord("holding", kPlanReader), "grasp");
-  EXPECT_EQ(FoldWord("take", kPlanReader), "take");
-  EXPECT_EQ(FoldWord("gripper", kPlanReader), "robot");
-  EXPECT_EQ(FoldWord("currently", kPlanReader), "is");
-  EXPECT_EQ(FoldWord("onto", kPlanReader), "on");
-  EXPECT_EQ(FoldWord("build", kPlanReader), "build");
+TEST(VocabularyTest, EachReaderFoldsItsOwnSynonyms) {
+  struct Row {
+    const char* word;
+    const char* instruction;  // as the template planner folds it
+    const char* plan;         // as the plan parser folds it
+  };
+  // Instructions keep plurals apart and read base verbs; lists fold number, inflections, copulas.
+  const Row rows[] = {
+      {"cube", "object", "object"},      {"one", "object", "object"},      {"blocks", "objects", "object"},
+      {"pieces", "objects", "pieces"},   {"bricks", "objects", "bricks"},  {"item", "item", "object"},
+      {"position", "stack", "position"}, {"placed", "placed", "stack"},    {"take", "grasp", "take"},
+      {"lift", "grasp", "grasp"},        {"holding", "holding", "grasp"},  {"create", "build", "create"},
+      {"robot", "robot", "robot"},       {"gripper", "gripper", "robot"},  {"now", "now", "is"},
+      {"currently", "currently", "is"},  {"onto", "on", "on"},             {"an", "the", "the"},
+  };
+  for (const Row& r : rows) {
+    EXPECT_EQ(FoldWord(r.word, kInstructionReader), r.instruction) << r.word;
+    EXPECT_EQ(FoldWord(r.word, kPlanReader), r.plan) << r.word;
+  }
 }
 
 TEST(VocabularyTest, ColoursAndRoles) {

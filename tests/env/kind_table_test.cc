@@ -12,13 +12,13 @@ namespace {
 
 constexpr Color R = Color::kRed, G = Color::kGreen, B = Color::kBlue;
 
-// Three cubes on the basket floor, apart.
+// Three cubes on the basket floor in a row 10 cm apart, nothing held.
 WorldState Apart() {
   WorldState s;
-  s.object(R).pos = {-0.1, 0, 0.025};
-  s.object(G).pos = {0, 0, 0.025};
-  s.object(B).pos = {0.1, 0, 0.025};
-  for (auto& o : s.objects) o.touches_basket = true;
+  for (Color c : kAllColors) {
+    s.object(c).pos = {0.1 * (ColorIndex(c) - 1), 0, 0.025};
+    s.object(c).touches_basket = true;
+  }
   return s;
 }
 
