@@ -205,7 +205,17 @@ class Grammar : WordCursor {
 
 Task UnderstandInstruction(std::string_view instruction) {
   CheckInstruction(instruction);
-  return Grammar(instruction).Parse();
+  try {
+    return Grammar(instruction).Parse();
+  } catch (const Error&) {
+    // A kind of the task-kind table that the paraphrase grammar does not know yet still plans in
+    // its exact text form; otherwise the grammar's error, which names what it understands.
+    try {
+      return ParseTask(instruction);
+    } catch (const Error&) {
+    }
+    throw;
+  }
 }
 
 PlanResult TemplatePlanner::Plan(const std::string& instruction) {

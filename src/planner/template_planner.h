@@ -15,7 +15,8 @@ namespace lcagent {
 // "object", "put"/"place"/"set"/"move" for "stack", "onto"/"on top of"/"atop" for "on",
 // "pick up"/"grab"/"hold"/"take" for "grasp", "and then"/", then"/"; then"/"and" between steps,
 // "pick up the X block and put it on the Y block", "build a tower of all three blocks", and a
-// leading "please"/"can you". Validates the task (core's ValidateTask). Throws lcagent::Error
+// leading "please"/"can you"; and every exact text form of core's task-kind table (ParseTask).
+// Validates the task (core's ValidateTask). Throws lcagent::Error
 // naming the problem (unknown colour, object on itself, contradictory orders, unknown words).
 Task UnderstandInstruction(std::string_view instruction);
 

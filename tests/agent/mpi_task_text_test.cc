@@ -3,7 +3,7 @@
 
 #include "agent/mpi_collector.h"
 #include "core/error.h"
-#include "core/task_kind.h"
+#include "core/task.h"
 
 namespace lcagent::agent {
 namespace {

@@ -2,6 +2,7 @@
 // keep giving exactly these plans.
 #include <gtest/gtest.h>
 
+#include "core/task.h"
 #include "planner/template_planner.h"
 
 namespace lcagent {
@@ -39,6 +40,19 @@ TEST(DecompositionTableTest, ReadmeRows) {
       {"Can you stack red on blue?", grasp_red + "; " + red_on_blue},
   };
   for (const auto& [instruction, plan] : rows) EXPECT_EQ(PlanText(instruction), plan) << instruction;
+}
+
+TEST(DecompositionTableTest, EveryTaskKindPlansInItsTextForm) {
+  std::vector<Task> tasks = {TripleStackTask(), SequenceTask({{Color::kBlue, Color::kGreen}, {Color::kRed, Color::kBlue}})};
+  for (Color x : kAllColors) {
+    tasks.push_back(GraspTask(x));
+    for (Color y : kAllColors)
+      if (x != y) tasks.push_back(StackTask(x, y));
+  }
+  for (const Task& t : tasks) {
+    EXPECT_EQ(UnderstandInstruction(TaskText(t)), t) << TaskText(t);
+    EXPECT_EQ(TemplatePlanner().Plan(TaskText(t)).subgoals, DecomposeTask(t)) << TaskText(t);
+  }
 }
 
 }  // namespace
