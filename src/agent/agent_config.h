@@ -7,6 +7,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "agent/subgoal_rewards.h"
+#include "core/config_fields.h"
 #include "env/stack_env.h"
 #include "planner/planner_registry.h"
 #include "policy/bc_trainer.h"
@@ -15,10 +16,9 @@
 
 namespace lcagent::agent {
 
-// BC settings of the agent: Adam at 3e-3 (1e-3 reached 49-62% greedy grasp success in 4,000 env
-// steps where 3e-3 reached 78-86%, oracle rewards, seed 3), each minibatch in two parts computed on
-// two threads (the actors are idle during sync BC, so both cores work: `lcagent bench train`
-// measured 14.4k BC samples/s against 10.2k with one part; Adam, clipping and the draw stay serial).
+// BC settings of the agent: Adam at 3e-3 (learnt grasping faster than 1e-3), each minibatch in two
+// parts computed on two threads (the actors are idle during sync BC, so both cores work; Adam,
+// clipping and the draw stay serial). Measured figures: README.
 inline policy::BcConfig AgentBcDefaults() {
   policy::BcConfig c;
   c.learning_rate = 3e-3;
@@ -27,8 +27,7 @@ inline policy::BcConfig AgentBcDefaults() {
 }
 
 // Exploration of the agent's actors: temperature 0.5 (1.0 left the sampled policy as noisy as the
-// prefixes it was cloned from: with the env reward, stack red on blue, seed 0, greedy success at
-// 20k env steps 0.64 at temperature 1, 0.68 at 0.5; with the masked held blob 0.93 at 0.5).
+// prefixes it was cloned from). Measured figures: README.
 inline policy::ActConfig AgentActDefaults() {
   policy::ActConfig a;
   a.temperature = 0.5;
@@ -45,19 +44,15 @@ struct AgentConfig {
   int actors = 2;                           // actor threads
   int bc_steps = 32;                        // BC minibatch steps after each round
   // BC weight of prefix sample t: decay^(length - 1 - t); 1 is the paper's plain prefix. At 0.5 the
-  // exploration before a reward counts less than the action that earned it (stack red on blue, seed
-  // 0, temperature 0.5: the baseline reached 90% at 7.8k env steps instead of >20k; ours 14.4k).
+  // exploration before a reward counts less than the action that earned it (README: measured).
   double prefix_decay = 0.5;
   // BC minibatches draw each reward source (the env reward, each sub-goal) equally often; without it
-  // the frequent grasp rewards crowd out the task's own (ours reached 90% at 8.1k instead of 14.4k).
+  // the frequent grasp rewards crowd out the task's own (README: measured).
   bool balance_rewards = true;
   // With balance_rewards: the env reward's share of the BC minibatches once there are env rewards,
   // the sub-goals sharing the rest (0: an equal share with each sub-goal; before the first env
-  // reward the sub-goals have it all). At 0.5 ours reached Triple Stack's 50% at 8.9k env steps (3
-  // seeds) instead of 13.8k with equal shares, where the plan's order (taught by 4 of 5 sources)
-  // fought the env successes' orders. At 0.8, stack red on blue (6 seeds): 90% at 4.7k env steps
-  // against 8.4k at 0.5 and 5.4k at 0.9: the sub-goals' grasp prefixes help until the env successes
-  // come, after which placing, which only those successes teach, needs most of each minibatch.
+  // reward the sub-goals have it all). High because placing, which only the env successes teach,
+  // needs most of each minibatch once they come (README: measured shares).
   double env_reward_share = 0.8;
   // Sub-goals earn rewards only in the plan's order (relabel.h FindRewards); false: any order (paper).
   bool plan_order = false;
@@ -73,6 +68,33 @@ struct AgentConfig {
   PlannerOptions planner;                   // the sub-goal planner (default: template)
   StackEnvConfig env;
 };
+
+// The field list of AgentConfig (core/config_fields.h): the keys of RUN/config.json.
+template <class V>
+void VisitFields(AgentConfig& c, V&& v) {
+  v("task", c.task, "the instruction, e.g. \"Stack the red object on the blue object\"");
+  v("rewards", c.rewards, "vlm (ours), env (env reward only: the baseline) or oracle (annotator)");
+  v("seed", c.seed, "seed of the run");
+  v("max_env_steps", c.max_env_steps, "training env steps (evaluation steps are not counted)");
+  v("episodes_per_round", c.episodes_per_round, "episodes collected between BC phases (paper: 1000)");
+  v("actors", c.actors, "actor threads");
+  v("bc_steps", c.bc_steps, "BC minibatch steps per round");
+  v("prefix_decay", c.prefix_decay, "BC weight of a rewarded prefix's samples: decay^(steps before the reward)");
+  v("balance_rewards", c.balance_rewards, "BC minibatches draw each reward source equally often");
+  v("env_reward_share", c.env_reward_share, "with balance_rewards: the env reward's share of each BC minibatch");
+  v("plan_order", c.plan_order, "sub-goals earn rewards only in the plan's order");
+  v("async_bc", c.async_bc, "BC while the actors collect the next round");
+  v("learner_threads", c.learner_threads, "torch threads for BC");
+  v("eval_episodes", c.eval_episodes, "greedy evaluation episodes per round (fixed seeds)");
+  v("eval_seed", c.eval_seed, "evaluation episode k resets with DeriveSeed(eval_seed, k)");
+  v("target_success", c.target_success, "stop once the greedy success rate reaches this (0: never)");
+  v("vlm_dir", c.vlm_dir, "VLM model directory; empty: the embedded default");
+  v("policy", c.policy, "policy architecture");
+  v("bc", c.bc, "BC hyper-parameters");
+  v("act", c.act, "exploration while collecting");
+  v("planner", c.planner, "the sub-goal planner");
+  v("env", c.env, "scene and episode settings");
+}
 
 // The JSON form (every field); the inverse rejects unknown keys, naming `source` and the key.
 nlohmann::json AgentConfigToJson(const AgentConfig& c);

@@ -21,6 +21,10 @@ enum class RewardSource {
 std::string RewardSourceName(RewardSource source);
 // Parses a name; throws lcagent::Error listing the accepted names.
 RewardSource ParseRewardSource(std::string_view name);
+// RewardSourceName for config field lists (core/config_fields.h).
+inline std::string EnumName(RewardSource source) { return RewardSourceName(source); }
+// ParseRewardSource for config field lists (core/config_fields.h).
+inline void ParseEnum(std::string_view name, RewardSource* source) { *source = ParseRewardSource(name); }
 // True when the source needs rendered, embedded observations.
 inline bool NeedsImages(RewardSource source) { return source == RewardSource::kVlm; }
 

@@ -8,6 +8,7 @@
 #include "agent/collect_infer.h"
 #include "agent/mpi_collector.h"
 #include "cli/commands.h"
+#include "cli/config_flags.h"
 #include "core/error.h"
 #include "core/progress.h"
 
@@ -74,8 +75,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")
       ->capture_default_str();
   sub->add_option("--vlm", c.vlm_dir, "VLM model directory (default: the embedded assets/models/vlm)");
-  sub->add_option("--planner", c.planner.backend, "Planner backend: template, t5 or http")->capture_default_str();
-  sub->add_option("--planner-model", c.planner.model_dir, "t5: model directory");
+  AddFieldFlag(*sub, c.planner, "backend", "--planner")->capture_default_str();
+  AddFieldFlag(*sub, c.planner, "model", "--planner-model");
   sub->add_option("--seed", c.seed, "Seed of the run")->capture_default_str();
   sub->add_option("--out", opt->out, "Run directory to create (must not exist)");
   sub->add_option("--resume", opt->resume, "Continue the run in this directory from its last checkpoint");

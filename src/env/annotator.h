@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/caption.h"
+#include "core/config_fields.h"
 #include "core/task.h"
 #include "env/world_state.h"
 
@@ -14,6 +15,13 @@ struct OnTopRule {
   double max_horizontal = 0.05;  // |xy(X) - xy(Y)| must be below this (m)
   double min_height = 0.02;      // z(X) - z(Y) must exceed this (m)
 };
+
+// The field list of OnTopRule (core/config_fields.h).
+template <class V>
+void VisitFields(OnTopRule& r, V&& v) {
+  v("max_horizontal", r.max_horizontal, "|xy(X) - xy(Y)| must be below this (m)");
+  v("min_height", r.min_height, "z(X) - z(Y) must exceed this (m)");
+}
 
 // True when `object` rests on `support`: horizontally close, higher, touching it, touching neither
 // the basket nor the tool, and not held.

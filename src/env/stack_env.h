@@ -35,6 +35,21 @@ struct StackEnvConfig {
   OnTopRule on_top;                // thresholds of the "X on Y" rule
 };
 
+// The field list of StackEnvConfig (core/config_fields.h): the "env" object of a run's config.json.
+template <class V>
+void VisitFields(StackEnvConfig& c, V&& v) {
+  v("scene_path", c.scene_path, "MJCF file; empty: assets/stack_scene.xml");
+  v("workspace_half", c.workspace_half, "actions lie in [-h, h] x [-h, h] (m), basket centre at 0");
+  v("spawn_half", c.spawn_half, "cube centres spawn in [-s, s]^2 at reset (m)");
+  v("min_spawn_distance", c.min_spawn_distance, "between cube centres at reset (m)");
+  v("horizon", c.horizon, "env steps per episode");
+  v("rest_height", c.rest_height, "tool height between steps (m)");
+  v("descend_speed", c.descend_speed, "m/s while descending with physics");
+  v("lift_speed", c.lift_speed, "m/s while lifting with physics");
+  v("max_settle_steps", c.max_settle_steps, "physics steps allowed for objects to come to rest");
+  v("on_top", c.on_top, "thresholds of the \"X on Y\" rule");
+}
+
 // An action: a point of the workspace (m).
 struct Action {
   double x = 0;

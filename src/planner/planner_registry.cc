@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include "core/config_toml.h"
 #include "core/error.h"
 #include "planner/http_planner.h"
 #include "planner/t5_planner.h"
@@ -46,33 +47,7 @@ void ApplyPlannerConfig(const std::string& toml_path, PlannerOptions* options) {
   }
   const toml::table* t = root["planner"].as_table();
   if (!t) return;
-  for (const auto& [key, node] : *t) {
-    const std::string k(key.str());
-    auto str = [&](std::string* dst) {
-      if (!node.is_string()) throw Error("config '" + toml_path + "': planner." + k + " must be a string");
-      *dst = node.as_string()->get();
-    };
-    auto num = [&]() -> double {
-      if (!node.is_number()) throw Error("config '" + toml_path + "': planner." + k + " must be a number");
-      return node.is_integer() ? static_cast<double>(node.as_integer()->get()) : node.as_floating_point()->get();
-    };
-    if (k == "backend") str(&options->backend);
-    else if (k == "prompt") str(&options->prompt_path);
-    else if (k == "model") str(&options->model_dir);
-    else if (k == "max_new_tokens") options->max_new_tokens = static_cast<int>(num());
-    else if (k == "url") str(&options->url);
-    else if (k == "api") str(&options->api);
-    else if (k == "api_model") str(&options->api_model);
-    else if (k == "api_key_env") str(&options->api_key_env);
-    else if (k == "timeout_s") options->timeout_s = num();
-    else if (k == "retries") options->retries = static_cast<int>(num());
-    else if (k == "cache") str(&options->cache_path);
-    else {
-      throw Error("config '" + toml_path + "': unknown key planner." + k +
-                  " (known: backend, prompt, model, max_new_tokens, url, api, api_model, "
-                  "api_key_env, timeout_s, retries, cache)");
-    }
-  }
+  FieldsFromToml(*t, *options, "config '" + toml_path + "'", "planner.");
 }
 
 }  // namespace lcagent

@@ -5,13 +5,15 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.h"
 #include "planner/plan_cache.h"
 #include "planner/planner.h"
 
 namespace lcagent {
 
-// Everything a backend may need; each reads only its own fields. Also the [planner] table of a
-// TOML config file (same key names).
+// Everything a backend may need; each reads only its own fields. Its field list (VisitFields) is the
+// [planner] table of a TOML config file, the "planner" object of a run's config.json and the flags
+// of `lcagent plan`.
 struct PlannerOptions {
   std::string backend = "template";  // registry name: template, t5, http
   std::string prompt_path;           // few-shot prompt (t5, http); "" = assets/prompts/planner_fewshot.txt
@@ -25,6 +27,23 @@ struct PlannerOptions {
   int retries = 2;                   // http: extra attempts after a timeout, 429 or 5xx
   std::string cache_path;            // plan cache file; "" = in memory only
 };
+
+// The field list of PlannerOptions (core/config_fields.h). The keys are the flag names of `plan`
+// (model, prompt, cache); run configs written before the list existed spelled "model" "model_dir".
+template <class V>
+void VisitFields(PlannerOptions& o, V&& v) {
+  v("backend", o.backend, "registry name: template, t5, http", {"planner"});
+  v("prompt", o.prompt_path, "Prompt template file (default assets/prompts/planner_fewshot.txt)");
+  v("model", o.model_dir, "t5: model directory (config.json, model.safetensors, spiece.model)", {nullptr, "model_dir"});
+  v("max_new_tokens", o.max_new_tokens, "t5/http: bound on generated tokens");
+  v("url", o.url, "http: base URL of an OpenAI-compatible server, e.g. http://127.0.0.1:8080/v1");
+  v("api", o.api, "http: completions (few-shot prompt) or chat");
+  v("api_model", o.api_model, "http: the model name sent to the server");
+  v("api_key_env", o.api_key_env, "http: environment variable that holds the API key (the key itself is never printed)");
+  v("timeout_s", o.timeout_s, "http: seconds per attempt", {"timeout"});
+  v("retries", o.retries, "http: extra attempts after a timeout or a 429/5xx");
+  v("cache", o.cache_path, "Plan cache JSON file (read, and written on a miss)");
+}
 
 // Builds a backend from options; throws lcagent::Error on bad options or missing files.
 using PlannerFactory = std::unique_ptr<Planner> (*)(const PlannerOptions& options);
@@ -48,7 +67,7 @@ std::unique_ptr<CachedPlanner> MakeCachedPlanner(const PlannerOptions& options,
                                                  std::shared_ptr<PlanCache> cache = nullptr);
 
 // Overrides `options` with the keys of the [planner] table of a TOML file (absent keys keep their
-// values; unknown keys and wrong types are errors naming the key and the file).
+// values; unknown keys and wrong types are errors naming the key and the file). Keys: VisitFields.
 void ApplyPlannerConfig(const std::string& toml_path, PlannerOptions* options);
 
 }  // namespace lcagent

@@ -40,6 +40,16 @@ struct BcConfig {
   int shards = 1;
 };
 
+// The field list of BcConfig (core/config_fields.h).
+template <class V>
+void VisitFields(BcConfig& c, V&& v) {
+  v("learning_rate", c.learning_rate, "Adam learning rate");
+  v("weight_decay", c.weight_decay, "Adam's L2 term");
+  v("batch_size", c.batch_size, "samples per minibatch");
+  v("grad_clip", c.grad_clip, "max global gradient norm; <= 0 disables clipping");
+  v("shards", c.shards, "minibatch parts computed on parallel threads, summed in order");
+}
+
 // A policy and its optimiser; one Step per batch.
 class BcTrainer {
  public:

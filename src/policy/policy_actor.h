@@ -36,6 +36,14 @@ struct ActConfig {
   bool greedy = false;       // argmax, ignoring temperature and epsilon (evaluation)
 };
 
+// The field list of ActConfig (core/config_fields.h).
+template <class V>
+void VisitFields(ActConfig& c, V&& v) {
+  v("temperature", c.temperature, "softmax temperature (> 0)");
+  v("epsilon", c.epsilon, "probability of a uniform cell instead of a policy sample");
+  v("greedy", c.greedy, "argmax, ignoring temperature and epsilon (evaluation)");
+}
+
 // A frozen policy snapshot for actors.
 class PolicyActor {
  public:

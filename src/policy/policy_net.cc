@@ -1,12 +1,12 @@
 #include "policy/policy_net.h"
 
 #include <cmath>
-#include <set>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "core/config_json.h"
 #include "core/error.h"
 #include "policy/action_grid.h"
 
@@ -47,19 +47,6 @@ torch::Tensor ScaledXyz(const torch::Tensor& p, double half) {
   return torch::cat({p.narrow(-1, 0, 2) / half, p.narrow(-1, 2, 1) / kPolicyZScale}, -1);
 }
 
-template <typename T>
-void ReadKey(const nlohmann::json& j, const char* key, T& out, const std::string& source) {
-  if (!j.contains(key)) return;
-  const nlohmann::json& v = j[key];
-  constexpr bool is_bool = std::is_same_v<T, bool>;
-  const bool ok = is_bool ? v.is_boolean() : std::is_integral_v<T> ? v.is_number_integer() : v.is_number();
-  if (!ok) {
-    throw Error("policy config " + source + ": \"" + key + "\" must be " +
-                (is_bool ? "true or false" : std::is_integral_v<T> ? "an integer" : "a number") + ", got " + v.dump());
-  }
-  out = v.get<T>();
-}
-
 }  // namespace
 
 void PolicyConfig::Validate() const {
@@ -77,31 +64,11 @@ void PolicyConfig::Validate() const {
   if (fourier_bands <= 0 || fourier_bands > 64) fail("fourier_bands must lie in [1, 64], got " + std::to_string(fourier_bands));
 }
 
-nlohmann::json PolicyConfigToJson(const PolicyConfig& c) {
-  return {{"goal_dim", c.goal_dim}, {"width", c.width}, {"layers", c.layers}, {"heads", c.heads},
-          {"grid", c.grid}, {"workspace_half", c.workspace_half}, {"fourier_bands", c.fourier_bands},
-          {"free_map", c.free_map}};
-}
+nlohmann::json PolicyConfigToJson(const PolicyConfig& c) { return FieldsToJson(c); }
 
 PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& source) {
-  if (!j.is_object()) throw Error("policy config " + source + ": expected a JSON object, got " + j.dump());
-  static const std::set<std::string> known = {"goal_dim", "width", "layers", "heads",
-                                              "grid", "workspace_half", "fourier_bands", "free_map"};
-  for (const auto& item : j.items()) {
-    if (!known.count(item.key())) {
-      throw Error("policy config " + source + ": unknown key \"" + item.key() +
-                  "\" (known: goal_dim, width, layers, heads, grid, workspace_half, fourier_bands, free_map)");
-    }
-  }
   PolicyConfig c;
-  ReadKey(j, "goal_dim", c.goal_dim, source);
-  ReadKey(j, "width", c.width, source);
-  ReadKey(j, "layers", c.layers, source);
-  ReadKey(j, "heads", c.heads, source);
-  ReadKey(j, "grid", c.grid, source);
-  ReadKey(j, "workspace_half", c.workspace_half, source);
-  ReadKey(j, "fourier_bands", c.fourier_bands, source);
-  ReadKey(j, "free_map", c.free_map, source);
+  FieldsFromJson(j, c, "policy config " + source);
   try {
     c.Validate();
   } catch (const Error& e) {

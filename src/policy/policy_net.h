@@ -65,6 +65,8 @@
 #include <torch/nn/modules/normalization.h>
 #include <torch/nn/pimpl.h>
 
+#include "core/config_fields.h"
+
 namespace lcagent::policy {
 
 // Architecture of the policy; JSON keys are the field names.
@@ -81,6 +83,19 @@ struct PolicyConfig {
   // Throws lcagent::Error naming the first bad field.
   void Validate() const;
 };
+
+// The field list of PolicyConfig (core/config_fields.h): JSON keys are the field names.
+template <class V>
+void VisitFields(PolicyConfig& c, V&& v) {
+  v("goal_dim", c.goal_dim, "goal embedding size (the VLM's joint space)");
+  v("width", c.width, "token width");
+  v("layers", c.layers, "residual blocks");
+  v("heads", c.heads, "attention heads (divide width)");
+  v("grid", c.grid, "K: the action grid is K x K");
+  v("workspace_half", c.workspace_half, "half side of the action workspace in metres");
+  v("fourier_bands", c.fourier_bands, "B: Fourier frequencies per coordinate");
+  v("free_map", c.free_map, "add the free Fourier map + per-cell bias to the pointer head");
+}
 
 // The JSON object {"goal_dim": ..., ...} with every field.
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c);
