@@ -10,10 +10,7 @@
 // against the model, and every tensor's name, shape and dtype (nn/state_dict_loader.h), and
 // names the file and the tensor in its error. A trainer restored with Load continues exactly as
 // if it had never stopped (same losses bit for bit at the same thread count and batches).
-//
-// Measured (default PolicyConfig, batch 256, one thread, Release, the shared 2-core dev machine
-// at load ~4): 5,000-5,400 samples/s for Step (forward + backward + Adam); the pick test of
-// bc_trainer_test.cc reaches 100% within one cell (93% exact) on fresh scenes after 75 steps.
+// Step's throughput: `lcagent bench train` (README).
 #pragma once
 
 #include <cstdint>

@@ -7,9 +7,8 @@
 // network.
 // Callers set torch::set_num_threads(1) in their own threads; nothing here changes threading.
 //
-// Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread; the shared 2-core
-// dev machine with two trainings running): Act 0.27 ms of thread CPU per call through the torch
-// forward, 0.05 ms through the kernel. `lcagent bench policy` measures both.
+// The kernel exists because it is several times faster per call than the torch forward;
+// `lcagent bench policy` measures both (README).
 //
 // Sampling (deterministic in the caller's rng; no torch RNG):
 //   greedy              argmax of the logits (lowest index on ties)

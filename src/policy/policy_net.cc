@@ -108,8 +108,8 @@ torch::Tensor PolicyBlockImpl::forward(const torch::Tensor& x) {
   // [B, L, 3W] -> [3, B*H, L, D]
   const torch::Tensor qkv_t = qkv(ln_1(x)).view({b, l, 3, heads, d}).permute({2, 0, 3, 1, 4}).reshape({3, b * heads, l, d});
   // libtorch 1.13's CPU bmm computes a batch of matrices with (contraction x rows x cols) < 400 in
-  // one fast inline kernel but otherwise loops over the batch one select + gemm at a time (90% of
-  // a training step for B*H = 1024 products of 5 x 16 x 5 = 400). So the head dimension is cut
+  // one fast inline kernel but otherwise loops over the batch one select + gemm at a time (most of
+  // a training step for B*H = 1024 products of 5 x 16 x 5 = 400; README). So the head dimension is cut
   // into chunks small enough for the fast kernel, forward and backward: the sums are the same.
   const int64_t chunk = std::max<int64_t>(1, std::min<int64_t>(d, 399 / std::max<int64_t>(1, l * l)));
   const torch::Tensor q = qkv_t[0] * (1.0 / std::sqrt(double(d))), k = qkv_t[1], v = qkv_t[2];
@@ -222,7 +222,7 @@ PolicyNetImpl::Head PolicyNetImpl::HeadTerms(const torch::Tensor& goal, const to
   const torch::Tensor carrying = held.sum(1, /*keepdim=*/true).clamp_max(1.0);  // [B, 1]
   h.xy = xy + ((state.narrow(1, 9, 2) - held_xy) * carrying).unsqueeze(1);
   // The held object's own blob would sit under the tool: "set it down where it hangs", a wasted
-  // step that greedy policies fell into (62% of the places of a trained stacking policy), so it is
+  // step that greedy policies fell into (README: measured), so it is
   // masked while carrying. -1e4 rather than -inf keeps logsumexp and its gradient finite.
   h.scores = scores - 1e4 * held;
   h.inv_two_var = 0.5 * torch::exp(-2.0 * pointer_log_sigma);

@@ -18,30 +18,27 @@
 //
 // The pointer head. Learning "copy red's position" through the Fourier map takes thousands of
 // distinct scenes; the early rounds of Collect & Infer have a few hundred, most of whose actions
-// are exploration noise (measured: 4% of greedy picks hit red after BC on 1,769 samples of 375
-// rewarded grasps). So the final logits mix that map with one Gaussian blob per object
+// are exploration noise (few greedy picks hit red after BC on them: README). So the final logits mix that map with one Gaussian blob per object
 // (red, green, blue), each weighted by a learned score:
 //   s_e       = pointer_query(t_0) . pointer_key(t_e) / sqrt(W) + pointer_prior([goal, held])_e   e = 2..4
 // (tokens after ln_final; the prior is a direct linear path from the goal and the held object to
-// the choice, which position-dominated tokens learned too slowly: 59% greedy picks on red without it)
+// the choice, which position-dominated tokens learned too slowly)
 //   blob_e[c] = s_e - |centre_c - p_e|^2 / (2 sigma^2)                  sigma = exp(pointer_log_sigma), init 1.5 cm
 //   p_e       = xy_e, or xy_e + (xy_tool - xy_held) while an object is held (the tool carries it at an
 //               offset, so this is where the tool must go for the held object to land on e)
 //   logits[c] = logsumexp(map[c], blob_2[c], blob_3[c], blob_4[c])
 // except that the held object's own blob is masked while carrying (it would lie under the tool:
-// "set it down where it hangs", which trained policies chose for 62% of their places of the held
-// red cube, `lcagent eval` on a 20k-step stacking run),
+// "set it down where it hangs", which trained policies chose for many of their places: README),
 // where map is the Fourier map above when free_map is set and one learned constant otherwise (the
 // default): with only a few hundred rewarded scenes the free map and its per-cell bias memorise the
-// exploration noise of the prefixes (measured on that buffer: greedy picks on red fell from 69% to 18%
-// over 400 BC steps with the per-cell bias, stayed at 60-69% without it, and never passed 5% with
-// the free map).
+// exploration noise of the prefixes (greedy picks on red fell with the per-cell bias and stayed low
+// with the free map: README).
 // i.e. p(c) is proportional to exp(fourier[c]) + sum_e exp(s_e) N_e(c): a categorical mixture of the free map
 // and "act on object e" (every useful pick or place of a stacking task is one). At initialisation
 // s_e ~ 0, so the blobs hold ~4% of the mass (each ~12 cells against 1,024) and exploration is close
 // to uniform; selecting an object is a 3-way choice that generalises to unseen positions at once.
 // (An end-effector blob was tried and dropped: greedy actions collapsed onto the tool's own cell,
-// 376 of 500 argmax picks, though 2.6% of the buffer's actions lay there.)
+// far more often than the buffer's actions lay there: README.)
 //
 // State vector layout (kPolicyStateSize floats; env/world_state.h StateVector writes it):
 //   index  0- 2  red object position   (x, y, z)

@@ -1,5 +1,6 @@
 #include "planner/plan_cache.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -7,6 +8,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "error_of.h"
 #include "planner/planner_registry.h"
 #include "planner/template_planner.h"
 
@@ -14,6 +16,9 @@ namespace lcagent {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using lcagent::testing::ErrorOf;
 
 // A planner that counts its calls, to see whether the cache answered.
 class CountingPlanner : public Planner {
@@ -152,6 +157,33 @@ TEST(PlannerRegistryTest, ReadsThePlannerTableOfAConfig) {
   EXPECT_THROW(ApplyPlannerConfig(path, &o), Error);
   std::ofstream(path, std::ios::trunc) << "[planner]\nretries = \"two\"\n";
   EXPECT_THROW(ApplyPlannerConfig(path, &o), Error);
+  fs::remove_all(dir);
+}
+
+TEST(PlannerRegistryTest, ThePlannerTableUsesTheFieldListsKeys) {
+  const fs::path dir = TempDir("config_keys");
+  const std::string path = (dir / "c.toml").string();
+  std::ofstream(path) << "[planner]\nmodel = \"/m\"\nprompt = \"/p.txt\"\ncache = \"/c.json\"\nmax_new_tokens = 7\n"
+                         "api_model = \"x\"\napi_key_env = \"K\"\ntimeout_s = 3\n";
+  PlannerOptions o;
+  ApplyPlannerConfig(path, &o);
+  EXPECT_EQ(o.model_dir, "/m");
+  EXPECT_EQ(o.prompt_path, "/p.txt");
+  EXPECT_EQ(o.cache_path, "/c.json");
+  EXPECT_EQ(o.max_new_tokens, 7);
+  EXPECT_EQ(o.api_model, "x");
+  EXPECT_EQ(o.api_key_env, "K");
+  EXPECT_DOUBLE_EQ(o.timeout_s, 3.0);  // an integer is a number
+  // "model_dir": the old JSON spelling of "model", read as a legacy alias.
+  std::ofstream(path, std::ios::trunc) << "[planner]\nmodel_dir = \"/old\"\n";
+  ApplyPlannerConfig(path, &o);
+  EXPECT_EQ(o.model_dir, "/old");
+  std::ofstream(path, std::ios::trunc) << "[planner]\nbakend = \"t5\"\n";
+  EXPECT_THAT(ErrorOf([&] { ApplyPlannerConfig(path, &o); }),
+              AllOf(HasSubstr(path), HasSubstr("unknown key planner.bakend"), HasSubstr("backend, prompt, model")));
+  std::ofstream(path, std::ios::trunc) << "[planner]\nretries = \"two\"\n";
+  EXPECT_THAT(ErrorOf([&] { ApplyPlannerConfig(path, &o); }),
+              AllOf(HasSubstr(path), HasSubstr("planner.retries must be an integer")));
   fs::remove_all(dir);
 }
 

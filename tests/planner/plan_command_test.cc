@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +57,42 @@ TEST_F(PlanCommandTest, BadInputIsOneErrorLine) {
   out = RunCli("plan --planner t5 --model /nonexistent/dir 'Grasp the red object'", &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("/nonexistent/dir"), std::string::npos) << out;
+}
+
+TEST_F(PlanCommandTest, ConfigFileSetsDefaultsAndFlagsWin) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lcagent_plan_command_config";
+  std::filesystem::create_directories(dir);
+  const std::string config = (dir / "run.toml").string(), prompt = (dir / "prompt.txt").string();
+  std::ofstream(prompt) << "Custom prompt. Task: {instruction}\n";
+  std::ofstream(config) << "[planner]\nbackend = \"t5\"\nmodel = \"/nonexistent/from-config\"\nprompt = \"" << prompt
+                        << "\"\n";
+  int rc = 0;
+  // From the config: the t5 backend and its (missing) model directory.
+  std::string out = RunCli("plan --config '" + config + "' 'Grasp the red object'", &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(out.find("/nonexistent/from-config"), std::string::npos) << out;
+  // A flag beats the config; the config's other keys stay.
+  out = RunCli("plan --config '" + config + "' --planner template 'Grasp the red object'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_EQ(out, "The robot is grasping the red object\n");
+  out = RunCli("plan --config '" + config + "' --show-prompt 'Grasp the red object'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("Custom prompt. Task: Grasp the red object"), std::string::npos) << out;
+  std::ofstream(config, std::ios::trunc) << "[planner]\nmodle = \"x\"\n";
+  out = RunCli("plan --config '" + config + "' 'Grasp the red object'", &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(out.find("unknown key planner.modle"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST_F(PlanCommandTest, EveryPlannerOptionHasItsFlag) {
+  int rc = 0;
+  const std::string out = RunCli("plan --help", &rc);
+  EXPECT_EQ(rc, 0);
+  for (const char* flag : {"--planner", "--prompt", "--model", "--max-new-tokens", "--url", "--api", "--api-model",
+                           "--api-key-env", "--timeout", "--retries", "--cache"}) {
+    EXPECT_NE(out.find(std::string(flag) + " "), std::string::npos) << flag << "\n" << out;
+  }
 }
 
 TEST_F(PlanCommandTest, ShowPromptFillsTheInstruction) {
