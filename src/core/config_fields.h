@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
+
 namespace lcagent {
 
 // What a field says besides its key, value and help.
@@ -65,6 +67,52 @@ inline std::string Joined(const std::vector<std::string>& keys) {
   for (const std::string& k : keys) out += (out.empty() ? "" : ", ") + k;
   return out;
 }
+
+// The keys a reader of one object or table was asked for, and the old names it accepts; the
+// legacy-name rule and the unknown-key refusal shared by the JSON and TOML readers.
+class KeyBook {
+ public:
+  // `quote` wraps key paths in messages ("\"" for JSON, "" for TOML, as each format's users write them).
+  KeyBook(std::string source, std::string prefix, std::string quote)
+      : source_(std::move(source)), prefix_(std::move(prefix)), quote_(std::move(quote)) {}
+
+  // Records `key` and returns find(key), or find(opts.legacy) when only the old name is given, with
+  // *path set to the key path found; throws lcagent::Error when both names are given.
+  template <class Find>
+  auto Lookup(const char* key, FieldOpts opts, Find find, std::string* path) -> decltype(find(key)) {
+    known_.push_back(key);
+    auto v = find(key);
+    *path = prefix_ + key;
+    if (!opts.legacy) return v;
+    legacy_.push_back(opts.legacy);
+    auto old = find(opts.legacy);
+    if (old && v) {
+      throw Error(source_ + ": both " + Quoted(key) + " and its old name " + Quoted(opts.legacy) +
+                  " are given; keep " + Quoted(key));
+    }
+    if (!old) return v;
+    *path = prefix_ + opts.legacy;
+    return old;
+  }
+
+  // Throws lcagent::Error when no field asked for `key`.
+  void CheckKnown(const std::string& key) const {
+    if (Listed(known_, key) || Listed(legacy_, key)) return;
+    throw Error(source_ + ": unknown key " + Quoted(key) + " (known" + (prefix_.empty() ? "" : " in " + Table()) +
+                ": " + Joined(known_) + ")");
+  }
+
+  // The quoted key path of `key` in this object.
+  std::string Quoted(const std::string& key) const { return quote_ + prefix_ + key + quote_; }
+  // The key path of this object ("env"), "" at the top.
+  std::string Table() const { return prefix_.empty() ? "" : prefix_.substr(0, prefix_.size() - 1); }
+  // Where the object came from (a file name), for messages.
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_, prefix_, quote_;
+  std::vector<std::string> known_, legacy_;  // keys of the fields; their old names (read, never listed)
+};
 
 }  // namespace config_detail
 

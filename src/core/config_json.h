@@ -15,10 +15,11 @@ namespace lcagent {
 
 template <class T>
 nlohmann::json FieldsToJson(const T& c);
-template <class T>
-void FieldsFromJson(const nlohmann::json& j, T& c, const std::string& source);
 
 namespace config_detail {
+
+template <class T>
+void FieldsFromJsonAt(const nlohmann::json& j, T& c, const std::string& source, const std::string& prefix);
 
 // Writes each visited field into an object.
 struct JsonWriter {
@@ -31,63 +32,43 @@ struct JsonWriter {
   }
 };
 
-// Reads each visited field from an object and remembers the keys it knows, to refuse the others.
+// Reads each visited field from an object and refuses the keys no field asked for.
 class JsonReader {
  public:
   // `prefix` is the key path of the object ("" at the top, "env." inside "env").
-  JsonReader(const nlohmann::json& j, std::string source, std::string prefix)
-      : j_(j), source_(std::move(source)), prefix_(std::move(prefix)) {
+  JsonReader(const nlohmann::json& j, const std::string& source, const std::string& prefix)
+      : j_(j), book_(source, prefix, "\"") {
     if (!j_.is_object()) {
-      throw Error(source_ + ": " + (prefix_.empty() ? "the config" : "\"" + Trimmed(prefix_) + "\"") +
+      throw Error(source + ": " + (prefix.empty() ? "the config" : "\"" + book_.Table() + "\"") +
                   " must be a JSON object, got " + j_.dump());
     }
   }
 
   template <class T>
   void operator()(const char* key, T& field, const char*, FieldOpts opts = {}) {
-    known_.push_back(key);
-    const nlohmann::json* v = Find(key);
-    if (opts.legacy) {
-      legacy_.push_back(opts.legacy);
-      const nlohmann::json* old = Find(opts.legacy);
-      if (old && v) {
-        throw Error(source_ + ": both \"" + prefix_ + key + "\" and its old name \"" + prefix_ + opts.legacy +
-                    "\" are given; keep \"" + prefix_ + key + "\"");
-      }
-      if (old) {
-        v = old;
-        key = opts.legacy;
-      }
-    }
-    if (v) Read(*v, field, prefix_ + key);
+    std::string path;
+    auto find = [this](const char* k) -> const nlohmann::json* {
+      auto it = j_.find(k);
+      return it == j_.end() ? nullptr : &*it;
+    };
+    if (const nlohmann::json* v = book_.Lookup(key, opts, find, &path)) Read(*v, field, path);
   }
 
   // Throws for the first key no field asked for.
   void Finish() const {
-    for (const auto& item : j_.items()) {
-      if (Listed(known_, item.key()) || Listed(legacy_, item.key())) continue;
-      throw Error(source_ + ": unknown key \"" + prefix_ + item.key() + "\" (known" +
-                  (prefix_.empty() ? "" : " in " + Trimmed(prefix_)) + ": " + Joined(known_) + ")");
-    }
+    for (const auto& item : j_.items()) book_.CheckKnown(item.key());
   }
 
  private:
-  static std::string Trimmed(const std::string& prefix) { return prefix.substr(0, prefix.size() - 1); }
-
-  const nlohmann::json* Find(const char* key) const {
-    auto it = j_.find(key);
-    return it == j_.end() ? nullptr : &*it;
-  }
-
   [[noreturn]] void WrongType(const std::string& path, const nlohmann::json& v, const std::string& kind) const {
-    throw Error(source_ + ": \"" + path + "\" must be " + kind + ", got " + v.dump());
+    throw Error(book_.source() + ": \"" + path + "\" must be " + kind + ", got " + v.dump());
   }
 
   template <class T>
   void Read(const nlohmann::json& v, T& field, const std::string& path) const {
     const std::string kind = ExpectedKind<T>("a JSON object");
     if constexpr (kHasFields<T>) {
-      FieldsFromJsonAt(v, field, path + ".");
+      FieldsFromJsonAt(v, field, book_.source(), path + ".");
     } else if constexpr (std::is_same_v<T, bool>) {
       if (!v.is_boolean()) WrongType(path, v, kind);
       field = v.get<bool>();
@@ -108,7 +89,7 @@ class JsonReader {
       try {
         ParseEnum(v.get<std::string>(), &field);
       } catch (const Error& e) {
-        throw Error(source_ + ": \"" + path + "\": " + e.what());
+        throw Error(book_.source() + ": \"" + path + "\": " + e.what());
       }
     } else {
       static_assert(std::is_same_v<T, std::string>, "a config field is a bool, number, string, enum or struct");
@@ -117,17 +98,17 @@ class JsonReader {
     }
   }
 
-  template <class T>
-  void FieldsFromJsonAt(const nlohmann::json& j, T& c, const std::string& prefix) const {
-    JsonReader r(j, source_, prefix);
-    VisitFields(c, r);
-    r.Finish();
-  }
-
   const nlohmann::json& j_;
-  std::string source_, prefix_;
-  std::vector<std::string> known_, legacy_;  // keys of the fields; their old names (read, not listed)
+  KeyBook book_;
 };
+
+// FieldsFromJson for the object at key path `prefix`.
+template <class T>
+void FieldsFromJsonAt(const nlohmann::json& j, T& c, const std::string& source, const std::string& prefix) {
+  JsonReader r(j, source, prefix);
+  VisitFields(c, r);
+  r.Finish();
+}
 
 }  // namespace config_detail
 
@@ -143,9 +124,7 @@ nlohmann::json FieldsToJson(const T& c) {
 // unknown enum name throws lcagent::Error naming `source` and the key path ("env.horizon").
 template <class T>
 void FieldsFromJson(const nlohmann::json& j, T& c, const std::string& source) {
-  config_detail::JsonReader r(j, source, "");
-  VisitFields(c, r);
-  r.Finish();
+  config_detail::FieldsFromJsonAt(j, c, source, "");
 }
 
 }  // namespace lcagent

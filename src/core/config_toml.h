@@ -44,44 +44,28 @@ struct TomlWriter {
   }
 };
 
-// Reads each visited field from a table and remembers the keys it knows, to refuse the others.
+// Reads each visited field from a table and refuses the keys no field asked for.
 class TomlReader {
  public:
   // `prefix` is the key path of the table ("planner." for the [planner] table).
-  TomlReader(const toml::table& t, std::string source, std::string prefix)
-      : t_(t), source_(std::move(source)), prefix_(std::move(prefix)) {}
+  TomlReader(const toml::table& t, const std::string& source, const std::string& prefix)
+      : t_(t), book_(source, prefix, "") {}
 
   template <class T>
   void operator()(const char* key, T& field, const char*, FieldOpts opts = {}) {
-    known_.push_back(key);
-    const toml::node* v = t_.get(key);
-    if (opts.legacy) {
-      legacy_.push_back(opts.legacy);
-      const toml::node* old = t_.get(opts.legacy);
-      if (old && v) {
-        throw Error(source_ + ": both " + prefix_ + key + " and its old name " + prefix_ + opts.legacy +
-                    " are given; keep " + prefix_ + key);
-      }
-      if (old) {
-        v = old;
-        key = opts.legacy;
-      }
-    }
-    if (v) Read(*v, field, prefix_ + key);
+    std::string path;
+    auto find = [this](const char* k) { return t_.get(k); };
+    if (const toml::node* v = book_.Lookup(key, opts, find, &path)) Read(*v, field, path);
   }
 
   // Throws for the first key no field asked for.
   void Finish() const {
-    for (const auto& [k, v] : t_) {
-      const std::string key(k.str());
-      if (Listed(known_, key) || Listed(legacy_, key)) continue;
-      throw Error(source_ + ": unknown key " + prefix_ + key + " (known: " + Joined(known_) + ")");
-    }
+    for (const auto& [k, v] : t_) book_.CheckKnown(std::string(k.str()));
   }
 
  private:
   [[noreturn]] void WrongType(const std::string& path, const std::string& kind) const {
-    throw Error(source_ + ": " + path + " must be " + kind);
+    throw Error(book_.source() + ": " + path + " must be " + kind);
   }
 
   template <class T>
@@ -89,7 +73,7 @@ class TomlReader {
     const std::string kind = ExpectedKind<T>("a table");
     if constexpr (kHasFields<T>) {
       if (!v.is_table()) WrongType(path, kind);
-      FieldsFromToml(*v.as_table(), field, source_, path + ".");
+      FieldsFromToml(*v.as_table(), field, book_.source(), path + ".");
     } else if constexpr (std::is_same_v<T, bool>) {
       if (!v.is_boolean()) WrongType(path, kind);
       field = v.as_boolean()->get();
@@ -108,7 +92,7 @@ class TomlReader {
       try {
         ParseEnum(v.as_string()->get(), &field);
       } catch (const Error& e) {
-        throw Error(source_ + ": " + path + ": " + e.what());
+        throw Error(book_.source() + ": " + path + ": " + e.what());
       }
     } else {
       static_assert(std::is_same_v<T, std::string>, "a config field is a bool, number, string, enum or struct");
@@ -118,8 +102,7 @@ class TomlReader {
   }
 
   const toml::table& t_;
-  std::string source_, prefix_;
-  std::vector<std::string> known_, legacy_;  // keys of the fields; their old names (read, not listed)
+  KeyBook book_;
 };
 
 }  // namespace config_detail
