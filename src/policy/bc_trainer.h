@@ -10,10 +10,7 @@
 // against the model, and every tensor's name, shape and dtype (nn/state_dict_loader.h), and
 // names the file and the tensor in its error. A trainer restored with Load continues exactly as
 // if it had never stopped (same losses bit for bit at the same thread count and batches).
-//
-// Measured (default PolicyConfig, batch 256, one thread, Release, the shared 2-core dev machine
-// at load ~4): 5,000-5,400 samples/s for Step (forward + backward + Adam); the pick test of
-// bc_trainer_test.cc reaches 100% within one cell (93% exact) on fresh scenes after 75 steps.
+// Step's throughput: `lcagent bench train` (README).
 #pragma once
 
 #include <cstdint>
@@ -39,6 +36,16 @@ struct BcConfig {
   // libtorch's intra-op threads to pay (measured slower on 2 cores); whole parts scale.
   int shards = 1;
 };
+
+// The field list of BcConfig (core/config_fields.h).
+template <class V>
+void VisitFields(BcConfig& c, V&& v) {
+  v("learning_rate", c.learning_rate, "Adam learning rate");
+  v("weight_decay", c.weight_decay, "Adam's L2 term");
+  v("batch_size", c.batch_size, "samples per minibatch");
+  v("grad_clip", c.grad_clip, "max global gradient norm; <= 0 disables clipping");
+  v("shards", c.shards, "minibatch parts computed on parallel threads, summed in order");
+}
 
 // A policy and its optimiser; one Step per batch.
 class BcTrainer {

@@ -7,9 +7,8 @@
 // network.
 // Callers set torch::set_num_threads(1) in their own threads; nothing here changes threading.
 //
-// Measured (default PolicyConfig: width 64, 2 layers, 32 x 32 grid; one thread; the shared 2-core
-// dev machine with two trainings running): Act 0.27 ms of thread CPU per call through the torch
-// forward, 0.05 ms through the kernel. `lcagent bench policy` measures both.
+// The kernel exists because it is several times faster per call than the torch forward;
+// `lcagent bench policy` measures both (README).
 //
 // Sampling (deterministic in the caller's rng; no torch RNG):
 //   greedy              argmax of the logits (lowest index on ties)
@@ -35,6 +34,14 @@ struct ActConfig {
   double epsilon = 0.1;      // probability of a uniform cell instead of a policy sample
   bool greedy = false;       // argmax, ignoring temperature and epsilon (evaluation)
 };
+
+// The field list of ActConfig (core/config_fields.h).
+template <class V>
+void VisitFields(ActConfig& c, V&& v) {
+  v("temperature", c.temperature, "softmax temperature (> 0)");
+  v("epsilon", c.epsilon, "probability of a uniform cell instead of a policy sample");
+  v("greedy", c.greedy, "argmax, ignoring temperature and epsilon (evaluation)");
+}
 
 // A frozen policy snapshot for actors.
 class PolicyActor {

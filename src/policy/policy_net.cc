@@ -1,12 +1,12 @@
 #include "policy/policy_net.h"
 
 #include <cmath>
-#include <set>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "core/config_json.h"
 #include "core/error.h"
 #include "policy/action_grid.h"
 
@@ -47,19 +47,6 @@ torch::Tensor ScaledXyz(const torch::Tensor& p, double half) {
   return torch::cat({p.narrow(-1, 0, 2) / half, p.narrow(-1, 2, 1) / kPolicyZScale}, -1);
 }
 
-template <typename T>
-void ReadKey(const nlohmann::json& j, const char* key, T& out, const std::string& source) {
-  if (!j.contains(key)) return;
-  const nlohmann::json& v = j[key];
-  constexpr bool is_bool = std::is_same_v<T, bool>;
-  const bool ok = is_bool ? v.is_boolean() : std::is_integral_v<T> ? v.is_number_integer() : v.is_number();
-  if (!ok) {
-    throw Error("policy config " + source + ": \"" + key + "\" must be " +
-                (is_bool ? "true or false" : std::is_integral_v<T> ? "an integer" : "a number") + ", got " + v.dump());
-  }
-  out = v.get<T>();
-}
-
 }  // namespace
 
 void PolicyConfig::Validate() const {
@@ -77,31 +64,11 @@ void PolicyConfig::Validate() const {
   if (fourier_bands <= 0 || fourier_bands > 64) fail("fourier_bands must lie in [1, 64], got " + std::to_string(fourier_bands));
 }
 
-nlohmann::json PolicyConfigToJson(const PolicyConfig& c) {
-  return {{"goal_dim", c.goal_dim}, {"width", c.width}, {"layers", c.layers}, {"heads", c.heads},
-          {"grid", c.grid}, {"workspace_half", c.workspace_half}, {"fourier_bands", c.fourier_bands},
-          {"free_map", c.free_map}};
-}
+nlohmann::json PolicyConfigToJson(const PolicyConfig& c) { return FieldsToJson(c); }
 
 PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& source) {
-  if (!j.is_object()) throw Error("policy config " + source + ": expected a JSON object, got " + j.dump());
-  static const std::set<std::string> known = {"goal_dim", "width", "layers", "heads",
-                                              "grid", "workspace_half", "fourier_bands", "free_map"};
-  for (const auto& item : j.items()) {
-    if (!known.count(item.key())) {
-      throw Error("policy config " + source + ": unknown key \"" + item.key() +
-                  "\" (known: goal_dim, width, layers, heads, grid, workspace_half, fourier_bands, free_map)");
-    }
-  }
   PolicyConfig c;
-  ReadKey(j, "goal_dim", c.goal_dim, source);
-  ReadKey(j, "width", c.width, source);
-  ReadKey(j, "layers", c.layers, source);
-  ReadKey(j, "heads", c.heads, source);
-  ReadKey(j, "grid", c.grid, source);
-  ReadKey(j, "workspace_half", c.workspace_half, source);
-  ReadKey(j, "fourier_bands", c.fourier_bands, source);
-  ReadKey(j, "free_map", c.free_map, source);
+  FieldsFromJson(j, c, "policy config " + source);
   try {
     c.Validate();
   } catch (const Error& e) {
@@ -141,8 +108,8 @@ torch::Tensor PolicyBlockImpl::forward(const torch::Tensor& x) {
   // [B, L, 3W] -> [3, B*H, L, D]
   const torch::Tensor qkv_t = qkv(ln_1(x)).view({b, l, 3, heads, d}).permute({2, 0, 3, 1, 4}).reshape({3, b * heads, l, d});
   // libtorch 1.13's CPU bmm computes a batch of matrices with (contraction x rows x cols) < 400 in
-  // one fast inline kernel but otherwise loops over the batch one select + gemm at a time (90% of
-  // a training step for B*H = 1024 products of 5 x 16 x 5 = 400). So the head dimension is cut
+  // one fast inline kernel but otherwise loops over the batch one select + gemm at a time (most of
+  // a training step for B*H = 1024 products of 5 x 16 x 5 = 400; README). So the head dimension is cut
   // into chunks small enough for the fast kernel, forward and backward: the sums are the same.
   const int64_t chunk = std::max<int64_t>(1, std::min<int64_t>(d, 399 / std::max<int64_t>(1, l * l)));
   const torch::Tensor q = qkv_t[0] * (1.0 / std::sqrt(double(d))), k = qkv_t[1], v = qkv_t[2];
@@ -255,7 +222,7 @@ PolicyNetImpl::Head PolicyNetImpl::HeadTerms(const torch::Tensor& goal, const to
   const torch::Tensor carrying = held.sum(1, /*keepdim=*/true).clamp_max(1.0);  // [B, 1]
   h.xy = xy + ((state.narrow(1, 9, 2) - held_xy) * carrying).unsqueeze(1);
   // The held object's own blob would sit under the tool: "set it down where it hangs", a wasted
-  // step that greedy policies fell into (62% of the places of a trained stacking policy), so it is
+  // step that greedy policies fell into (README: measured), so it is
   // masked while carrying. -1e4 rather than -inf keeps logsumexp and its gradient finite.
   h.scores = scores - 1e4 * held;
   h.inv_two_var = 0.5 * torch::exp(-2.0 * pointer_log_sigma);
