@@ -141,6 +141,9 @@ set_source_files_properties(src/core/assets.cc PROPERTIES
 lcagent_layer(core DEPS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 lcagent_layer(env DEPS lcagent_core mujoco::mujoco PkgConfig::EGL PkgConfig::GL Threads::Threads)
 lcagent_layer(io DEPS lcagent_core PkgConfig::FFMPEG PkgConfig::STB HDF5::HDF5 OpenSSL::Crypto z)
+# spdlog for the diagnostics a layer cannot throw (a destructor's failed final write); PRIVATE keeps
+# its compile definitions out of the layers above. The CLI configures the sinks (cli/logging.h).
+target_link_libraries(lcagent_io PRIVATE spdlog::spdlog)
 # nn: torch helpers shared by the model layers (safetensors <-> tensors, checked state-dict loading).
 lcagent_layer(nn TORCH DEPS lcagent_io)
 lcagent_layer(vlm TORCH DEPS lcagent_env lcagent_nn)
@@ -155,7 +158,7 @@ add_dependencies(lcagent_planner lcagent_sentencepiece)
 set_source_files_properties(src/planner/sentencepiece_tokenizer.cc TARGET_DIRECTORY lcagent_planner PROPERTIES
     COMPILE_DEFINITIONS LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
 lcagent_layer(policy TORCH DEPS lcagent_core lcagent_nn)
-# The actors' batch-1 forward (policy_kernel.h): measured 50 us per call at -O3 against 75 us at -O2.
+# The actors' batch-1 forward (policy_kernel.h) is measurably faster at -O3 (README, "The agent").
 set_source_files_properties(src/policy/policy_kernel.cc TARGET_DIRECTORY lcagent_policy PROPERTIES COMPILE_OPTIONS "-O3")
 get_property(lower_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 lcagent_layer(agent TORCH DEPS ${lower_layers})

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/bench_targets.h"
 #include "cli/env_options.h"
 #include "env/env_throughput.h"
@@ -60,7 +62,7 @@ void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
     StackEnvConfig cfg = opt->env.Config();
     cfg.horizon = 1000;  // long episodes so resets do not dominate
     StackEnv prototype(cfg, TripleStackTask());
-    std::fprintf(stderr, "bench env: %.1f s per measurement...\n", opt->seconds);
+    spdlog::info("{:.1f} s per measurement...", opt->seconds);
     const double raw = RawStepRate(prototype, opt->seconds);
     const EnvThroughput plain = RunRandomEnvs(prototype, 1, opt->seconds, false, opt->env.seed);
     const EnvThroughput rendered = RunRandomEnvs(prototype, 1, opt->seconds, true, opt->env.seed);

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <spdlog/spdlog.h>
+
 #include "agent/agent_config.h"
 #include "cli/bench_targets.h"
 #include "policy/policy_bench.h"
@@ -23,7 +25,7 @@ void AddBenchPolicyTarget(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--seed", opt->seed, "Seed of the random weights and states")->capture_default_str();
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    std::fprintf(stderr, "bench policy: %.1f s per measurement...\n", opt->seconds);
+    spdlog::info("{:.1f} s per measurement...", opt->seconds);
     const policy::PolicyBenchResult r = policy::RunPolicyBench(*opt);
     const nlohmann::json j = {{"parameters", r.parameters},
                               {"act_us", r.act_us},

@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <spdlog/spdlog.h>
+
 #include "agent/collect_infer.h"
 #include "cli/bench_targets.h"
 #include "core/error.h"
@@ -68,7 +70,7 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
       sum.bc_s += m.bc_s;
       sum.eval_s += m.eval_s;
       sum.collect += m.collect;
-      std::fprintf(stderr, "bench train: round %d: %.0f env steps/s (collect %.2f s, infer %.3f s, BC %.2f s)\n", m.round,
+      spdlog::info("round {}: {:.0f} env steps/s (collect {:.2f} s, infer {:.3f} s, BC {:.2f} s)", m.round,
                    m.steps_per_s, m.collect_s, m.infer_s, m.bc_s);
     }
     run.reset();

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/bench_targets.h"
 #include "vlm/vlm_bench.h"
 
@@ -20,7 +22,7 @@ void AddBenchVlmTarget(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--seed", opt->seed, "Seed of the random weights and inputs")->capture_default_str();
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    std::fprintf(stderr, "bench vlm: %.1f s per measurement...\n", opt->seconds);
+    spdlog::info("{:.1f} s per measurement...", opt->seconds);
     const vlm::VlmBenchResult r = vlm::RunVlmBench(*opt);
     const nlohmann::json j = {{"threads", r.threads},
                               {"parameters", r.parameters},

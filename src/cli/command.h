@@ -11,7 +11,9 @@ namespace lcagent::cli {
 
 // Options every subcommand shares.
 struct GlobalOptions {
-  bool json = false;  // print one JSON object with the figures on stdout; progress goes to stderr
+  bool json = false;     // print one JSON object with the figures on stdout; progress goes to stderr
+  bool quiet = false;    // --quiet: warnings and errors only, no progress line (cli/logging.h)
+  bool verbose = false;  // --verbose: debug detail on stderr too
 };
 
 // Adds one subcommand to `app`; the subcommand's callback does the work and throws on failure.

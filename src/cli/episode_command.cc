@@ -44,7 +44,7 @@ void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global) {
     sc.step_budget = opt->sparseness_steps;
     sc.threads = std::max(1u, std::thread::hardware_concurrency());
     sc.seed = spec.seed;
-    ProgressLine progress("sparseness");
+    ProgressLine progress("sparseness", !global.quiet);
     sc.progress = [&](int64_t steps, int64_t successes) {
       progress.Update(std::to_string(steps) + "/" + std::to_string(sc.step_budget) + " steps, " +
                       std::to_string(successes) + " successes");

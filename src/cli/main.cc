@@ -8,16 +8,18 @@
 #include <iostream>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/command.h"
 #include "cli/commands.h"
+#include "cli/logging.h"
 
 namespace {
 
 // glibc hands large freed blocks back to the kernel (mmap above a threshold, trimming the heap top
 // above another), so every no-grad VLM forward at batch > 1 re-faulted and re-zeroed its
-// activations: `lcagent bench vlm --threads 1 --batch 32` embedded 190-292 images/s with glibc's
-// defaults and 556-713 with these (batch 1: 410-555 -> 531-736; training unchanged; README, "The
-// VLM"). Fixing both thresholds keeps up to 256 MiB of freed memory for reuse.
+// activations (README, "The VLM", has `lcagent bench vlm` both ways). Fixing both thresholds
+// keeps up to 256 MiB of freed memory for reuse.
 void KeepFreedMemoryForReuse() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
@@ -35,19 +37,36 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "lcagent 0.1.0");
   GlobalOptions global;
+  AddLogFlags(app, global);  // before the subcommands, which inherit the fallthrough
   for (const CommandEntry& entry : AllCommands()) entry.add(app, global);
+  bool logging = false;
+  auto command = [&] {
+    std::string name;
+    for (CLI::App* sub = &app; !sub->get_subcommands().empty();) {
+      sub = sub->get_subcommands().front();
+      name += (name.empty() ? "" : " ") + sub->get_name();
+    }
+    return name;
+  };
+  // Runs after the flags are parsed and before the subcommand's callback does the work.
+  app.parse_complete_callback([&] {
+    ConfigureLogging(command(), global);
+    logging = true;
+  });
 
-  std::string command = "";
   try {
     app.parse(argc, argv);
     return 0;
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
-    for (CLI::App* sub : app.get_subcommands()) command = sub->get_name();
     std::fflush(stdout);
-    std::cerr << "lcagent" << (command.empty() ? "" : " " + command) << ": error: " << e.what()
-              << "\n";
+    if (logging) {
+      spdlog::error("{}", e.what());  // also into the run's log file, if the command opened one
+    } else {
+      const std::string name = command();
+      std::cerr << "lcagent" << (name.empty() ? "" : " " + name) << ": error: " << e.what() << "\n";
+    }
     return 1;
   }
 }

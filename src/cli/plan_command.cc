@@ -3,6 +3,8 @@
 #include <iostream>
 #include <memory>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/commands.h"
 #include "cli/config_flags.h"
 #include "core/error.h"
@@ -65,7 +67,7 @@ void AddPlanCommand(CLI::App& app, const GlobalOptions& global) {
     }
     const std::unique_ptr<CachedPlanner> planner = MakeCachedPlanner(o);
     const PlanResult r = planner->Plan(flags->instruction);
-    for (const std::string& u : r.unmapped) std::cerr << "lcagent plan: warning: unmapped output item: " << u << "\n";
+    for (const std::string& u : r.unmapped) spdlog::warn("unmapped output item: {}", u);
     nlohmann::json subgoals = nlohmann::json::array();
     std::string human;
     for (const Caption& c : r.subgoals) {

@@ -23,7 +23,7 @@ void RunSplitting(const Options& opt, const GlobalOptions& global) {
   SplittingConfig split;
   split.episodes = opt.episodes;
   split.continuations = opt.continuations;
-  ProgressLine progress("sparseness (split)");
+  ProgressLine progress("sparseness (split)", !global.quiet);
   cfg.progress = [&](int64_t steps, int64_t) { progress.Update(std::to_string(steps) + " steps"); };
   const SplittingResult r = EstimateSparsenessBySplitting(cfg, split, level1.holds);
   progress.Finish("done in " + Sci(r.seconds) + " s");
@@ -86,7 +86,7 @@ void AddSparsenessCommand(CLI::App& app, const GlobalOptions& global) {
     cfg.step_budget = opt->steps;
     cfg.threads = opt->threads;
     cfg.seed = opt->env.seed;
-    ProgressLine progress("sparseness");
+    ProgressLine progress("sparseness", !global.quiet);
     cfg.progress = [&](int64_t steps, int64_t successes) {
       progress.Update(std::to_string(steps) + "/" + std::to_string(opt->steps) + " steps, " +
                       std::to_string(successes) + " successes, " + Sci(steps / progress.Elapsed()) + " steps/s");

@@ -4,11 +4,13 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "agent/collect_infer.h"
 #include "agent/mpi_collector.h"
 #include "cli/commands.h"
 #include "cli/config_flags.h"
+#include "cli/logging.h"
 #include "core/error.h"
 #include "core/progress.h"
 
@@ -33,7 +35,6 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
     std::string rewards = "vlm";
     std::string out, resume;
     int64_t steps = 0;
-    bool quiet = false;
   };
   auto opt = std::make_shared<Options>();
   agent::AgentConfig& c = opt->config;
@@ -80,7 +81,6 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--seed", c.seed, "Seed of the run")->capture_default_str();
   sub->add_option("--out", opt->out, "Run directory to create (must not exist)");
   sub->add_option("--resume", opt->resume, "Continue the run in this directory from its last checkpoint");
-  sub->add_flag("--quiet", opt->quiet, "No progress line");
   AddJsonFlag(*sub, global);
   sub->footer("MPI: `mpirun -n 3 lcagent train ...` runs rank 0 as the learner (progress, metrics, checkpoints) and "
               "ranks 1..2 as actors (--actors threads each); the curve equals a thread run's. As root: "
@@ -104,18 +104,19 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
     const agent::AgentConfig& cfg = run->config();
     std::string plan;
     for (const auto& s : run->subgoals().captions) plan += "\n  - " + CaptionText(s);
-    std::fprintf(stderr, "train: %s | rewards %s | seed %llu | %d actors | run %s\nsub-goals:%s\n", cfg.task.c_str(),
-                 agent::RewardSourceName(cfg.rewards).c_str(), static_cast<unsigned long long>(cfg.seed), cfg.actors,
-                 run->dir().c_str(), plan.c_str());
-    if (mpi.size() > 1) std::fprintf(stderr, "MPI: %d actor ranks x %d actor threads\n", mpi.size() - 1, cfg.actors);
-    ProgressLine progress("train", !opt->quiet);
+    LogToRunDirectory(run->dir());
+    spdlog::info("{} | rewards {} | seed {} | {} actors | run {}\nsub-goals:{}", cfg.task,
+                 agent::RewardSourceName(cfg.rewards), cfg.seed, cfg.actors, run->dir(), plan);
+    if (mpi.size() > 1) spdlog::info("MPI: {} actor ranks x {} actor threads", mpi.size() - 1, cfg.actors);
+    ProgressLine progress("train", !global.quiet);
     while (!run->Finished()) {
       const agent::RoundMetrics m = run->Step();
-      progress.Update(fmt::format("round {} | {} env steps | buffer {} | env rewards {} | sub-goal rewards {} "
-                                  "(precision {}) | success {} | {:.0f} steps/s",
-                                  m.round, m.env_steps, m.buffer_samples, m.env_rewards, m.subgoal_rewards,
-                                  Percent(m.reward_precision), Percent(m.eval_success), m.steps_per_s),
-                      true);
+      const std::string status = fmt::format("round {} | {} env steps | buffer {} | env rewards {} | sub-goal rewards {} "
+                                             "(precision {}) | success {} | {:.0f} steps/s",
+                                             m.round, m.env_steps, m.buffer_samples, m.env_rewards, m.subgoal_rewards,
+                                             Percent(m.reward_precision), Percent(m.eval_success), m.steps_per_s);
+      spdlog::debug("{}", status);  // the run's log file keeps every round
+      progress.Update(status, true);
     }
     const agent::RoundMetrics& last = run->history().back();
     progress.Finish(fmt::format("done: round {}, {} env steps, success {}", last.round, last.env_steps,

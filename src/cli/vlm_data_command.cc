@@ -36,6 +36,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     spec.pairs = opt->pairs;
     if (!opt->kind.empty()) spec.kind = ParseSceneKind(opt->kind);
     spec.threads = opt->threads;
+    spec.progress = !global.quiet;
     const vlm::VlmDataSummary summary = vlm::RenderVlmDataset(opt->out, spec);
     const std::vector<std::string>& captions = summary.captions;
     const auto& positives = summary.positives;

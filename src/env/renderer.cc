@@ -41,8 +41,8 @@ std::string EglErrorName(EGLint e) {
 // else the first EGL device (NVIDIA), else the default display.
 EGLDisplay OpenDisplay() {
   // llvmpipe rasterises on a pool of its own threads by default; with one renderer per actor
-  // thread that pool fights the actors for the cores (measured: 1.36x on 2 threads instead of
-  // 1.83x). Rendering in the calling thread is also faster for 128x128 frames. A user's value wins.
+  // thread that pool fights the actors for the cores (README, "Speed", has the scaling measured
+  // both ways). Rendering in the calling thread is also faster for 128x128 frames. A user's value wins.
   setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   if (const char* p = std::getenv("EGL_PLATFORM"); p && *p) return eglGetDisplay(EGL_DEFAULT_DISPLAY);
   auto get_platform_display =

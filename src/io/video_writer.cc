@@ -1,10 +1,11 @@
 #include "io/video_writer.h"
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <spdlog/spdlog.h>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -210,7 +211,7 @@ VideoWriter::~VideoWriter() {
   try {
     Close();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "lcagent: %s\n", e.what());
+    spdlog::error("{}", e.what());  // a destructor cannot throw: the failed final write is reported
   }
 }
 
@@ -221,7 +222,7 @@ VideoWriter& VideoWriter::operator=(VideoWriter&& other) noexcept {
       try {
         Close();
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "lcagent: %s\n", e.what());
+        spdlog::error("{}", e.what());
       }
     }
     impl_ = std::move(other.impl_);

@@ -1,8 +1,8 @@
 // The policy's forward for one state in plain C++: what an actor thread calls every env step.
 //
 // Why. PolicyNetImpl::forward at batch 1 is ~100 small libtorch ops whose dispatch costs more
-// than their arithmetic (~0.2 ms of thread CPU for ~0.3 M multiply-adds); actors call it once per
-// env step, which made it 14% of actor time (`lcagent bench train`). This kernel copies the
+// than their arithmetic, and actors call it once per env step (README, "The agent", has the
+// measured shares: `lcagent bench train`, `lcagent bench policy`). This kernel copies the
 // weights into flat float arrays once per snapshot and computes the same function with loops.
 //
 // Same function, not the same bits: the architecture is PolicyNetImpl's (policy/policy_net.h,

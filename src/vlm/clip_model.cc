@@ -286,7 +286,7 @@ torch::Tensor PreprocessImages(const torch::Tensor& rgb, const ClipConfig& c) {
                 " " + c10::str(rgb.sizes()));
   }
   // One affine pass on the contiguous HWC floats (x/255 - mean)/std = x*a + b, then one transpose
-  // copy: ~5x faster than normalising the permuted view.
+  // copy: much faster than normalising the permuted view, which strides through memory.
   std::vector<float> a(3), b(3);
   for (int k = 0; k < 3; ++k) {
     a[static_cast<std::size_t>(k)] = static_cast<float>(1.0 / (255.0 * c.image_std[static_cast<std::size_t>(k)]));

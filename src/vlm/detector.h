@@ -46,9 +46,8 @@ class Detector {
 
   // Wraps a model (switched to eval mode; do not train it afterwards) and its tokenizer. Inputs of
   // any batch size are encoded in chunks of `chunk` observations, which bounds activation memory
-  // (attention scores grow with the batch). Measured on one core: a 256-observation input runs at
-  // ~300 observations/s for chunks of 1, 4 or 32 alike (streaming the views through memory
-  // dominates), one cache-hot observation per call at ~650/s.
+  // (attention scores grow with the batch); the chunk size barely changes the rate, since
+  // streaming the views through memory dominates (README, "The VLM", measured).
   Detector(ClipModel model, std::shared_ptr<const Tokenizer> tokenizer, int chunk = 32);
 
   // Image embeddings [B, embed_dim], L2-normalised, of uint8 views [B, V, H, W, 3].

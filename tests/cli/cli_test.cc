@@ -29,6 +29,19 @@ TEST(CliTest, HelpListsTheSubcommands) {
   for (const char* cmd : {"episode", "sparseness", "render", "bench"}) EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
 }
 
+// --quiet and --verbose belong to every command, before or after its name; together they are refused.
+TEST(CliTest, QuietAndVerboseAreFlagsOfEveryCommand) {
+  RunResult r = RunLcagent("--quiet plan 'Grasp the red object'", "", /*merge=*/false);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("The robot is grasping the red object"), std::string::npos) << r.out;
+  r = RunLcagent("plan 'Grasp the red object' --verbose");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  r = RunLcagent("plan 'Grasp the red object' --quiet --verbose");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.out.rfind("lcagent plan: error: ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("contradict"), std::string::npos) << r.out;
+}
+
 TEST(CliTest, UnknownColourIsOneClearErrorLine) {
   const RunResult r = RunLcagent("sparseness --task 'Grasp the purple object' --steps 10");
   EXPECT_EQ(r.exit_code, 1);

@@ -84,7 +84,13 @@ TEST(TrainCli, OutOfRangeEnvShareAndShardsAreRefused) {
 
 TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
   const fs::path straight = Fresh("straight"), killed = Fresh("killed");
-  ASSERT_EQ(RunTrain(std::string(kSmallRun) + " --out " + straight.string()).exit_code, 0);
+  const Result first = RunTrain(std::string(kSmallRun) + " --out " + straight.string());
+  ASSERT_EQ(first.exit_code, 0) << first.out;
+  EXPECT_EQ(first.out.find("train: round"), std::string::npos) << "--quiet shows no progress line: " << first.out;
+  // The run's log file keeps the header and every round, whatever --quiet hides on stderr.
+  const std::string log = ReadAll(straight / "lcagent.log");
+  EXPECT_NE(log.find("Grasp the red object | rewards oracle | seed 4"), std::string::npos) << log;
+  EXPECT_NE(log.find("round 3 |"), std::string::npos) << log;
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
