@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "agent/relabel.h"
+#include "agent/infer_rewards.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/task.h"
@@ -264,7 +264,7 @@ std::vector<Episode> CollectInferRun::Rollouts(const policy::ActConfig& act, uin
 }
 
 double CollectInferRun::RunBc(int round) {
-  if (buffer_->size() == 0 || config_.bc_steps == 0) return Nan();
+  if (!BcHasWork(buffer_->size(), config_.bc_steps)) return Nan();
   // Actor threads set libtorch's (process-wide) intra-op pool to 1; an asynchronous learner must not
   // resize it under them (AgentConfig validation keeps learner_threads at 1 then).
   if (!config_.async_bc) torch::set_num_threads(std::max(1, config_.learner_threads));
@@ -331,39 +331,22 @@ RoundMetrics CollectInferRun::Step() {
     m.collect = collector_->last_stats();
     // Infer: rewards -> prefixes -> task buffer.
     t0 = Clock::now();
-    for (const Episode& e : episodes) {
-      m.env_steps += e.actions();
-      ++m.episodes;
-      m.env_rewards += e.solved();
-      const auto detections = DetectSubgoals(e, config_.rewards, subgoals_);
-      const auto rewards = FindRewards(detections, e.reward_step, config_.plan_order);
-      std::vector<bool> rewarded(subgoals_.captions.size(), false);
-      for (const PrefixReward& r : rewards) {
-        if (r.subgoal < 0) continue;
-        rewarded[r.subgoal] = true;
-        ++m.subgoal_rewards;
-        ++per_subgoal_[CaptionText(subgoals_.captions[r.subgoal])];
-        m.subgoal_rewards_true += e.truth[r.length][CaptionIndex(subgoals_.captions[r.subgoal])];
-      }
-      if (config_.rewards != RewardSource::kEnv) {
-        for (size_t g = 0; g < subgoals_.captions.size(); ++g) {
-          if (rewarded[g]) continue;
-          const int c = CaptionIndex(subgoals_.captions[g]);
-          bool first_seen_later = false;
-          for (size_t t = 1; t < e.truth.size() && !first_seen_later; ++t) first_seen_later = e.truth[t][c] && !e.truth[0][c];
-          m.subgoal_missed += first_seen_later;
-        }
-      }
-      // Reward source of a prefix: 0 the env reward, 1 + g sub-goal g.
-      for (const PrefixReward& p : RewardedPrefixes(rewards)) {
-        buffer_->AddPrefix(e, p.length, goal_id_, config_.prefix_decay, p.subgoal + 1);
-      }
+    const InferOutcome inferred = InferRewards(episodes, subgoals_, {config_.rewards, config_.plan_order});
+    m.env_steps += inferred.env_steps;
+    m.episodes += inferred.episodes;
+    m.env_rewards += inferred.env_rewards;
+    m.subgoal_rewards += inferred.subgoal_rewards;
+    m.subgoal_rewards_true += inferred.subgoal_rewards_true;
+    m.subgoal_missed += inferred.subgoal_missed;
+    for (const auto& [caption, n] : inferred.rewards_per_subgoal) per_subgoal_[caption] += n;
+    for (const PrefixToAdd& p : inferred.prefixes) {
+      buffer_->AddPrefix(episodes[p.episode], p.length, goal_id_, config_.prefix_decay, p.source);
     }
     m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
     m.buffer_samples = buffer_->size();
     m.buffer_prefixes = buffer_->prefixes();
     m.infer_s = Seconds(t0);
-    if (!config_.async_bc) {
+    if (BcRunsAfterInfer(config_.async_bc)) {
       t0 = Clock::now();
       m.bc_loss = RunBc(m.round);
       m.bc_s = Seconds(t0);

@@ -3,7 +3,7 @@
 // Round r:
 //   Collect  N episodes with a frozen snapshot of the policy, conditioned on the task's goal
 //            embedding, sampling with temperature + epsilon (EpisodeCollector).
-//   Infer    per episode: sub-goal detections (VLM cosine > gamma, or the annotator for the oracle)
+//   Infer    per episode (infer_rewards.h): sub-goal detections (VLM cosine > gamma, or the annotator for the oracle)
 //            and the env reward -> rewarded prefixes (relabel.h) -> the task buffer, conditioned
 //            on the task (samples weighted prefix_decay^(steps before the reward), each reward
 //            source its own share with balance_rewards); then `bc_steps` BC minibatches on the

@@ -1,14 +1,14 @@
 // `lcagent episode`: the first end-to-end run on a fresh machine — builds the scene, runs one random
 // episode with images written as PNG, and measures the grasp task's sparseness.
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "agent/recorded_episode.h"
 #include "cli/commands.h"
 #include "cli/env_options.h"
-#include "cli/recorded_episode.h"
 #include "core/progress.h"
+#include "core/text_file.h"
 #include "env/sparseness.h"
 
 namespace lcagent::cli {
@@ -30,13 +30,13 @@ void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--sparseness-task", opt->sparseness_task, "Task whose sparseness is measured")->capture_default_str();
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    RecordingSpec spec;
+    agent::RecordingSpec spec;
     spec.env = opt->env.Config();
     spec.task = opt->env.ParsedTask();
     spec.seed = opt->env.seed;
     spec.random_steps = spec.env.horizon;
     spec.out_dir = opt->out;
-    nlohmann::json j = RecordEpisode(spec);
+    nlohmann::json j = agent::RecordEpisode(spec);
 
     SparsenessConfig sc;
     sc.task = ParseTask(opt->sparseness_task);
@@ -57,8 +57,8 @@ void AddEpisodeCommand(CLI::App& app, const GlobalOptions& global) {
     nlohmann::json config = {{"command", "episode"}, {"task", TaskText(spec.task)}, {"seed", spec.seed},
                              {"horizon", spec.env.horizon}, {"workspace_half", spec.env.workspace_half},
                              {"sparseness_task", TaskText(sc.task)}, {"sparseness_steps", sc.step_budget}};
-    std::ofstream(opt->out + "/config.json") << config.dump(2) << "\n";
-    std::ofstream(opt->out + "/episode.json") << j.dump(2) << "\n";
+    WriteTextFile(opt->out + "/config.json", config.dump(2) + "\n");
+    WriteTextFile(opt->out + "/episode.json", j.dump(2) + "\n");
 
     std::ostringstream human;
     human << "episode: " << TaskText(spec.task) << ", seed " << spec.seed << ", " << (j["steps"].size() - 1)

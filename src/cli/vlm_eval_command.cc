@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "vlm/detection_metrics.h"
 #include "vlm/detector.h"
 #include "vlm/vlm_dataset.h"
 
@@ -57,8 +58,8 @@ void AddVlmEvalCommand(CLI::App& app, const GlobalOptions& global) {
                     (long long)counts[j][2], (long long)counts[j][3], data.captions[j].c_str());
       human << line;
     }
-    const double precision = all[0] + all[1] ? double(all[0]) / double(all[0] + all[1]) : 1.0;
-    const double recall = all[0] + all[2] ? double(all[0]) / double(all[0] + all[2]) : 1.0;
+    const double precision = vlm::PrecisionOf(all[0], all[1]);
+    const double recall = vlm::RecallOf(all[0], all[2]);
     human << "pooled: precision " << precision << ", recall " << recall << " (tp " << all[0] << ", fp " << all[1]
           << ", fn " << all[2] << ", tn " << all[3] << ")\n";
     const nlohmann::json j = {{"model", opt->model}, {"data", opt->data}, {"observations", n}, {"gamma", gamma},

@@ -1,6 +1,6 @@
 // `lcagent vlm-train`: trains the VLM on a `vlm-data` file and saves a model directory.
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/vlm_model_options.h"
 #include "core/error.h"
+#include "core/text_file.h"
 #include "vlm/detector.h"
 #include "vlm/trainer.h"
 #include "vlm/vlm_dataset.h"
@@ -18,7 +19,7 @@ namespace lcagent::cli {
 void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
     std::string data, eval, out, resume;
-    VlmModelOptions model;
+    vlm::ModelSpec model;
     int64_t limit = -1;
     int threads = 0;
     int checkpoint_every = 1;
@@ -30,7 +31,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--out", opt->out, "Model directory to write (model.safetensors, config.json, tokenizer)")->required();
   sub->add_option("--eval", opt->eval, "Held-out data (.h5); default: a seeded split of --data");
   sub->add_option("--limit", opt->limit, "Use only the first N samples of --data");
-  opt->model.Add(*sub);
+  AddVlmModelFlags(*sub, opt->model);
   sub->add_option("--epochs", opt->train.epochs, "Passes over the data")->capture_default_str();
   sub->add_option("--batch", opt->train.batch_size, "Images per step")->capture_default_str();
   sub->add_option("--lr", opt->train.learning_rate, "Adam learning rate")->capture_default_str();
@@ -72,19 +73,12 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
       opt->train.checkpoint_dir = opt->out + "/checkpoint";
       opt->train.checkpoint_every = opt->checkpoint_every;
     }
-    const VlmModelChoice built = opt->model.Build(data, opt->train.gamma, /*load_weights=*/opt->resume.empty());
+    const vlm::BuiltModel built = vlm::BuildModel(opt->model, data, opt->train.gamma, /*load_weights=*/opt->resume.empty());
+    if (built.initialised_tensors > 0) std::fprintf(stderr, "initialised %d tensors from %s\n", built.initialised_tensors, opt->model.init.c_str());
     vlm::ClipModel model = built.model;
     const std::shared_ptr<const vlm::Tokenizer> tok = built.tokenizer;
     const vlm::TrainResult r = vlm::TrainVlm(model, *tok, data, eval.get(), opt->train);
     vlm::SaveModelDir(opt->out, model, *tok);
-    nlohmann::json per_caption = nlohmann::json::array();
-    for (std::size_t j = 0; j < data.captions.size(); ++j) {
-      const auto& row = r.heldout.per_caption[j];
-      const double p = row[0] + row[1] ? double(row[0]) / double(row[0] + row[1]) : 1.0;
-      const double rc = row[0] + row[2] ? double(row[0]) / double(row[0] + row[2]) : 1.0;
-      per_caption.push_back({{"caption", data.captions[j]}, {"tp", row[0]}, {"fp", row[1]}, {"fn", row[2]},
-                             {"tn", row[3]}, {"precision", p}, {"recall", rc}});
-    }
     nlohmann::json history = nlohmann::json::array();
     for (const vlm::EpochStats& e : r.history) {
       history.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss}, {"train_state_loss", e.train_state_loss},
@@ -104,9 +98,9 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
                               {"recall", r.heldout.Recall()},
                               {"heldout_loss", r.heldout.loss},
                               {"train_samples_per_s", r.samples_per_second},
-                              {"per_caption", per_caption},
+                              {"per_caption", vlm::PerCaptionJson(r.heldout, data.captions)},
                               {"history", history}};
-    std::ofstream(opt->out + "/metrics.json") << j.dump(1) << "\n";
+    WriteTextFile(opt->out + "/metrics.json", j.dump(1) + "\n");
     PrintResult(global, j,
                 fmt::format("vlm-train: {} train / {} held-out samples, epoch {}/{}; held-out precision {:.4f}, "
                             "recall {:.4f} at gamma {}; model in {}\n",

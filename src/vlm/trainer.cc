@@ -283,52 +283,143 @@ DetectionMetrics EvaluateVlm(ClipModel& model, const Tokenizer& tokenizer, const
   return m;
 }
 
+double ScheduledLearningRate(double base, double warmup_fraction, int64_t step, int64_t total_steps) {
+  const int64_t warmup = std::max<int64_t>(1, std::llround(warmup_fraction * double(total_steps)));
+  const double progress_frac = double(step) / double(std::max<int64_t>(1, total_steps - 1));
+  return step < warmup ? base * double(step + 1) / double(warmup)
+                       : base * (0.1 + 0.9 * 0.5 * (1 + std::cos(M_PI * progress_frac)));
+}
+
+namespace {
+
+// The training and held-out splits: `eval` when given, else a seeded share of `train`.
+struct Splits {
+  VlmDataset train, heldout;
+};
+
+Splits SplitData(const ClipModel& model, const VlmDataset& train, const VlmDataset* eval, const TrainConfig& cfg) {
+  Splits out;
+  if (eval) {
+    CheckCompatible(model, *eval, "evaluation data");
+    if (eval->captions != train.captions) throw Error("VLM training: evaluation and training data have different captions");
+    out.train = train;
+    out.heldout = *eval;
+    return out;
+  }
+  if (train.size() < 2) throw Error("VLM training: need at least 2 samples to hold one out");
+  std::mt19937_64 rng(DeriveSeed(cfg.seed, 0));
+  std::vector<int64_t> order(static_cast<std::size_t>(train.size()));
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  const int64_t hold = std::clamp<int64_t>(std::llround(cfg.holdout_fraction * double(train.size())), 1, train.size() - 1);
+  out.heldout = train.Subset(std::vector<int64_t>(order.begin(), order.begin() + hold));
+  out.train = train.Subset(std::vector<int64_t>(order.begin() + hold, order.end()));
+  return out;
+}
+
+// The auxiliary state head for `split` (trainer.h), or an empty one when the state loss is off.
+StateHead MakeStateHead(const ClipModel& model, const VlmDataset& split, const TrainConfig& cfg) {
+  StateHead aux;
+  if (!(cfg.state_loss_weight >= 0.0)) throw Error("VLM training: the state loss weight must be >= 0");
+  if (cfg.state_loss_weight == 0.0) return aux;
+  if (!split.has_states()) {
+    throw Error("VLM training: the state loss needs the simulator state of every training render (dataset /states), "
+                "which this dataset lacks; render it again with `lcagent vlm-data` (files it writes now carry them)");
+  }
+  if (!torch::isfinite(split.states).all().item<bool>()) {
+    throw Error("VLM training: the dataset's /states hold non-finite values (a corrupt file?); render it again "
+                "with `lcagent vlm-data`");
+  }
+  aux.head = torch::nn::Linear(model->config.embed_dim, split.states.size(1));
+  aux.opt = std::make_unique<torch::optim::Adam>(
+      aux.head->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
+  aux.mean = split.states.mean(0);
+  aux.scale = split.states.std(0).clamp_min(1e-3);  // a constant column (nothing ever held) stays finite
+  return aux;
+}
+
+void SetLearningRate(torch::optim::Adam& opt, double lr) {
+  for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
+// The losses of one training step.
+struct StepLosses {
+  double caption = 0.0, state = 0.0;
+};
+
+// One optimiser step on the samples `batch` of `split` at learning rate `lr`: augmentation, the
+// caption loss (plus the state loss when the head is on), backward, Adam, the logit-scale clamp.
+// Throws lcagent::Error on a non-finite loss.
+StepLosses TrainStep(ClipModel& model, torch::optim::Adam& opt, StateHead& aux, const VlmDataset& split,
+                     const std::vector<int64_t>& batch, const torch::Tensor& tokens, torch::Generator& augment,
+                     const TrainConfig& cfg, double lr, int epoch) {
+  const torch::Tensor idx = torch::tensor(batch, torch::kInt64);
+  torch::Tensor images = RandomShift(split.images.index_select(0, idx), cfg.shift_pixels, augment);
+  torch::Tensor flipped;
+  if (cfg.mirror) images = RandomMirror(images, augment, &flipped);
+  const torch::Tensor labels = split.labels.index_select(0, idx);
+  SetLearningRate(opt, lr);
+  // The image embedding feeds the captions' cosines and the state head alike.
+  const torch::Tensor features = model->EncodeImage(PreprocessImages(images, model->config));
+  const torch::Tensor caption_loss = MultiLabelLoss(CosinesOfImageFeatures(model, features, tokens), labels,
+                                                    model->logit_scale, cfg.gamma, cfg.pos_weight);
+  torch::Tensor loss = caption_loss;
+  StepLosses out;
+  if (aux.head) {
+    SetLearningRate(*aux.opt, lr);
+    const torch::Tensor target = (split.states.index_select(0, idx) - aux.mean) / aux.scale;
+    const torch::Tensor per_sample = (aux.head(features) - target).pow(2).mean(1);
+    const torch::Tensor kept = flipped.defined() ? (~flipped).to(torch::kFloat32) : torch::ones_like(per_sample);
+    const torch::Tensor state_loss = (per_sample * kept).sum() / kept.sum().clamp_min(1.0);
+    out.state = state_loss.item<double>();
+    loss = loss + cfg.state_loss_weight * state_loss;
+  }
+  out.caption = caption_loss.item<double>();
+  if (!std::isfinite(out.caption) || !std::isfinite(out.state)) {
+    throw Error("VLM training: loss is " + std::to_string(out.caption) +
+                (aux.head ? " (state loss " + std::to_string(out.state) + ")" : "") + " at epoch " +
+                std::to_string(epoch) + " (lower the learning rate)");
+  }
+  opt.zero_grad();
+  if (aux.head) aux.opt->zero_grad();
+  loss.backward();
+  opt.step();
+  if (aux.head) aux.opt->step();
+  {
+    torch::NoGradGuard no_grad;
+    model->logit_scale.clamp_(0.0, kMaxLogitScale);
+  }
+  return out;
+}
+
+// Whether `epoch` is evaluated: every eval_every-th and the last of the run. A 2,000-render
+// held-out set costs more than an epoch on a small training set, hence the choice.
+bool EvaluatesAfter(const TrainConfig& cfg, int epoch) {
+  return epoch % std::max(1, cfg.eval_every) == 0 || epoch == cfg.epochs;
+}
+
+// Whether a checkpoint is written after `epoch`: every checkpoint_every-th and the last of this call.
+bool CheckpointsAfter(const TrainConfig& cfg, int epoch, int last) {
+  return !cfg.checkpoint_dir.empty() && (epoch % std::max(1, cfg.checkpoint_every) == 0 || epoch == last);
+}
+
+}  // namespace
+
 TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmDataset& train, const VlmDataset* eval,
                      const TrainConfig& cfg) {
   CheckCompatible(model, train, "training data");
   if (cfg.epochs <= 0 || cfg.batch_size <= 0) throw Error("VLM training: epochs and batch_size must be positive");
-  // Split (or take the given evaluation set).
-  std::mt19937_64 rng(DeriveSeed(cfg.seed, 0));
-  std::vector<int64_t> order(static_cast<std::size_t>(train.size()));
-  std::iota(order.begin(), order.end(), 0);
-  VlmDataset train_split, heldout_split;
-  if (eval) {
-    CheckCompatible(model, *eval, "evaluation data");
-    if (eval->captions != train.captions) throw Error("VLM training: evaluation and training data have different captions");
-    train_split = train;
-    heldout_split = *eval;
-  } else {
-    if (train.size() < 2) throw Error("VLM training: need at least 2 samples to hold one out");
-    std::shuffle(order.begin(), order.end(), rng);
-    const int64_t hold = std::clamp<int64_t>(std::llround(cfg.holdout_fraction * double(train.size())), 1, train.size() - 1);
-    heldout_split = train.Subset(std::vector<int64_t>(order.begin(), order.begin() + hold));
-    train_split = train.Subset(std::vector<int64_t>(order.begin() + hold, order.end()));
-  }
+  const Splits splits = SplitData(model, train, eval, cfg);
+  const VlmDataset& train_split = splits.train;
+  const VlmDataset& heldout_split = splits.heldout;
   const torch::Tensor tokens = CaptionTokens(tokenizer, train.captions, model->config.context_length);
   const int64_t n = train_split.size();
   const int64_t steps_per_epoch = (n + cfg.batch_size - 1) / cfg.batch_size;
   const int64_t total_steps = steps_per_epoch * cfg.epochs;
-  const int64_t warmup = std::max<int64_t>(1, std::llround(cfg.warmup_fraction * double(total_steps)));
 
   torch::Generator augment = at::make_generator<at::CPUGeneratorImpl>(DeriveSeed(cfg.seed, 1u << 20));
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
-  StateHead aux;
-  if (!(cfg.state_loss_weight >= 0.0)) throw Error("VLM training: the state loss weight must be >= 0");
-  if (cfg.state_loss_weight > 0.0) {
-    if (!train_split.has_states()) {
-      throw Error("VLM training: the state loss needs the simulator state of every training render (dataset /states), "
-                  "which this dataset lacks; render it again with `lcagent vlm-data` (files it writes now carry them)");
-    }
-    if (!torch::isfinite(train_split.states).all().item<bool>()) {
-      throw Error("VLM training: the dataset's /states hold non-finite values (a corrupt file?); render it again "
-                  "with `lcagent vlm-data`");
-    }
-    aux.head = torch::nn::Linear(model->config.embed_dim, train_split.states.size(1));
-    aux.opt = std::make_unique<torch::optim::Adam>(
-        aux.head->parameters(), torch::optim::AdamOptions(cfg.learning_rate).weight_decay(cfg.weight_decay));
-    aux.mean = train_split.states.mean(0);
-    aux.scale = train_split.states.std(0).clamp_min(1e-3);  // a constant column (nothing ever held) stays finite
-  }
+  StateHead aux = MakeStateHead(model, train_split, cfg);
   TrainResult result;
   result.train_samples = n;
   result.heldout_samples = heldout_split.size();
@@ -352,58 +443,20 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
     for (int64_t b = 0; b < n; b += cfg.batch_size) {
       const auto t0 = std::chrono::steady_clock::now();
       const int64_t e = std::min(n, b + cfg.batch_size);
-      const torch::Tensor idx = torch::tensor(std::vector<int64_t>(perm.begin() + b, perm.begin() + e), torch::kInt64);
-      torch::Tensor images = RandomShift(train_split.images.index_select(0, idx), cfg.shift_pixels, augment);
-      torch::Tensor flipped;
-      if (cfg.mirror) images = RandomMirror(images, augment, &flipped);
-      const torch::Tensor labels = train_split.labels.index_select(0, idx);
-      // Warm-up then cosine decay to 10% of the base rate.
-      const int64_t step = state.step;
-      const double progress_frac = double(step) / double(std::max<int64_t>(1, total_steps - 1));
-      const double lr = step < warmup ? cfg.learning_rate * double(step + 1) / double(warmup)
-                                      : cfg.learning_rate * (0.1 + 0.9 * 0.5 * (1 + std::cos(M_PI * progress_frac)));
-      for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      // The image embedding feeds the captions' cosines and the state head alike.
-      const torch::Tensor features = model->EncodeImage(PreprocessImages(images, model->config));
-      const torch::Tensor caption_loss = MultiLabelLoss(CosinesOfImageFeatures(model, features, tokens), labels,
-                                                        model->logit_scale, cfg.gamma, cfg.pos_weight);
-      torch::Tensor loss = caption_loss;
-      double state_lv = 0.0;
-      if (aux.head) {
-        for (auto& group : aux.opt->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-        const torch::Tensor target = (train_split.states.index_select(0, idx) - aux.mean) / aux.scale;
-        const torch::Tensor per_sample = (aux.head(features) - target).pow(2).mean(1);
-        const torch::Tensor kept = flipped.defined() ? (~flipped).to(torch::kFloat32) : torch::ones_like(per_sample);
-        const torch::Tensor state_loss = (per_sample * kept).sum() / kept.sum().clamp_min(1.0);
-        state_lv = state_loss.item<double>();
-        loss = loss + cfg.state_loss_weight * state_loss;
-      }
-      const double lv = caption_loss.item<double>();
-      if (!std::isfinite(lv) || !std::isfinite(state_lv)) {
-        throw Error("VLM training: loss is " + std::to_string(lv) + (aux.head ? " (state loss " + std::to_string(state_lv) + ")" : "") +
-                    " at epoch " + std::to_string(epoch) + " (lower the learning rate)");
-      }
-      opt.zero_grad();
-      if (aux.head) aux.opt->zero_grad();
-      loss.backward();
-      opt.step();
-      if (aux.head) aux.opt->step();
-      {
-        torch::NoGradGuard no_grad;
-        model->logit_scale.clamp_(0.0, kMaxLogitScale);
-      }
+      const double lr = ScheduledLearningRate(cfg.learning_rate, cfg.warmup_fraction, state.step, total_steps);
+      const StepLosses l = TrainStep(model, opt, aux, train_split, std::vector<int64_t>(perm.begin() + b, perm.begin() + e),
+                                     tokens, augment, cfg, lr, epoch);
       state.train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      loss_sum += lv * double(e - b);
-      state_loss_sum += state_lv * double(e - b);
+      loss_sum += l.caption * double(e - b);
+      state_loss_sum += l.state * double(e - b);
       state.samples += e - b;
       ++state.step;
       progress.Update(fmt::format("epoch {}/{} step {}/{} loss {:.4f} | {} | {:.0f} samples/s", epoch, cfg.epochs,
-                                  state.step, total_steps, lv, last_eval,
+                                  state.step, total_steps, l.caption, last_eval,
                                   double(state.samples) / std::max(state.train_seconds, 1e-9)));
     }
     state.epoch = epoch;
-    // A 2,000-render held-out set costs more than an epoch on a small training set: allow skipping.
-    if (epoch % std::max(1, cfg.eval_every) == 0 || epoch == cfg.epochs) {
+    if (EvaluatesAfter(cfg, epoch)) {
       EpochStats stats;
       stats.epoch = epoch;
       stats.train_loss = loss_sum / double(n);
@@ -416,9 +469,7 @@ TrainResult TrainVlm(ClipModel& model, const Tokenizer& tokenizer, const VlmData
       progress.Update(fmt::format("epoch {}/{} train loss {:.4f}{} | {}", epoch, cfg.epochs, stats.train_loss, state_text, last_eval),
                       true);
     }
-    if (!cfg.checkpoint_dir.empty() && (epoch % std::max(1, cfg.checkpoint_every) == 0 || epoch == last)) {
-      SaveCheckpoint(cfg.checkpoint_dir, model, opt, aux, augment, perm, state, fingerprint);
-    }
+    if (CheckpointsAfter(cfg, epoch, last)) SaveCheckpoint(cfg.checkpoint_dir, model, opt, aux, augment, perm, state, fingerprint);
   }
   result.history = state.history;
   result.epochs_done = state.epoch;

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "vlm/clip_model.h"
+#include "vlm/detection_metrics.h"
 #include "vlm/tokenizer.h"
 #include "vlm/vlm_dataset.h"
 
@@ -39,7 +40,7 @@ struct TrainConfig {
   double pos_weight = 1.0;         // weight of positive pairs in the loss
   double holdout_fraction = 0.1;   // share held out when no eval set is given
   int shift_pixels = 4;            // augmentation: shift each training view by up to this many pixels (edges replicated);
-                                   // 1,000 renders, 40 epochs: held-out P/R 0.945/0.937 with 4, 0.921/0.882 with 0
+                                   // camera jitter that raised held-out precision and recall over no shift (README)
   bool mirror = false;             // augmentation: mirror a training sample's views left-right with probability 1/2
                                    // (every caption is about grasping or stacking, which a mirror keeps)
   double state_loss_weight = 0.0;  // weight of the auxiliary state loss (above; needs /states); 0: off
@@ -53,17 +54,6 @@ struct TrainConfig {
   int checkpoint_every = 1;        // epochs between checkpoints
   std::string resume_from;         // continue from this checkpoint (the file or its directory); empty: start fresh
   int stop_after_epoch = 0;        // end this call after that epoch (evaluated, checkpointed); 0: run all epochs
-};
-
-// Detection quality at a threshold, pooled over captions and per caption.
-struct DetectionMetrics {
-  int64_t tp = 0, fp = 0, fn = 0, tn = 0;          // pooled over all (image, caption) pairs
-  std::vector<std::array<int64_t, 4>> per_caption;  // tp, fp, fn, tn per caption (dataset column order)
-  double loss = 0.0;                               // mean BCE of the objective above
-  // tp / (tp + fp); 1 when nothing was predicted positive.
-  double Precision() const { return tp + fp ? double(tp) / double(tp + fp) : 1.0; }
-  // tp / (tp + fn); 1 when there were no positives.
-  double Recall() const { return tp + fn ? double(tp) / double(tp + fn) : 1.0; }
 };
 
 // One line of the training history.
@@ -104,6 +94,11 @@ torch::Tensor RandomShift(const torch::Tensor& images, int max_shift, torch::Gen
 // 1/2 (one draw per sample, so the views stay one consistent, mirrored scene). `flipped`, when
 // given, receives which samples were mirrored (bool [B]).
 torch::Tensor RandomMirror(const torch::Tensor& images, torch::Generator& generator, torch::Tensor* flipped = nullptr);
+
+// The learning rate at optimiser step `step` (0-based) of `total_steps`: a linear warm-up to `base`
+// over the first max(1, round(warmup_fraction * total_steps)) steps, then a cosine decay that
+// reaches 10% of `base` at the last step.
+double ScheduledLearningRate(double base, double warmup_fraction, int64_t step, int64_t total_steps);
 
 // Cosine matrix [B, C] of images (uint8 [B, V, H, W, 3]) against caption tokens [C, L].
 torch::Tensor CosineScores(ClipModel& model, const torch::Tensor& images, const torch::Tensor& caption_tokens);

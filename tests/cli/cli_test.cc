@@ -204,9 +204,9 @@ TEST(CliVlmTest, TrainWithTheStateLoss) {
   EXPECT_NE(bad.out.find("--state-loss"), std::string::npos) << bad.out;
 }
 
-// A tiny data-size study: CSV columns, one row per size, per-caption rows, the plot, the models,
+// A tiny data-size study: CSV columns, one row per size, per-caption rows, the plot command, the models,
 // and a --resume that reuses the data and reads the finished sizes back.
-TEST(CliVlmTest, StudyWritesCsvPlotAndModels) {
+TEST(CliVlmTest, StudyWritesCsvPlotCommandAndModels) {
   const std::string dir = TempDir("vlm_study");
   const std::string args = "vlm-study --sizes 40,20 --heldout 40 --min-epochs 1 --min-samples 200 --evals 1 --threads 1 "
                            "--out " + dir;
@@ -224,7 +224,11 @@ TEST(CliVlmTest, StudyWritesCsvPlotAndModels) {
   const std::string per = ReadFile(dir + "/study_per_caption.csv");
   EXPECT_EQ(std::count(per.begin(), per.end(), '\n'), 1 + 2 * 9) << per;
   EXPECT_EQ(per.rfind("size,caption,tp,fp,fn,tn,precision,recall\n", 0), 0u);
-  EXPECT_EQ(ReadFile(dir + "/study.png").rfind("\x89PNG", 0), 0u);
+  // The figure is matplotlib's (scripts/plot_vlm_study.py), drawn from the CSV above: the study
+  // names the command that draws it, and the script it names is in the tree.
+  EXPECT_EQ(j["plot_command"].get<std::string>(),
+            "python3 scripts/plot_vlm_study.py " + dir + "/study.csv " + dir + "/study.png");
+  EXPECT_TRUE(std::filesystem::exists(std::string(LCAGENT_ASSET_DIR) + "/../scripts/plot_vlm_study.py"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/model_20/model.safetensors"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/model_40/config.json"));
   const auto config = nlohmann::json::parse(ReadFile(dir + "/config.json"));

@@ -53,6 +53,21 @@ TEST(TrainerTest, LossBoundaryIsAtGamma) {
             MultiLabelLoss(hi, torch::zeros({1, 1}), scale, 0.8, 1.0).item<double>());
 }
 
+TEST(TrainerTest, LearningRateWarmsUpThenDecaysToATenth) {
+  // 100 steps, 5% warm-up: steps 0..4 climb linearly to the base rate.
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(1e-3, 0.05, 0, 100), 1e-3 / 5);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(1e-3, 0.05, 4, 100), 1e-3);
+  // Then cosine decay from the base (at progress 5/99) to 10% of it at the last step.
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(1e-3, 0.05, 5, 100), 1e-3 * (0.1 + 0.45 * (1 + std::cos(M_PI * 5.0 / 99.0))));
+  EXPECT_NEAR(ScheduledLearningRate(1e-3, 0.05, 99, 100), 1e-4, 1e-15);
+  for (int64_t s = 5; s < 99; ++s) {
+    EXPECT_GT(ScheduledLearningRate(1e-3, 0.05, s, 100), ScheduledLearningRate(1e-3, 0.05, s + 1, 100)) << s;
+  }
+  // At least one warm-up step, and a single-step run trains at the base rate.
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(2e-3, 0.05, 0, 3), 2e-3);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(2e-3, 0.0, 0, 1), 2e-3);
+}
+
 TEST(TrainerTest, RandomShiftMovesViewsWithinTheBound) {
   torch::Tensor img = torch::zeros({4, 2, 16, 16, 3}, torch::kUInt8);
   img.select(2, 8).select(2, 8).fill_(255);  // one white pixel at (8, 8) in every view
@@ -132,7 +147,7 @@ TEST(TrainerTest, StateLossLearnsTheStatesAndNeedsThem) {
   cfg.epochs = 12;
   cfg.batch_size = 16;
   cfg.shift_pixels = 0;
-  // 0.1: at 1.0 this 32-wide model's captions suffered (held-out recall 0.70 against 0.98).
+  // 0.1: at 1.0 the state loss crowded out this 32-wide model's caption loss (its recall fell).
   cfg.state_loss_weight = 0.1;
   cfg.progress = false;
   torch::manual_seed(0);

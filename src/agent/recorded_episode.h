@@ -1,5 +1,6 @@
 // Runs one episode while writing what the cameras see: PNG frames per env step and, optionally, an
-// MP4 of the motion inside the steps. Shared by `lcagent episode` and `lcagent render`.
+// MP4 of the motion inside the steps. Shared by `lcagent episode` and `lcagent render`. Here in
+// agent/ because it needs env/ (the episode, the renderer) and io/ (PNG, MP4), which env/ may not use.
 #pragma once
 
 #include <optional>
@@ -10,7 +11,7 @@
 
 #include "env/stack_env.h"
 
-namespace lcagent::cli {
+namespace lcagent::agent {
 
 // What to run and where to write it.
 struct RecordingSpec {
@@ -28,13 +29,9 @@ struct RecordingSpec {
 
 // Runs the episode (stops at success or horizon), writes <out>/step_NN_<camera>.png for the reset
 // state and every step, <out>/episode.mp4, <out>/episode.json (actions, captions, rewards) and
-// returns that JSON.
+// returns that JSON. Creates <out> (and parents). Throws lcagent::Error naming the path when <out>
+// exists as a file or cannot be made, or any file (frame, video, episode.json) cannot be written;
+// scripted actions outside the workspace are refused before anything is written.
 nlohmann::json RecordEpisode(const RecordingSpec& spec);
 
-// Parses "x,y;x,y;..." (semicolons or spaces between pairs); throws lcagent::Error quoting the bad pair.
-std::vector<Action> ParseActions(const std::string& text);
-
-// Creates `dir` (and parents); throws lcagent::Error when it exists as a file or cannot be made.
-void MakeOutputDir(const std::string& dir);
-
-}  // namespace lcagent::cli
+}  // namespace lcagent::agent

@@ -1,14 +1,13 @@
-#include "cli/recorded_episode.h"
+#include "agent/recorded_episode.h"
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <random>
 
 #include "core/error.h"
 #include "core/rng.h"
-#include "core/text.h"
+#include "core/text_file.h"
 #include "env/annotator.h"
 #include "env/renderer.h"
 #include "env/sparseness.h"
@@ -16,7 +15,7 @@
 #include "io/png.h"
 #include "io/video_writer.h"
 
-namespace lcagent::cli {
+namespace lcagent::agent {
 namespace {
 
 std::string StepName(int step) {
@@ -39,31 +38,7 @@ nlohmann::json CaptionsJson(const WorldState& s) {
   return j;
 }
 
-}  // namespace
-
-std::vector<Action> ParseActions(const std::string& text) {
-  std::string t = text;
-  for (char& ch : t)
-    if (ch == ';') ch = ' ';
-  std::vector<Action> out;
-  for (const std::string& pair : SplitWords(t)) {
-    const size_t comma = pair.find(',');
-    try {
-      if (comma == std::string::npos) throw std::invalid_argument("no comma");
-      size_t used_x = 0, used_y = 0;
-      const double x = std::stod(pair.substr(0, comma), &used_x);
-      const double y = std::stod(pair.substr(comma + 1), &used_y);
-      if (used_x != comma || used_y != pair.size() - comma - 1) throw std::invalid_argument("trailing");
-      out.push_back({x, y});
-    } catch (const std::logic_error&) {
-      throw Error("cannot read action '" + pair + "': write actions as x,y pairs in metres separated by "
-                  "';' or spaces, e.g. \"0.05,-0.02;0.1,0.03\"");
-    }
-  }
-  if (out.empty()) throw Error("no actions given: write x,y pairs, e.g. \"0.05,-0.02;0.1,0.03\"");
-  return out;
-}
-
+// Creates `dir` (and parents); throws lcagent::Error when it exists as a file or cannot be made.
 void MakeOutputDir(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -71,6 +46,8 @@ void MakeOutputDir(const std::string& dir) {
   fs::create_directories(dir, ec);
   if (ec) throw Error("cannot create output directory '" + dir + "': " + ec.message());
 }
+
+}  // namespace
 
 nlohmann::json RecordEpisode(const RecordingSpec& spec) {
   MakeOutputDir(spec.out_dir);
@@ -121,8 +98,8 @@ nlohmann::json RecordEpisode(const RecordingSpec& spec) {
   nlohmann::json j = {{"task", TaskText(spec.task)}, {"seed", spec.seed}, {"solved", solved},
                       {"out_dir", spec.out_dir},     {"steps", steps},    {"renderer", renderer.Vendor()}};
   if (video) j["video"] = {{"path", spec.out_dir + "/episode.mp4"}, {"encoder", video->encoder()}, {"frames", video->frames()}};
-  std::ofstream(spec.out_dir + "/episode.json") << j.dump(2) << "\n";
+  WriteTextFile(spec.out_dir + "/episode.json", j.dump(2) + "\n");
   return j;
 }
 
-}  // namespace lcagent::cli
+}  // namespace lcagent::agent
