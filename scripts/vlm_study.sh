@@ -12,8 +12,8 @@ OUT=${1:-out/vlm_study}
 export EGL_PLATFORM=${EGL_PLATFORM:-surfaceless}
 "$BIN" vlm-study --out "$OUT" --sizes "${2:-100,300,1000,3000,10000}" --heldout "${3:-2000}" \
     --min-epochs "${4:-40}" --min-samples "${SAMPLES_SEEN:-40000}" --threads "${THREADS:-1}" "${@:5}"
-if python3 -c 'import matplotlib' 2>/dev/null; then
-  python3 scripts/plot_vlm_study.py "$OUT/study.csv" "$OUT/study.png"
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  /usr/bin/python3 scripts/plot_vlm_study.py "$OUT/study.csv" "$OUT/study.png"
 else
   echo "no matplotlib here: draw the figure with python3 scripts/plot_vlm_study.py $OUT/study.csv $OUT/study.png" >&2
 fi

@@ -5,7 +5,7 @@
 
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/sinks/stderr_sinks.h>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "core/error.h"
@@ -19,10 +19,11 @@ class LevelPrefix : public spdlog::custom_flag_formatter {
  public:
   void format(const spdlog::details::log_msg& msg, const std::tm&, spdlog::memory_buf_t& dest) override {
     if (msg.level == spdlog::level::info) return;
-    const std::string_view name =
-        msg.level == spdlog::level::warn ? "warning" : spdlog::level::to_string_view(msg.level);
+    const spdlog::string_view_t name =
+        msg.level == spdlog::level::warn ? spdlog::string_view_t("warning") : spdlog::level::to_string_view(msg.level);
     dest.append(name.data(), name.data() + name.size());
-    dest.append(std::string_view(": "));
+    const spdlog::string_view_t colon(": ");
+    dest.append(colon.data(), colon.data() + colon.size());
   }
   std::unique_ptr<custom_flag_formatter> clone() const override { return std::make_unique<LevelPrefix>(); }
 };
@@ -50,6 +51,9 @@ void ConfigureLogging(const std::string& command, const GlobalOptions& global) {
 
 void LogToRunDirectory(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "lcagent.log").string();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("cannot create the run directory '" + dir + "' for its log file: " + ec.message());
   std::shared_ptr<spdlog::sinks::basic_file_sink_mt> sink;
   try {
     sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, /*truncate=*/false);

@@ -19,8 +19,8 @@ void AddLogFlags(CLI::App& app, GlobalOptions& global);
 // debug detail with verbose, notices otherwise. Throws lcagent::Error when both are given.
 void ConfigureLogging(const std::string& command, const GlobalOptions& global);
 
-// Appends every message from now on, debug detail included, to DIR/lcagent.log (created if
-// missing); throws lcagent::Error naming the path when it cannot be opened.
+// Appends every message from now on, debug detail included, to DIR/lcagent.log (DIR and the
+// file created if missing); throws lcagent::Error naming the path when it cannot be opened.
 void LogToRunDirectory(const std::string& dir);
 
 }  // namespace lcagent::cli

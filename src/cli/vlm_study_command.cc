@@ -8,7 +8,10 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/commands.h"
+#include "cli/logging.h"
 #include "cli/vlm_model_options.h"
 #include "core/error.h"
 #include "vlm/vlm_study.h"
@@ -75,9 +78,11 @@ void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global) {
   sub->callback([opt, &global] {
     vlm::VlmStudyConfig& cfg = opt->study;
     cfg.sizes = ParseSizes(opt->sizes);
+    cfg.progress = !global.quiet;
+    LogToRunDirectory(cfg.out);
     if (cfg.threads > 0) torch::set_num_threads(cfg.threads);
     const vlm::VlmStudyResult r =
-        vlm::RunVlmStudy(cfg, [](const std::string& line) { std::fprintf(stderr, "vlm-study: %s\n", line.c_str()); });
+        vlm::RunVlmStudy(cfg, [](const std::string& line) { spdlog::info("{}", line); });
     const std::string plot = vlm::StudyPlotCommand(cfg.out);
     nlohmann::json rows = nlohmann::json::array();
     std::ostringstream human;

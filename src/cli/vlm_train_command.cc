@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/commands.h"
 #include "cli/vlm_model_options.h"
 #include "core/error.h"
@@ -60,6 +62,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
                   "Stop after this epoch (checkpointed; continue later with --resume)")->check(CLI::PositiveNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
+    opt->train.progress = !global.quiet;
     if (opt->threads > 0) torch::set_num_threads(opt->threads);
     const vlm::VlmDataset data = vlm::LoadVlmDataset(opt->data, opt->limit);
     std::unique_ptr<vlm::VlmDataset> eval;
@@ -74,7 +77,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
       opt->train.checkpoint_every = opt->checkpoint_every;
     }
     const vlm::BuiltModel built = vlm::BuildModel(opt->model, data, opt->train.gamma, /*load_weights=*/opt->resume.empty());
-    if (built.initialised_tensors > 0) std::fprintf(stderr, "initialised %d tensors from %s\n", built.initialised_tensors, opt->model.init.c_str());
+    if (built.initialised_tensors > 0) spdlog::info("initialised {} tensors from {}", built.initialised_tensors, opt->model.init);
     vlm::ClipModel model = built.model;
     const std::shared_ptr<const vlm::Tokenizer> tok = built.tokenizer;
     const vlm::TrainResult r = vlm::TrainVlm(model, *tok, data, eval.get(), opt->train);

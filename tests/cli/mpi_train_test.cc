@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -45,11 +46,18 @@ TEST(CliMpiTest, MpirunGivesTheThreadRunsCurve) {
   const std::string mpi_dir = TempDir("mpi"), thread_dir = TempDir("threads");
   const Result mpi = RunShell("timeout 600 " + Mpirun(3) + LCAGENT_BINARY + kTrain + " --out " + mpi_dir);
   ASSERT_EQ(mpi.exit_code, 0) << mpi.out;
-  EXPECT_NE(mpi.out.find("MPI: 2 actor ranks x 1 actor threads"), std::string::npos) << mpi.out;
+  // --quiet keeps notices off stderr; the run's log file has them.
+  auto log_of = [](const std::string& dir) {
+    std::ifstream f(dir + "/lcagent.log");
+    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  };
+  EXPECT_NE(log_of(mpi_dir).find("MPI: 2 actor ranks x 1 actor threads"), std::string::npos) << log_of(mpi_dir);
   EXPECT_EQ(mpi.out.find("error"), std::string::npos) << mpi.out;
   const Result threads = RunShell(std::string(LCAGENT_BINARY) + kTrain + " --out " + thread_dir);
   ASSERT_EQ(threads.exit_code, 0) << threads.out;
   EXPECT_EQ(threads.out.find("MPI:"), std::string::npos) << threads.out;
+  EXPECT_EQ(log_of(thread_dir).find("MPI:"), std::string::npos) << log_of(thread_dir);
+  EXPECT_NE(log_of(thread_dir).find("Grasp the red object | rewards oracle"), std::string::npos);
   const auto a = lcagent::testing::MetricsCurve(mpi_dir), b = lcagent::testing::MetricsCurve(thread_dir);
   ASSERT_GE(a.size(), 3u) << "header, round 0 and at least one training round";
   EXPECT_EQ(a, b);

@@ -139,6 +139,7 @@ TEST(VlmStudyTest, TrainsEverySizeWritesCsvsAndResumes) {
 TEST(VlmStudyTest, PartlyTrainedSizeContinuesFromItsCheckpoint) {
   VlmStudyConfig cfg = TinyStudy("study_ckpt");
   cfg.sizes = {8};
+  WriteStudyData(cfg.out + "/train_8.h5", cfg.seed, 8);  // the study reads train_<largest size>.h5
   cfg.evals = 4;  // epochs 4, evaluated and checkpointed every epoch
   Log log;
   const VlmStudyResult whole = RunVlmStudy(cfg, log.fn());
