@@ -14,7 +14,8 @@
 // actor renders o_1..o_T and embeds them with the (thread-safe) VLM as soon as the episode ends,
 // except after a pick that grasped nothing and moved no object by kUnmovedTolerance: only the tool
 // moved, no caption can have changed, and the previous observation's embedding is reused (most
-// steps of an untrained policy are such misses; rendering and embedding are ~75% of actor time).
+// steps of an untrained policy are such misses, and rendering and embedding dominate actor time:
+// README, `bench train`).
 // o_0 gets a zero embedding (cosine 0 with every sub-goal): no caption holds at reset (the cubes
 // start apart, nothing held; tests/env/annotator_test.cc), and a detection at t = 0 would earn no
 // prefix anyway.

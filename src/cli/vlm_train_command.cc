@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
+#include "cli/logging.h"
 #include "cli/vlm_model_options.h"
 #include "core/error.h"
 #include "core/text_file.h"
@@ -80,6 +81,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
     if (built.initialised_tensors > 0) spdlog::info("initialised {} tensors from {}", built.initialised_tensors, opt->model.init);
     vlm::ClipModel model = built.model;
     const std::shared_ptr<const vlm::Tokenizer> tok = built.tokenizer;
+    LogToRunDirectory(opt->out);  // once the data and the model are known good: no directory on a refusal
     const vlm::TrainResult r = vlm::TrainVlm(model, *tok, data, eval.get(), opt->train);
     vlm::SaveModelDir(opt->out, model, *tok);
     nlohmann::json history = nlohmann::json::array();

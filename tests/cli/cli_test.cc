@@ -118,6 +118,7 @@ TEST(CliVlmTest, DataTrainEvalRoundTrip) {
   ASSERT_EQ(RunLcagent("vlm-data --pairs 24 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
   ASSERT_EQ(RunLcagent("vlm-data --pairs 12 --seed 4 --kind random_policy --threads 1 --out " + dir + "/rp.h5").exit_code, 0);
   ASSERT_EQ(RunLcagent("vlm-train --data " + dir + "/d.h5 --epochs 1 --threads 1 --out " + dir + "/m").exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/m/lcagent.log")) << "vlm-train keeps a log in its directory";
   const RunResult r = RunLcagent("vlm-eval --model " + dir + "/m --data " + dir + "/rp.h5 --json", "", false);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
