@@ -346,7 +346,7 @@ RoundMetrics CollectInferRun::Step() {
     m.buffer_samples = buffer_->size();
     m.buffer_prefixes = buffer_->prefixes();
     m.infer_s = Seconds(t0);
-    if (BcRunsAfterInfer(config_.async_bc)) {
+    if (!config_.async_bc) {
       t0 = Clock::now();
       m.bc_loss = RunBc(m.round);
       m.bc_s = Seconds(t0);

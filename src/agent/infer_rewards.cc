@@ -36,8 +36,6 @@ InferOutcome InferRewards(const std::vector<Episode>& episodes, const SubgoalSet
   return out;
 }
 
-bool BcRunsAfterInfer(bool async_bc) { return !async_bc; }
-
 bool BcHasWork(int64_t buffer_samples, int bc_steps) { return buffer_samples > 0 && bc_steps > 0; }
 
 }  // namespace lcagent::agent

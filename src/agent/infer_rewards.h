@@ -44,10 +44,8 @@ struct InferOutcome {
 // without embeddings).
 InferOutcome InferRewards(const std::vector<Episode>& episodes, const SubgoalSet& subgoals, const InferSettings& settings);
 
-// Whether BC runs after the Infer phase of a round (synchronous BC), as opposed to during the
-// next Collect (async_bc) or not at all; and, either way, whether it has anything to do: a
-// buffer with samples and bc_steps > 0.
-bool BcRunsAfterInfer(bool async_bc);
+// Whether a BC phase (after the Infer phase, or during the next Collect with async_bc) has
+// anything to do: a buffer with samples and bc_steps > 0.
 bool BcHasWork(int64_t buffer_samples, int bc_steps);
 
 }  // namespace lcagent::agent

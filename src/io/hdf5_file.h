@@ -131,8 +131,7 @@ class H5File {
   template <typename T>
   void ReadRowsInto(const std::string& name, std::int64_t first, std::int64_t count, T* out,
                     std::size_t capacity) const {
-    CheckRowRange(name, Info(name).shape, first, count);
-    ReadRaw(name, H5TypeOf<T>::kType, first, count, out, capacity);
+    ReadRaw(name, H5TypeOf<T>::kType, first, count, out, capacity);  // checks the type and the range
   }
 
   // Element type and shape of dataset `name`; throws naming the dataset (and the ones that exist) if missing.

@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/text_file.h"
 #include "nn/state_dict_loader.h"
 
 namespace lcagent::vlm {
@@ -30,9 +31,7 @@ void SaveModelDir(const std::string& dir, ClipModel& model, const Tokenizer& tok
                 " token embeddings but the tokenizer " + std::to_string(tokenizer.VocabSize()) + " ids");
   }
   SaveStateDict(*model, dir + "/model.safetensors", {{"format", "lcagent-vlm"}});
-  std::ofstream out(dir + "/config.json", std::ios::trunc);
-  if (!out) throw Error("VLM model directory '" + dir + "': cannot write config.json");
-  out << ClipConfigToJson(c).dump(1) << "\n";
+  WriteTextFile(dir + "/config.json", ClipConfigToJson(c).dump(1) + "\n");  // checks the write, not only the open
   tokenizer.Save(dir);
 }
 

@@ -24,15 +24,14 @@ torch::Tensor ReadRows(const H5File& file, const char* name, int rank, torch::Sc
   const std::string pre = "VLM dataset '" + file.path() + "': ";
   if (!file.HasDataset(name)) throw Error(pre + "no dataset '/" + name + "' (not written by lcagent vlm-data?)");
   const bool is_float = type == torch::kFloat32;
+  const std::string must_be = pre + "'/" + name + "' must be " + (is_float ? "float32" : "uint8");
   H5DatasetInfo info;
   try {
     info = file.Info(name);
-  } catch (const Error&) {  // an element type H5File does not map (int16, float64, ...)
-    info.type = H5Type::kInt64;
+  } catch (const Error& e) {  // e.g. an element type H5File does not map (int16, float64, ...)
+    throw Error(must_be + ": " + e.what());
   }
-  if (info.type != (is_float ? H5Type::kFloat32 : H5Type::kUInt8)) {
-    throw Error(pre + "'/" + name + "' must be " + (is_float ? "float32" : "uint8"));
-  }
+  if (info.type != (is_float ? H5Type::kFloat32 : H5Type::kUInt8)) throw Error(must_be + ", got " + H5TypeName(info.type));
   if (static_cast<int>(info.shape.size()) != rank) {
     throw Error(pre + "'/" + name + "' must have rank " + std::to_string(rank));
   }

@@ -82,8 +82,6 @@ TEST(InferRewardsTest, ASubgoalTrueFromTheStartIsNeitherRewardedNorMissed) {
 }
 
 TEST(InferRewardsTest, BcDecision) {
-  EXPECT_TRUE(BcRunsAfterInfer(false));
-  EXPECT_FALSE(BcRunsAfterInfer(true));
   EXPECT_TRUE(BcHasWork(10, 5));
   EXPECT_FALSE(BcHasWork(0, 5));
   EXPECT_FALSE(BcHasWork(10, 0));
