@@ -19,7 +19,7 @@ set(LCAGENT_SLOW_TESTS_planner "PlanCommandTest.*")
 set(LCAGENT_SLOW_TESTS_vlm "TrainerTest.LearnsSyntheticSquaresAboveThreshold"
     "TrainerTest.StateLossLearnsTheStatesAndNeedsThem" "RenderDatasetTest.*")
 # BC learning to pick the named object.
-set(LCAGENT_SLOW_TESTS_policy "BcTrainerTest.LearnsToPickTheNamedObject")
+set(LCAGENT_SLOW_TESTS_policy "BcTrainerTest.LearnsToPickTheNamedObject" "BcTrainerTest.GridHeadLearnsToPickTheNamedObject")
 set(LCAGENT_SLOW_SHARDS_policy 1)
 # Sparseness estimates over thousands of random env steps.
 set(LCAGENT_SLOW_TESTS_env "SplittingTest.*" "SparsenessTest.*")

@@ -71,6 +71,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--epsilon", c.act.epsilon, "Exploration: share of uniform random actions")->capture_default_str();
   sub->add_option("--temperature", c.act.temperature, "Exploration: softmax temperature")->capture_default_str();
   sub->add_option("--grid", c.policy.grid, "K of the K x K action grid")->capture_default_str();
+  AddFieldFlag(*sub, c.policy, "head", "--policy-head")
+      ->capture_default_str()
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(policy::kPolicyHeads), std::end(policy::kPolicyHeads))));
   sub->add_option("--eval-episodes", c.eval_episodes, "Greedy evaluation episodes per round (fixed seeds)")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")

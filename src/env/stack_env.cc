@@ -107,6 +107,61 @@ void StackEnv::Restore(const EnvSnapshot& snap) {
   done_ = snap.done;
 }
 
+int StackEnv::PhysicsStateSize() const {
+  const mjModel* m = model_.get();
+  return m->nq + m->nv + m->na + 7 * m->nmocap + kNumColors * (1 + mjNEQDATA) + 3 + 1 + 1;
+}
+
+std::vector<double> StackEnv::PhysicsState() const {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  std::vector<double> s;
+  s.reserve(std::size_t(PhysicsStateSize()));
+  s.insert(s.end(), d->qpos, d->qpos + m->nq);
+  s.insert(s.end(), d->qvel, d->qvel + m->nv);
+  s.insert(s.end(), d->act, d->act + m->na);
+  s.insert(s.end(), d->mocap_pos, d->mocap_pos + 3 * m->nmocap);
+  s.insert(s.end(), d->mocap_quat, d->mocap_quat + 4 * m->nmocap);
+  for (int i = 0; i < kNumColors; ++i) s.push_back(m->eq_active[weld_[i]]);
+  for (int i = 0; i < kNumColors; ++i) s.insert(s.end(), m->eq_data + mjNEQDATA * weld_[i], m->eq_data + mjNEQDATA * (weld_[i] + 1));
+  s.insert(s.end(), held_offset_.begin(), held_offset_.end());
+  s.push_back(state_.held);
+  s.push_back(d->time);
+  return s;
+}
+
+void StackEnv::SetPhysicsState(const std::vector<double>& s) {
+  const int n = PhysicsStateSize();
+  if (static_cast<int>(s.size()) != n) {
+    throw Error("env: a physics state of " + std::to_string(s.size()) + " doubles does not fit this scene, which needs " +
+                std::to_string(n) + " (was it made with another scene file?)");
+  }
+  const double held_value = s[std::size_t(n - 2)];
+  if (held_value != kNothingHeld && !(held_value >= 0 && held_value < kNumColors && held_value == std::floor(held_value))) {
+    throw Error("env: a physics state names held object " + std::to_string(held_value) + " (-1 or 0..2 expected)");
+  }
+  mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const double* p = s.data();
+  auto take = [&p](mjtNum* into, int count) {
+    std::copy(p, p + count, into);
+    p += count;
+  };
+  take(d->qpos, m->nq);
+  take(d->qvel, m->nv);
+  take(d->act, m->na);
+  take(d->mocap_pos, 3 * m->nmocap);
+  take(d->mocap_quat, 4 * m->nmocap);
+  for (int i = 0; i < kNumColors; ++i) m->eq_active[weld_[i]] = *p++ != 0.0 ? 1 : 0;
+  for (int i = 0; i < kNumColors; ++i) take(m->eq_data + mjNEQDATA * weld_[i], mjNEQDATA);
+  for (int k = 0; k < 3; ++k) held_offset_[std::size_t(k)] = *p++;
+  const int held = static_cast<int>(*p++);
+  d->time = *p++;
+  mj_forward(m, d);
+  state_.held = held;
+  UpdateState();
+}
+
 void StackEnv::CheckAction(const Action& a) const {
   if (InWorkspace(a)) return;
   char range[64];

@@ -117,6 +117,18 @@ class StackEnv {
   EnvSnapshot Snapshot() const;
   // Returns to a saved state of this env or of another env of the same scene.
   void Restore(const EnvSnapshot& snapshot);
+  // The full physics state as flat doubles, enough to put the simulator back exactly (the
+  // lifelong store keeps one per observation, so any observation can be re-rendered later):
+  //   qpos (nq), qvel (nv), act (na), mocap_pos (3 nmocap), mocap_quat (4 nmocap),
+  //   grasp weld active (3), weld eq_data (3 x mjNEQDATA), held offset (3), held (1), time (1).
+  // Every env step ends at rest with mj_forward, so restoring this and running mj_forward again
+  // gives the same positions, contacts and pixels (tested bit for bit).
+  std::vector<double> PhysicsState() const;
+  // Length of PhysicsState() for this scene.
+  int PhysicsStateSize() const;
+  // Puts the simulator into a state of PhysicsState (of this scene: the length is checked, an
+  // error names both lengths) and recomputes the scene facts. The episode counters stay.
+  void SetPhysicsState(const std::vector<double>& state);
   // Throws lcagent::Error naming the action and the workspace when it lies outside.
   void CheckAction(const Action& a) const;
   // Calls `observer` every `every` physics steps and after every teleport (for videos of the motion

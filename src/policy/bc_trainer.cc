@@ -92,6 +92,10 @@ Checkpoint ReadCheckpoint(const std::string& path) {
 }
 
 void CheckSameConfig(const PolicyConfig& file, const PolicyConfig& model, const std::string& path) {
+  if (file.head != model.head) {
+    throw Error("policy checkpoint '" + path + "': made with the " + file.head + " head, but the model has the " +
+                model.head + " head (--policy-head " + file.head + " loads it; a head cannot be swapped in a checkpoint)");
+  }
   const nlohmann::json a = PolicyConfigToJson(file), b = PolicyConfigToJson(model);
   if (a != b) {
     throw Error("policy checkpoint '" + path + "': written for config " + a.dump() + " but the model has " + b.dump());

@@ -118,9 +118,11 @@ PolicyKernel::PolicyKernel(const PolicyNetImpl& net) : config_(net.config) {
   effector_proj_ = CopyLinear(net.effector_proj);
   object_proj_ = CopyLinear(net.object_proj);
   query_proj_ = CopyLinear(net.query_proj);
-  pointer_query_ = CopyLinear(net.pointer_query);
-  pointer_key_ = CopyLinear(net.pointer_key);
-  pointer_prior_ = CopyLinear(net.pointer_prior);
+  if (!config_.grid_head()) {
+    pointer_query_ = CopyLinear(net.pointer_query);
+    pointer_key_ = CopyLinear(net.pointer_key);
+    pointer_prior_ = CopyLinear(net.pointer_prior);
+  }
   type_embedding_ = Floats(net.type_embedding);
   for (const auto& m : *net.blocks) {
     const auto* b = m->as<PolicyBlockImpl>();
@@ -131,10 +133,11 @@ PolicyKernel::PolicyKernel(const PolicyNetImpl& net) : config_(net.config) {
   ln_final_ = CopyLayerNorm(net.ln_final);
   freqs_ = Floats(net.fourier_freqs);
   cell_centres_ = Floats(net.cell_centres);
-  if (config_.free_map) {
+  if (config_.free_map || config_.grid_head()) {
     cell_keys_ = Floats(torch::addmm(net.cell_proj->bias, net.cell_features, net.cell_proj->weight.t()));  // CellKeys()
     cell_bias_ = Floats(net.cell_bias);
   }
+  if (config_.grid_head()) return;
   inv_two_var_ = (0.5 * torch::exp(-2.0 * net.pointer_log_sigma)).item<float>();
   uniform_logit_ = net.uniform_logit.item<float>();
 }
@@ -205,10 +208,23 @@ void PolicyKernel::Logits(const float* goal, const std::array<float, kPolicyStat
   }
   for (int t = 0; t < kTokens; ++t) Normalize(ln_final_, s.x.data() + t * w, s.h.data() + t * w, w);
 
-  // Pointer head: object scores from token 0 against tokens 2..4, plus the prior path.
   const float* t0 = s.h.data();
   float* qbuf = s.tmp.data();  // free again: [W] query, then [3, W] keys
   float* kbuf = s.tmp.data() + w;
+  const int k = config_.grid, cells = k * k;
+  logits.resize(std::size_t(cells));
+  // The free map query_proj(t0) . cell_keys[c] + cell_bias[c] into logits (grid head, free map).
+  auto free_map = [&] {
+    Apply(query_proj_, t0, qbuf);
+    for (int c = 0; c < cells; ++c) {
+      const float* key_c = cell_keys_.data() + static_cast<std::ptrdiff_t>(c) * w;
+      float dot = 0.0f;
+      for (int i = 0; i < w; ++i) dot += qbuf[i] * key_c[i];
+      logits[std::size_t(c)] = cell_bias_[std::size_t(c)] + dot;
+    }
+  };
+  if (config_.grid_head()) return free_map();  // the free map is the logits
+  // Pointer head: object scores from token 0 against tokens 2..4, plus the prior path.
   float prior[3];
   Apply(pointer_query_, t0, qbuf);
   std::copy(goal, goal + config_.goal_dim, s.in.begin());
@@ -231,17 +247,9 @@ void PolicyKernel::Logits(const float* goal, const std::array<float, kPolicyStat
   //   exp(blob_e[c] - M) = exp(score_e - M) * gx_e[col] * gy_e[row],
   // and a cell costs one log instead of four exps. A cell whose sum underflows (every term far
   // below M) is recomputed with its own maximum.
-  const int k = config_.grid, cells = k * k;
-  logits.resize(std::size_t(cells));
   float* map = logits.data();  // the map first, then overwritten by the logits
   if (config_.free_map) {
-    Apply(query_proj_, t0, qbuf);
-    for (int c = 0; c < cells; ++c) {
-      const float* key_c = cell_keys_.data() + static_cast<std::ptrdiff_t>(c) * w;
-      float dot = 0.0f;
-      for (int i = 0; i < w; ++i) dot += qbuf[i] * key_c[i];
-      map[c] = cell_bias_[std::size_t(c)] + dot;
-    }
+    free_map();
   } else {
     std::fill(map, map + cells, uniform_logit_);
   }

@@ -6,7 +6,7 @@
 // weights into flat float arrays once per snapshot and computes the same function with loops.
 //
 // Same function, not the same bits: the architecture is PolicyNetImpl's (policy/policy_net.h,
-// pointer head, free map or not), evaluated in float in a different summation order, so logits
+// pointer head with or without the free map, or the grid head), evaluated in float in a different summation order, so logits
 // agree with forward to float rounding (tested within 1e-4, same argmax:
 // tests/policy/policy_kernel_test.cc), not bit for bit.
 #pragma once
@@ -57,8 +57,8 @@ class PolicyKernel {
   LayerNorm ln_final_;
   std::vector<float> freqs_;         // pi f_b [B]
   std::vector<float> cell_centres_;  // [K*K, 2]
-  std::vector<float> cell_keys_;     // cell_proj(cell_features) [K*K, W] (free map only)
-  std::vector<float> cell_bias_;     // [K*K] (free map only)
+  std::vector<float> cell_keys_;     // cell_proj(cell_features) [K*K, W] (free map or grid head only)
+  std::vector<float> cell_bias_;     // [K*K] (free map or grid head only)
   float inv_two_var_ = 0.0f;         // 1 / (2 sigma^2)
   float uniform_logit_ = 0.0f;
 };

@@ -62,6 +62,7 @@ void PolicyConfig::Validate() const {
     fail("workspace_half must be a positive length in metres, got " + std::to_string(workspace_half));
   }
   if (fourier_bands <= 0 || fourier_bands > 64) fail("fourier_bands must lie in [1, 64], got " + std::to_string(fourier_bands));
+  if (head != "pointer" && head != "grid") fail("head must be pointer or grid, got '" + head + "'");
 }
 
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c) { return FieldsToJson(c); }
@@ -140,11 +141,13 @@ PolicyNetImpl::PolicyNetImpl(const PolicyConfig& c, uint64_t seed) : config(c) {
   query_proj = register_module("query_proj", torch::nn::Linear(w, w));
   cell_proj = register_module("cell_proj", torch::nn::Linear(nf, w));
   cell_bias = register_parameter("cell_bias", torch::zeros({c.grid * c.grid}));
-  pointer_query = register_module("pointer_query", torch::nn::Linear(w, w));
-  pointer_key = register_module("pointer_key", torch::nn::Linear(w, w));
-  pointer_prior = register_module("pointer_prior", torch::nn::Linear(c.goal_dim + 3, 3));
-  pointer_log_sigma = register_parameter("pointer_log_sigma", torch::full({1}, std::log(0.015)));
-  uniform_logit = register_parameter("uniform_logit", torch::zeros({1}));
+  if (!c.grid_head()) {
+    pointer_query = register_module("pointer_query", torch::nn::Linear(w, w));
+    pointer_key = register_module("pointer_key", torch::nn::Linear(w, w));
+    pointer_prior = register_module("pointer_prior", torch::nn::Linear(c.goal_dim + 3, 3));
+    pointer_log_sigma = register_parameter("pointer_log_sigma", torch::full({1}, std::log(0.015)));
+    uniform_logit = register_parameter("uniform_logit", torch::zeros({1}));
+  }
   // Fixed features of the cell centres (ActionGrid::CenterOf), row-major.
   const ActionGrid grid{c.grid, c.workspace_half};
   std::vector<float> centres;
@@ -177,6 +180,7 @@ void PolicyNetImpl::InitParameters(uint64_t seed) {
   }
   type_embedding.normal_(0.0, 0.02, gen);
   cell_bias.zero_();
+  if (config.grid_head()) return;
   pointer_log_sigma.fill_(std::log(0.015));
   uniform_logit.zero_();
   pointer_prior->weight.zero_();
@@ -231,6 +235,7 @@ PolicyNetImpl::Head PolicyNetImpl::HeadTerms(const torch::Tensor& goal, const to
 
 torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
   const auto [goal, state] = CheckInputs(config, goal_in, state_in);
+  if (config.grid_head()) return torch::addmm(cell_bias, query_proj(Tokens(goal, state).select(1, 0)), CellKeys().t());
   const int64_t b = state.size(0);
   const Head h = HeadTerms(goal, state);
   // The free map (Fourier query x cell keys + per-cell bias) or, by default, one learned constant.
@@ -250,7 +255,7 @@ torch::Tensor PolicyNetImpl::LogProb(const torch::Tensor& goal_in, const torch::
                 (cells_in.defined() ? Shape(cells_in) : std::string("undefined")));
   }
   const torch::Tensor cells = cells_in.to(torch::kInt64);
-  if (config.free_map) return torch::log_softmax(forward(goal, state), 1).gather(1, cells.unsqueeze(1)).squeeze(1);
+  if (config.free_map || config.grid_head()) return torch::log_softmax(forward(goal, state), 1).gather(1, cells.unsqueeze(1)).squeeze(1);
   const Head h = HeadTerms(goal, state);
   // Blob e summed over the grid factorises over the axes, because the cell centres form a product
   // grid: sum_c exp(-|c - p|^2 / 2s^2) = (sum_col exp(-(x_col - p_x)^2 / 2s^2)) (sum_row ... y).

@@ -40,6 +40,14 @@
 // (An end-effector blob was tried and dropped: greedy actions collapsed onto the tool's own cell,
 // far more often than the buffer's actions lay there: README.)
 //
+// The grid head (`head = "grid"`, issue 18): the plain head the paper's description implies, with
+// no object-centric prior: the free map alone,
+//   logits[c] = query_proj(ln_final(x[b, 0])) . cell_proj(F(centre_c)) + cell_bias[c],
+// per-cell logits computed from the goal token's output against the fixed Fourier features of
+// the cell centres; no blobs, no object scores, no held-object offset or mask (the pointer_* and
+// uniform_logit parameters do not exist in it). An untrained grid policy's greedy action is an
+// arbitrary cell, not "some object", so a stacking task is as sparse for it as the task itself.
+//
 // State vector layout (kPolicyStateSize floats; env/world_state.h StateVector writes it):
 //   index  0- 2  red object position   (x, y, z)
 //   index  3- 5  green object position (x, y, z)
@@ -76,9 +84,13 @@ struct PolicyConfig {
   double workspace_half = 0.17;  // half side of the action workspace in metres (ActionGrid::half)
   int fourier_bands = 8;         // B: Fourier frequencies per coordinate
   bool free_map = false;         // add the free Fourier map + per-cell bias to the pointer head (see above)
+  std::string head = "pointer";  // "pointer" (object blobs, the default) or "grid" (the free map alone, see
+                                 // above; free_map is then moot: the map is all there is)
 
   // Throws lcagent::Error naming the first bad field.
   void Validate() const;
+  // True for the grid head (no pointer parameters).
+  bool grid_head() const { return head == "grid"; }
 };
 
 // The field list of PolicyConfig (core/config_fields.h): JSON keys are the field names.
@@ -92,7 +104,11 @@ void VisitFields(PolicyConfig& c, V&& v) {
   v("workspace_half", c.workspace_half, "half side of the action workspace in metres");
   v("fourier_bands", c.fourier_bands, "B: Fourier frequencies per coordinate");
   v("free_map", c.free_map, "add the free Fourier map + per-cell bias to the pointer head");
+  v("head", c.head, "action head: pointer (object blobs) or grid (per-cell map, no object prior)");
 }
+
+// The head names PolicyConfig::head accepts, in --help order.
+inline constexpr const char* kPolicyHeads[] = {"pointer", "grid"};
 
 // The JSON object {"goal_dim": ..., ...} with every field.
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c);
@@ -154,7 +170,8 @@ struct PolicyNetImpl : torch::nn::Module {
   torch::nn::LayerNorm ln_final{nullptr};
   torch::nn::Linear query_proj{nullptr}, cell_proj{nullptr};
   torch::Tensor cell_bias;
-  // The pointer head (see the file comment): entity scores from token 0 against tokens 1..4.
+  // The pointer head (see the file comment): entity scores from token 0 against tokens 1..4
+  // (null / undefined with the grid head).
   torch::nn::Linear pointer_query{nullptr}, pointer_key{nullptr};
   torch::nn::Linear pointer_prior{nullptr};  // [goal, held one-hot] -> a score per object (init 0)
   torch::Tensor pointer_log_sigma;  // log of the blob radius (m), learned

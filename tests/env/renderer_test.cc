@@ -60,6 +60,54 @@ TEST(RendererTest, ImagesAreDeterministicAndFollowTheState) {
   EXPECT_LT(MeanRow(after[0], 0), MeanRow(before[0], 0) - 5);
 }
 
+// The lifelong store keeps StackEnv::PhysicsState per observation so that any observation can be
+// re-rendered later: a fresh env put into a stored state renders the same bytes and reads the same
+// scene facts, holding a cube (the weld) and after a place alike.
+TEST(RendererTest, AStoredPhysicsStateReRendersBitForBit) {
+  StackEnv env({}, StackTask(Color::kRed, Color::kBlue));
+  const WorldState s0 = env.Reset(5);
+  Renderer renderer(env.model());
+  std::vector<std::vector<double>> states = {env.PhysicsState()};
+  std::vector<std::vector<RgbImage>> images = {renderer.Render(env.model(), env.data())};
+  env.Step({s0.object(Color::kRed).pos[0], s0.object(Color::kRed).pos[1]});
+  ASSERT_EQ(env.state().held, ColorIndex(Color::kRed));
+  states.push_back(env.PhysicsState());
+  images.push_back(renderer.Render(env.model(), env.data()));
+  const WorldState held = env.state();
+  env.Step({env.state().object(Color::kBlue).pos[0], env.state().object(Color::kBlue).pos[1]});
+  states.push_back(env.PhysicsState());
+  images.push_back(renderer.Render(env.model(), env.data()));
+  const WorldState placed = env.state();
+  ASSERT_EQ(int(states[0].size()), env.PhysicsStateSize());
+
+  StackEnv fresh({}, StackTask(Color::kRed, Color::kBlue));
+  fresh.Reset(99);  // elsewhere first
+  Renderer other(fresh.model());
+  for (int i : {2, 0, 1}) {  // out of order: nothing carries over from the previous state
+    fresh.SetPhysicsState(states[std::size_t(i)]);
+    const auto again = other.Render(fresh.model(), fresh.data());
+    for (std::size_t cam = 0; cam < again.size(); ++cam) {
+      EXPECT_EQ(again[cam].pixels, images[std::size_t(i)][cam].pixels) << "state " << i << " camera " << cam;
+    }
+    const std::vector<double> back = fresh.PhysicsState();
+    ASSERT_EQ(back.size(), states[std::size_t(i)].size());
+    // Equal to the last bits but for a quaternion that mj_forward renormalises (pixels are exact).
+    for (std::size_t k = 0; k < back.size(); ++k) EXPECT_NEAR(back[k], states[std::size_t(i)][k], 1e-12) << "state " << i << " entry " << k;
+  }
+  EXPECT_EQ(fresh.state().held, held.held);
+  fresh.SetPhysicsState(states[2]);
+  EXPECT_TRUE(TaskSolved(StackTask(Color::kRed, Color::kBlue), fresh.state()));
+  EXPECT_EQ(fresh.state().object(Color::kRed).touches, placed.object(Color::kRed).touches);
+  // A state of another length is refused, naming both lengths.
+  std::vector<double> short_state(states[0].begin(), states[0].end() - 1);
+  try {
+    fresh.SetPhysicsState(short_state);
+    FAIL() << "a short state was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(env.PhysicsStateSize())), std::string::npos) << e.what();
+  }
+}
+
 TEST(RendererTest, UnknownCameraIsAClearError) {
   StackEnv env({}, GraspTask(Color::kRed));
   RenderConfig cfg;

@@ -218,5 +218,38 @@ TEST(BcTrainerTest, MismatchedOrTruncatedCheckpointsNameTheFile) {
   EXPECT_THAT(ErrorOf([&] { LoadPolicy(path + ".bad"); }), AllOf(HasSubstr(path + ".bad"), HasSubstr("cell_bias")));
 }
 
+// A checkpoint records its head; loading it into a model of the other head names both and the flag.
+TEST(BcTrainerTest, ACheckpointOfOneHeadIsRefusedByTheOther) {
+  const std::string path = ::testing::TempDir() + "/bc_grid.safetensors";
+  PolicyConfig grid = SmallConfig();
+  grid.head = "grid";
+  BcTrainer g(MakePolicyNet(grid, 5), BcConfig{});
+  Train(g, 0, 2);
+  g.Save(path);
+  BcTrainer pointer(MakePolicyNet(SmallConfig(), 5), BcConfig{});
+  EXPECT_THAT(ErrorOf([&] { pointer.Load(path); }),
+              AllOf(HasSubstr(path), HasSubstr("grid head"), HasSubstr("pointer head"), HasSubstr("--policy-head grid")));
+  // The same head loads, and a weights-only file keeps its head.
+  BcTrainer same(MakePolicyNet(grid, 6), BcConfig{});
+  same.Load(path);
+  EXPECT_EQ(same.steps(), 2);
+  SavePolicy(path + ".policy", g.net());
+  EXPECT_EQ(LoadPolicy(path + ".policy")->config.head, "grid");
+}
+
+// BC with the grid head learns the pick task (the full log-softmax over the K x K map).
+TEST(BcTrainerTest, GridHeadLearnsToPickTheNamedObject) {
+  PolicyConfig c = SmallConfig();
+  c.head = "grid";
+  BcTrainer trainer(MakePolicyNet(c, 11), BcConfig{});
+  const PickBatch test = MakePickBatch(c, 1000, 777777);
+  const double before = HeldOut(trainer, test, 1);
+  Train(trainer, 0, 300);
+  const double after = HeldOut(trainer, test, 1);
+  std::printf("[ info ] grid head pick red/blue, 12 x 12 grid: within 1 cell %.3f -> %.3f after 300 steps x 64\n", before, after);
+  EXPECT_LT(before, 0.2);
+  EXPECT_GT(after, 0.5);
+}
+
 }  // namespace
 }  // namespace lcagent::policy

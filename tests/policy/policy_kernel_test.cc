@@ -16,6 +16,10 @@ PolicyNet PerturbedNet(const PolicyConfig& c, uint64_t seed) {
   torch::NoGradGuard no_grad;
   torch::Generator gen = at::make_generator<at::CPUGeneratorImpl>(seed + 100);
   for (auto& p : net->parameters()) p.add_(0.1 * torch::randn(p.sizes(), gen));
+  if (c.grid_head()) {
+    net->eval();
+    return net;
+  }
   net->pointer_log_sigma.fill_(std::log(0.03));
   // Object scores well above the constant map, so the blobs shape the logits.
   net->uniform_logit.fill_(-3.0);
@@ -76,6 +80,15 @@ TEST(PolicyKernelTest, MatchesTheNetworkForwardWithTheFreeMapAndOtherSizes) {
   PolicyConfig small;
   small.width = 48, small.heads = 3, small.layers = 3, small.grid = 20, small.fourier_bands = 5, small.goal_dim = 32;
   ExpectKernelMatchesForward(small, 5);
+}
+
+TEST(PolicyKernelTest, MatchesTheNetworkForwardWithTheGridHead) {
+  PolicyConfig c;
+  c.head = "grid";
+  for (uint64_t seed : {7u, 8u}) ExpectKernelMatchesForward(c, seed);
+  PolicyConfig small = c;
+  small.width = 48, small.heads = 3, small.grid = 20, small.goal_dim = 32;
+  ExpectKernelMatchesForward(small, 9);
 }
 
 TEST(PolicyKernelTest, IsACopyTheNetworkCannotChangeLater) {

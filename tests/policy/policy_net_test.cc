@@ -46,6 +46,70 @@ TEST(PolicyConfigTest, UnknownKeyWrongTypeAndInvalidValuesThrow) {
   EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson(nlohmann::json::array(), "c"); }), HasSubstr("object"));
 }
 
+TEST(PolicyConfigTest, HeadIsPointerOrGridAndRoundTrips) {
+  EXPECT_EQ(PolicyConfig{}.head, "pointer");
+  EXPECT_EQ(PolicyConfigFromJson({{"head", "grid"}}, "c").head, "grid");
+  // A file written before heads existed is a pointer policy.
+  EXPECT_EQ(PolicyConfigFromJson({{"grid", 32}}, "old.json").head, "pointer");
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"head", "blob"}}, "cfg.json"); }),
+              AllOf(HasSubstr("head must be pointer or grid"), HasSubstr("'blob'"), HasSubstr("cfg.json")));
+}
+
+// The grid head is the free map alone: no pointer parameters, and its logits are
+// query_proj(token 0) . cell keys + cell bias; LogProb is its log-softmax.
+TEST(PolicyNetTest, GridHeadHasNoObjectPriorAndLogProbIsItsLogSoftmax) {
+  PolicyConfig c;
+  c.head = "grid";
+  PolicyNet net = MakePolicyNet(c, 3);
+  for (const auto& p : net->named_parameters(true)) {
+    EXPECT_EQ(p.key().find("pointer"), std::string::npos) << p.key();
+    EXPECT_NE(p.key(), "uniform_logit");
+  }
+  EXPECT_FALSE(net->pointer_log_sigma.defined());
+  PolicyConfig pointer;
+  EXPECT_LT(ParameterCount(net), ParameterCount(MakePolicyNet(pointer, 3)));
+  PickBatch b = MakePickBatch(c, 32, 4);
+  b.states[1][13] = 1.0f;  // one row holding green
+  torch::NoGradGuard no_grad;
+  const torch::Tensor logits = net->forward(b.goals, b.states);
+  ASSERT_EQ(logits.sizes(), (std::vector<int64_t>{32, 1024}));
+  const torch::Tensor want = torch::addmm(net->cell_bias, net->Encode(b.goals, b.states), net->CellKeys().t());
+  EXPECT_TRUE(torch::allclose(logits, want, 1e-6, 1e-5));
+  const torch::Tensor lp = net->LogProb(b.goals, b.states, b.cells);
+  const torch::Tensor lp_want = torch::log_softmax(logits, 1).gather(1, b.cells.unsqueeze(1)).squeeze(1);
+  EXPECT_TRUE(torch::allclose(lp, lp_want, 1e-5, 1e-5));
+}
+
+// Why the grid head exists (issue 18): an untrained pointer policy's argmax lands on an object
+// (its blobs are the only structure in its logits), which makes stacking far less sparse than the
+// task; an untrained grid policy's argmax is an arbitrary cell.
+TEST(PolicyNetTest, UntrainedGreedyActionsHitObjectsWithThePointerHeadOnly) {
+  auto near_object_share = [](const std::string& head) {
+    PolicyConfig c;
+    c.head = head;
+    const ActionGrid grid{c.grid, c.workspace_half};
+    int near = 0, total = 0;
+    for (uint64_t seed : {1u, 2u, 3u, 4u}) {
+      PolicyNet net = MakePolicyNet(c, seed);
+      const PickBatch b = MakePickBatch(c, 100, seed + 50);
+      torch::NoGradGuard no_grad;
+      const torch::Tensor pick = net->forward(b.goals, b.states).argmax(1);
+      for (int64_t i = 0; i < 100; ++i, ++total) {
+        bool hit = false;
+        for (int obj = 0; obj < 3; ++obj) {
+          const int cell = grid.CellOf(b.states[i][3 * obj].item<float>(), b.states[i][3 * obj + 1].item<float>());
+          hit = hit || grid.CellDistance(cell, int(pick[i].item<int64_t>())) <= 1;
+        }
+        near += hit;
+      }
+    }
+    return double(near) / total;
+  };
+  // 3 objects x 9 cells of 1,024: a uniform pick lands within one cell of an object ~2.6% of the time.
+  EXPECT_GT(near_object_share("pointer"), 0.9);
+  EXPECT_LT(near_object_share("grid"), 0.15);
+}
+
 TEST(PolicyNetTest, ForwardShapesAndBadInputs) {
   const PolicyConfig c;
   PolicyNet net = MakePolicyNet(c, 1);

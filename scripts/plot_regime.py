@@ -1,0 +1,166 @@
+#!/usr/bin/python3
+"""Figures and tables of the paper's-regime experiment (issue 18) from scripts/regime_results.sh's runs.
+
+usage: plot_regime.py OUT_DIR [POINTER_SUMMARY_CSV]
+Reads OUT_DIR/grid/<task>/<rewards>_seed<S>/metrics.csv (grid-head runs), OUT_DIR/round0/<head>/<task>/
+seed<S>/metrics.csv (round 0: the untrained policy) and the pointer head's runs' summary
+(default docs/agent_summary.csv, written by plot_agent_results.py for the agent issue). Writes
+- OUT_DIR/grid/<task>.png, summary.{csv,md}, sparseness.png (plot_agent_results.py on the grid runs)
+- OUT_DIR/regime.md: round-0 greedy success per head, the two heads side by side, the verdicts
+- OUT_DIR/sparseness_heads.png: steps to 50% against random-policy sparseness, both heads, log-log
+"""
+import csv
+import glob
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_agent_results as par  # noqa: E402
+
+plt = par.plt
+TASKS = ["grasp_red", "stack_red_on_blue", "triple_stack"]
+METHODS = ["vlm", "env", "oracle"]
+MARKERS = {"pointer": "o", "grid": "s"}
+
+
+def read_summary(path):
+    rows = []
+    if not os.path.exists(path):
+        return rows
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            def num(k):
+                return None if r[k] in ("", "None") else float(r[k])
+            rows.append({"task": r["task"], "rewards": r["rewards"], "seed": r["seed"], "env_steps": int(r["env_steps"]),
+                         "final_success": float(r["final_success"]), "steps_to_50": num("steps_to_50"),
+                         "steps_to_90": num("steps_to_90"), "env_rewards": int(r["env_rewards"]),
+                         "wall_s": float(r["wall_s"])})
+    return rows
+
+
+def cell(rs, key):
+    """'mean (min..max)' over the runs, or 'not reached in k of n[; mean of the rest]'."""
+    if not rs:
+        return "-"
+    v = [r[key] for r in rs if r[key] is not None]
+    budget = max(r["env_steps"] for r in rs)
+    if len(v) < len(rs):
+        return f"not reached in {len(rs) - len(v)} of {len(rs)} (budget ~{budget:,})" + (f"; {sum(v) / len(v):,.0f}" if v else "")
+    return f"{sum(v) / len(v):,.0f} ({min(v):,.0f}..{max(v):,.0f})"
+
+
+def mean(rs, key):
+    v = [r[key] for r in rs if r[key] is not None]
+    return sum(v) / len(v) if v else None
+
+
+def round0(out):
+    """{(head, task): [success per seed]} from round 0 of the round0 runs."""
+    res = {}
+    for path in sorted(glob.glob(os.path.join(out, "round0", "*", "*", "seed*", "metrics.csv"))):
+        head, task = path.split(os.sep)[-4], path.split(os.sep)[-3]
+        with open(path) as f:
+            first = next(csv.DictReader(f))
+        res.setdefault((head, task), []).append(float(first["eval_success"]))
+    return res
+
+
+def verdicts(grid):
+    lines = []
+    by = lambda task, m: [r for r in grid if r["task"] == task and r["rewards"] == m]  # noqa: E731
+    ours, base = by("stack_red_on_blue", "vlm"), by("stack_red_on_blue", "env")
+    if ours and base:
+        o = [r["steps_to_90"] for r in ours]
+        b = [r["steps_to_90"] for r in base]
+        o_ok = [x for x in o if x is not None]
+        if len(o_ok) < len(o):
+            v = "does not hold" if not o_ok else "partly"
+            why = f"ours reached 90% in {len(o_ok)} of {len(o)} seeds"
+        elif all(x is None for x in b):
+            v, why = "holds", f"ours reached 90% at {sum(o_ok) / len(o_ok):,.0f} steps (mean); the baseline never did within its budget"
+        else:
+            b_ok = [x for x in b if x is not None]
+            ratio = (sum(b_ok) / len(b_ok)) / (sum(o_ok) / len(o_ok))
+            missing = len(b) - len(b_ok)
+            v = "holds" if ratio >= 3 or missing == len(b) else ("partly" if ratio > 1 else "does not hold")
+            why = (f"ours {sum(o_ok) / len(o_ok):,.0f} against the baseline's {sum(b_ok) / len(b_ok):,.0f} steps to 90% "
+                   f"(means; {ratio:.2f}x; baseline not reached in {missing} of {len(b)})")
+        lines.append(f"- Stack red on blue, ours at 90% in at most a third of the baseline's steps: **{v}**: {why}.")
+    ours, base = by("triple_stack", "vlm"), by("triple_stack", "env")
+    if ours and base:
+        reached = [r for r in ours if r["steps_to_50"] is not None]
+        rewards = [r["env_rewards"] for r in base]
+        near_zero = max(rewards) <= 10
+        v = "holds" if len(reached) == len(ours) and near_zero else ("partly" if reached or near_zero else "does not hold")
+        lines.append(f"- Triple Stack, ours reaches 50% while the baseline's env rewards stay near zero: **{v}**: ours reached "
+                     f"50% in {len(reached)} of {len(ours)} seeds ({cell(ours, 'steps_to_50')}); the baseline saw "
+                     f"{', '.join(str(x) for x in rewards)} env rewards in {', '.join(str(r['env_steps']) for r in base)} steps.")
+    return lines
+
+
+def main(out, pointer_csv):
+    grid_dir = os.path.join(out, "grid")
+    if os.path.isdir(grid_dir):
+        par.main(grid_dir)
+    grid = read_summary(os.path.join(grid_dir, "summary.csv"))
+    pointer = read_summary(pointer_csv)
+    r0 = round0(out)
+    md = ["## Round 0: greedy success of the untrained policy", "",
+          "| task | pointer head | grid head |", "|---|---|---|"]
+    for task in TASKS:
+        row = [par.TITLES[task]]
+        for head in ("pointer", "grid"):
+            v = r0.get((head, task), [])
+            row.append(f"{sum(v) / len(v):.3f} ({', '.join(f'{x:.3f}' for x in v)}; {len(v)} seeds)" if v else "-")
+        md.append("| " + " | ".join(row) + " |")
+    md += ["", "## Both heads side by side (steps to 50% / 90% greedy success; env rewards seen)", "",
+           "| task | rewards | head | seeds | steps to 50% | steps to 90% | final success | env rewards | wall s |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for task in TASKS:
+        for m in METHODS:
+            for head, rows in (("pointer", pointer), ("grid", grid)):
+                rs = [r for r in rows if r["task"] == task and r["rewards"] == m]
+                if not rs:
+                    continue
+                md.append(f"| {par.TITLES[task]} | {m} | {head} | {len(rs)} | {cell(rs, 'steps_to_50')} | "
+                          f"{cell(rs, 'steps_to_90')} | {mean(rs, 'final_success'):.2f} | {mean(rs, 'env_rewards'):,.0f} | "
+                          f"{mean(rs, 'wall_s'):,.0f} |")
+    md += ["", "## Verdicts (grid head)", ""] + (verdicts(grid) or ["- no finished runs yet"])
+    with open(os.path.join(out, "regime.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    # Sparseness figure with both heads: open markers where a seed did not reach 50% (plotted at its budget).
+    fig, ax = plt.subplots(figsize=(5.6, 4.4))
+    for head, rows in (("pointer", pointer), ("grid", grid)):
+        for m in ("vlm", "env"):
+            pts = []
+            for task, sp in par.SPARSENESS.items():
+                rs = [r for r in rows if r["task"] == task and r["rewards"] == m]
+                if not rs:
+                    continue
+                v = [r["steps_to_50"] if r["steps_to_50"] is not None else r["env_steps"] for r in rs]
+                pts.append((sp, sum(v) / len(v), all(r["steps_to_50"] is not None for r in rs)))
+            if not pts:
+                continue
+            ls = "-" if head == "grid" else "--"
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], ls, color=par.COLORS[m], lw=1,
+                    label=f"{par.LABELS[m]}, {head} head")
+            for sp, y, reached in pts:
+                ax.plot([sp], [y], MARKERS[head], color=par.COLORS[m], mfc=par.COLORS[m] if reached else "white")
+    ax.plot([10, 1e6], [10, 1e6], "k:", lw=0.8, label="steps = sparseness")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("sparseness (random-policy env steps per success)")
+    ax.set_ylabel("env steps to 50% greedy success (mean)")
+    ax.set_title("open marker: not reached by every seed (at its budget)", fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "sparseness_heads.png"), dpi=110)
+    plt.close(fig)
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "out/regime",
+         sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs",
+                                                             "agent_summary.csv"))
