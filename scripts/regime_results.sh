@@ -26,7 +26,7 @@ if [[ ! -x $OUT/bin/lcagent ]]; then
   cp -r assets "$OUT/bin/assets"
   { git rev-parse HEAD; git status --short | sed 's/^/dirty: /'; } > "$OUT/bin/COMMIT"
 fi
-export LCAGENT_BIN="$PWD/$OUT/bin/lcagent" LCAGENT_ASSETS="$PWD/$OUT/bin/assets" OUT
+export LCAGENT_BIN="$PWD/$OUT/bin/lcagent" LCAGENT_ASSETS="$PWD/$OUT/bin/assets" OUT ROUND0_EPISODES
 
 # One training run: TASK_DIR HEAD REWARDS SEED STEPS TARGET TASK. Resumes or skips what exists.
 run_one() {
@@ -59,7 +59,8 @@ round0_one() {
   [[ -f $dir/metrics.csv ]] && { echo "$dir: done before"; return 0; }
   rm -rf "$dir"
   "$LCAGENT_BIN" train --task "$task" --policy-head "$head" --rewards env --seed "$seed" --steps 1 \
-    --episodes-per-round 1 --eval-episodes "$ROUND0_EPISODES" --out "$dir" --quiet --json > /dev/null
+    --episodes-per-round 1 --eval-episodes "$ROUND0_EPISODES" --out "$dir" --quiet --json > /dev/null ||
+    { echo "$dir: failed" >&2; rm -rf "$dir"; return 1; }
   echo "$dir: round 0 success $(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "eval_success") c = i } NR == 2 { print $c }' "$dir/metrics.csv")"
 }
 export -f run_one round0_one
