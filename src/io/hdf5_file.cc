@@ -59,6 +59,13 @@ class Hid {
     if (id_ >= 0 && close_ != nullptr) close_(id_);
     id_ = H5I_INVALID_HID;
   }
+  // Closes now and says whether that worked: closing a dataset writes the chunks its cache still
+  // holds, so for a written dataset a failed close is a failed write (full disk).
+  bool Close() {
+    const herr_t status = id_ >= 0 && close_ != nullptr ? close_(id_) : 0;
+    id_ = H5I_INVALID_HID;
+    return status >= 0;
+  }
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -67,7 +74,11 @@ class Hid {
 
 herr_t CollectMessage(unsigned n, const H5E_error2_t* err, void* data) {
   auto* out = static_cast<std::vector<std::string>*>(data);
-  if (err->desc != nullptr && err->desc[0] != '\0') out->push_back(err->desc);
+  if (err->desc != nullptr && err->desc[0] != '\0') {
+    std::string desc = err->desc;
+    std::replace(desc.begin(), desc.end(), '\n', ' ');  // the write error's ctime() timestamp ends in one
+    out->push_back(desc);
+  }
   return 0;
 }
 
@@ -91,6 +102,7 @@ hid_t FileType(H5Type t) {
     case H5Type::kUInt8: return H5T_STD_U8LE;
     case H5Type::kFloat32: return H5T_IEEE_F32LE;
     case H5Type::kInt64: return H5T_STD_I64LE;
+    case H5Type::kFloat64: return H5T_IEEE_F64LE;
   }
   return H5T_STD_U8LE;
 }
@@ -100,11 +112,12 @@ hid_t MemoryType(H5Type t) {
     case H5Type::kUInt8: return H5T_NATIVE_UINT8;
     case H5Type::kFloat32: return H5T_NATIVE_FLOAT;
     case H5Type::kInt64: return H5T_NATIVE_INT64;
+    case H5Type::kFloat64: return H5T_NATIVE_DOUBLE;
   }
   return H5T_NATIVE_UINT8;
 }
 
-size_t TypeSize(H5Type t) { return t == H5Type::kUInt8 ? 1 : t == H5Type::kFloat32 ? 4 : 8; }
+size_t TypeSize(H5Type t) { return t == H5Type::kUInt8 ? 1 : t == H5Type::kFloat32 ? 4 : 8; }  // int64, float64: 8
 
 std::string ShapeText(const std::vector<std::int64_t>& shape) {
   std::string s = "[";
@@ -135,6 +148,11 @@ herr_t CollectDataset(hid_t, const char* name, const H5O_info_t* info, void* dat
   return 0;
 }
 
+herr_t CollectLink(hid_t, const char* name, const H5L_info_t*, void* data) {
+  static_cast<std::vector<std::string>*>(data)->push_back(name);
+  return 0;
+}
+
 herr_t CollectAttribute(hid_t, const char* name, const H5A_info_t*, void* data) {
   static_cast<std::vector<std::string>*>(data)->push_back(name);
   return 0;
@@ -154,8 +172,8 @@ bool TypeOfFileType(hid_t type, H5Type* out) {
       *out = H5Type::kInt64;
       return true;
     }
-  } else if (cls == H5T_FLOAT && size == 4) {
-    *out = H5Type::kFloat32;
+  } else if (cls == H5T_FLOAT && (size == 4 || size == 8)) {
+    *out = size == 4 ? H5Type::kFloat32 : H5Type::kFloat64;
     return true;
   }
   return false;
@@ -189,6 +207,7 @@ const char* H5TypeName(H5Type type) {
     case H5Type::kUInt8: return "uint8";
     case H5Type::kFloat32: return "float32";
     case H5Type::kInt64: return "int64";
+    case H5Type::kFloat64: return "float64";
   }
   return "?";
 }
@@ -360,6 +379,7 @@ void H5File::WriteRaw(const std::string& name, H5Type type, const std::vector<st
   if (n > 0 && H5Dwrite(ds.get(), MemoryType(type), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
     Fail(where + "writing dataset '" + name + "' failed");
   }
+  if (!ds.Close()) Fail(where + "writing dataset '" + name + "' failed (flushing its chunks)");
 }
 
 void H5File::AppendRaw(const std::string& name, H5Type type, const std::vector<std::int64_t>& row_shape,
@@ -400,6 +420,7 @@ void H5File::AppendRaw(const std::string& name, H5Type type, const std::vector<s
       H5Dwrite(ds.get(), MemoryType(type), mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0) {
     Fail(where + "appending " + std::to_string(rows) + " rows to dataset '" + name + "' failed");
   }
+  if (!ds.Close()) Fail(where + "appending " + std::to_string(rows) + " rows to dataset '" + name + "' failed (flushing its chunks)");
 }
 
 H5DatasetInfo H5File::Info(const std::string& name) const {
@@ -420,7 +441,7 @@ H5DatasetInfo H5File::Info(const std::string& name) const {
   H5DatasetInfo info;
   if (!TypeOfFileType(type.get(), &info.type)) {
     throw Error(where + "dataset '" + name + "' holds " + DescribeFileType(type.get()) +
-                " elements; supported: uint8, float32, int64");
+                " elements; supported: uint8, float32, int64, float64");
   }
   const int rank = H5Sget_simple_extent_ndims(space.get());
   if (rank < 0) Fail(where + "cannot read the shape of dataset '" + name + "'");
@@ -448,6 +469,49 @@ std::vector<std::string> H5File::DatasetNames() const {
   std::vector<std::string> names;
   if (H5Ovisit2(id_, H5_INDEX_NAME, H5_ITER_INC, CollectDataset, &names, H5O_INFO_BASIC) < 0) {
     Fail("H5File '" + path_ + "': cannot list datasets");
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// ---- groups ----------------------------------------------------------------------------------
+
+void H5File::CreateGroup(const std::string& name) {
+  RequireWritable("creating group '" + name + "'");
+  QuietHdf5 quiet;
+  if (HasGroup(name)) return;
+  const std::string where = "H5File '" + path_ + "': ";
+  if (LinkExists(id_, name)) throw Error(where + "cannot create group '" + name + "': a dataset has that name");
+  Hid lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Hid group(H5Gcreate2(id_, name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!group.valid()) Fail(where + "cannot create group '" + name + "'");
+}
+
+bool H5File::HasGroup(const std::string& name) const {
+  RequireOpen();
+  QuietHdf5 quiet;
+  if (name.empty() || name == "/") return true;
+  if (!LinkExists(id_, name)) return false;
+  H5O_info_t oinfo;
+  if (H5Oget_info_by_name2(id_, name.c_str(), &oinfo, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  return oinfo.type == H5O_TYPE_GROUP;
+}
+
+std::vector<std::string> H5File::GroupMembers(const std::string& name) const {
+  RequireOpen();
+  QuietHdf5 quiet;
+  const std::string where = "H5File '" + path_ + "': ";
+  if (!HasGroup(name)) throw Error(where + "no group '" + name + "'");
+  Hid group(H5Gopen2(id_, name.empty() ? "/" : name.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!group.valid()) Fail(where + "cannot open group '" + name + "'");
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  if (H5Literate(group.get(), H5_INDEX_NAME, H5_ITER_INC, &idx, CollectLink, &names) < 0) {
+    Fail(where + "cannot list group '" + name + "'");
   }
   std::sort(names.begin(), names.end());
   return names;
@@ -557,6 +621,14 @@ void H5File::SetIntAttribute(const std::string& object, const std::string& key, 
   PutAttribute(obj.get(), AttrWhat(path_, object, key), key, H5T_STD_I64LE, space.get(), H5T_NATIVE_INT64, &value);
 }
 
+void H5File::SetUIntAttribute(const std::string& object, const std::string& key, std::uint64_t value) {
+  RequireWritable("setting attribute '" + key + "'");
+  QuietHdf5 quiet;
+  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
+  Hid space(H5Screate(H5S_SCALAR), H5Sclose);
+  PutAttribute(obj.get(), AttrWhat(path_, object, key), key, H5T_STD_U64LE, space.get(), H5T_NATIVE_UINT64, &value);
+}
+
 void H5File::SetDoubleAttribute(const std::string& object, const std::string& key, double value) {
   RequireWritable("setting attribute '" + key + "'");
   QuietHdf5 quiet;
@@ -608,8 +680,38 @@ std::int64_t H5File::GetIntAttribute(const std::string& object, const std::strin
   Hid space(H5Aget_space(attr.get()), H5Sclose);
   if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
   if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
+  if (H5Tget_sign(type.get()) == H5T_SGN_NONE) {
+    // HDF5's conversion would clip a value above int64's range silently; read it as it is stored.
+    std::uint64_t value = 0;
+    if (H5Aread(attr.get(), H5T_NATIVE_UINT64, &value) < 0) Fail(what + ": cannot read");
+    if (value > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      throw Error(what + " is " + std::to_string(value) + ", above int64's range (read it with GetUIntAttribute)");
+    }
+    return static_cast<std::int64_t>(value);
+  }
   std::int64_t value = 0;
   if (H5Aread(attr.get(), H5T_NATIVE_INT64, &value) < 0) Fail(what + ": cannot read");
+  return value;
+}
+
+std::uint64_t H5File::GetUIntAttribute(const std::string& object, const std::string& key) const {
+  RequireOpen();
+  QuietHdf5 quiet;
+  const std::string what = AttrWhat(path_, object, key);
+  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
+  Hid attr = OpenAttribute(obj.get(), what, key);
+  Hid type(H5Aget_type(attr.get()), H5Tclose);
+  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
+  if (H5Tget_sign(type.get()) != H5T_SGN_NONE) {
+    std::int64_t value = 0;
+    if (H5Aread(attr.get(), H5T_NATIVE_INT64, &value) < 0) Fail(what + ": cannot read");
+    if (value < 0) throw Error(what + " is " + std::to_string(value) + ", expected a non-negative integer");
+    return static_cast<std::uint64_t>(value);
+  }
+  std::uint64_t value = 0;
+  if (H5Aread(attr.get(), H5T_NATIVE_UINT64, &value) < 0) Fail(what + ": cannot read");
   return value;
 }
 
@@ -645,6 +747,22 @@ bool H5File::HasAttribute(const std::string& object, const std::string& key) con
   const htri_t e = H5Aexists(obj.get(), key.c_str());
   if (e < 0) Fail(AttrWhat(path_, object, key) + ": cannot check");
   return e > 0;
+}
+
+H5AttributeKind H5File::AttributeKind(const std::string& object, const std::string& key) const {
+  RequireOpen();
+  QuietHdf5 quiet;
+  const std::string what = AttrWhat(path_, object, key);
+  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
+  Hid attr = OpenAttribute(obj.get(), what, key);
+  Hid type(H5Aget_type(attr.get()), H5Tclose);
+  switch (H5Tget_class(type.get())) {
+    case H5T_STRING: return H5AttributeKind::kString;
+    case H5T_INTEGER:
+      return H5Tget_sign(type.get()) == H5T_SGN_NONE ? H5AttributeKind::kUnsignedInteger : H5AttributeKind::kSignedInteger;
+    case H5T_FLOAT: return H5AttributeKind::kFloat;
+    default: return H5AttributeKind::kOther;
+  }
 }
 
 std::vector<std::string> H5File::AttributeNames(const std::string& object) const {

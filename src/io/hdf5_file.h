@@ -26,12 +26,15 @@
 namespace lcagent {
 
 // Element types a dataset can hold (stored little-endian).
-enum class H5Type { kUInt8, kFloat32, kInt64 };
+enum class H5Type { kUInt8, kFloat32, kInt64, kFloat64 };
 
-// "uint8", "float32", "int64" for messages.
+// "uint8", "float32", "int64", "float64" for messages.
 const char* H5TypeName(H5Type type);
 
-// Maps a C++ element type to its H5Type; only uint8_t, float and int64_t are defined.
+// What an attribute holds, as far as reading it goes (AttributeKind).
+enum class H5AttributeKind { kString, kSignedInteger, kUnsignedInteger, kFloat, kOther };
+
+// Maps a C++ element type to its H5Type; only uint8_t, float, int64_t and double are defined.
 template <typename T>
 struct H5TypeOf;
 template <>
@@ -45,6 +48,10 @@ struct H5TypeOf<float> {
 template <>
 struct H5TypeOf<std::int64_t> {
   static constexpr H5Type kType = H5Type::kInt64;
+};
+template <>
+struct H5TypeOf<double> {
+  static constexpr H5Type kType = H5Type::kFloat64;
 };
 
 // A dataset read back: its shape and row-major elements.
@@ -143,25 +150,45 @@ class H5File {
   // Number of rows (first dimension) of dataset `name`.
   std::int64_t Rows(const std::string& name) const { return Info(name).shape.at(0); }
 
+  // Groups ("data", "data/demo_0"): the containers datasets live in. Writing a dataset creates the
+  // groups of its name; CreateGroup is for a group that must exist before (or without) any dataset,
+  // e.g. to hold attributes. Creates missing parents; an existing group is left as it is.
+  void CreateGroup(const std::string& name);
+  // Whether group `name` exists ("/" always does).
+  bool HasGroup(const std::string& name) const;
+  // Names (not paths) of the links directly in group `name`, datasets and groups alike, sorted by
+  // byte order ("demo_10" before "demo_2": callers that need a numeric order sort themselves).
+  // Throws naming the group when it is missing.
+  std::vector<std::string> GroupMembers(const std::string& name) const;
+
   // Attributes on an object: "/" for the file, or a dataset/group name. Setting replaces.
   // Sets a UTF-8 string attribute.
   void SetStringAttribute(const std::string& object, const std::string& key, const std::string& value);
   // Sets a 64-bit integer attribute.
   void SetIntAttribute(const std::string& object, const std::string& key, std::int64_t value);
+  // Sets an unsigned 64-bit integer attribute (a seed: every bit pattern, read back by h5py as an
+  // unsigned integer rather than a negative one).
+  void SetUIntAttribute(const std::string& object, const std::string& key, std::uint64_t value);
   // Sets a double attribute.
   void SetDoubleAttribute(const std::string& object, const std::string& key, double value);
   // Sets a 1-D double array attribute (e.g. scene parameters).
   void SetDoublesAttribute(const std::string& object, const std::string& key, const std::vector<double>& values);
   // Reads a string attribute (fixed- or variable-length); throws naming object and key if missing or not a string.
   std::string GetStringAttribute(const std::string& object, const std::string& key) const;
-  // Reads a scalar integer attribute; throws if missing or not an integer.
+  // Reads a scalar integer attribute; throws if missing, not an integer, or outside int64's range.
   std::int64_t GetIntAttribute(const std::string& object, const std::string& key) const;
+  // Reads a scalar non-negative integer attribute (unsigned, or signed and >= 0); throws if missing,
+  // not an integer, or negative.
+  std::uint64_t GetUIntAttribute(const std::string& object, const std::string& key) const;
   // Reads a scalar numeric attribute (integer or float) as double; throws if missing or not numeric.
   double GetDoubleAttribute(const std::string& object, const std::string& key) const;
   // Reads a numeric attribute of any shape, flattened, as doubles.
   std::vector<double> GetDoublesAttribute(const std::string& object, const std::string& key) const;
   // Whether `object` has attribute `key`.
   bool HasAttribute(const std::string& object, const std::string& key) const;
+  // What attribute `key` of `object` holds (a string, an integer, ...), so a reader can accept
+  // more than one type (files from before a text attribute became an integer); throws if missing.
+  H5AttributeKind AttributeKind(const std::string& object, const std::string& key) const;
   // Names of the attributes of `object`, sorted.
   std::vector<std::string> AttributeNames(const std::string& object) const;
 

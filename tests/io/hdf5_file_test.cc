@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <hdf5.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -97,6 +100,100 @@ TEST_F(H5FileTest, VlmDatasetRoundTripsWithOneCallPerDatasetAndAttributes) {
   EXPECT_THAT(row.shape, ElementsAre(2, 2, 128, 128, 3));
   EXPECT_TRUE(std::equal(row.data.begin(), row.data.end(), images.begin() + 2 * 128 * 128 * 3));
   EXPECT_THAT(ErrorOf([&] { f.ReadRows<uint8_t>("images", 2, 2); }), HasSubstr("out of range"));
+}
+
+TEST_F(H5FileTest, Float64DatasetsRoundTripBitExact) {
+  const std::vector<double> v = {0.1, -2.5e-300, 1e300, -0.0, 3.141592653589793, 1.0 / 3.0};
+  {
+    H5File f = H5File::Create(Path("d.h5"));
+    f.Write<double>("data/demo_0/states", {3, 2}, v.data());
+    f.AppendRows<double>("data/demo_0/states", {2}, v.data(), 1);
+  }
+  const H5File f = H5File::Open(Path("d.h5"));
+  EXPECT_EQ(f.Info("data/demo_0/states").type, H5Type::kFloat64);
+  const H5Array<double> r = f.Read<double>("data/demo_0/states");
+  EXPECT_THAT(r.shape, ElementsAre(4, 2));
+  EXPECT_EQ(std::vector<double>(r.data.begin(), r.data.begin() + 6), v);
+  EXPECT_EQ(r.data[6], v[0]);
+  EXPECT_EQ(std::signbit(r.data[3]), true);
+  EXPECT_THAT(ErrorOf([&] { f.Read<float>("data/demo_0/states"); }), HasSubstr("holds float64, read as float32"));
+  EXPECT_STREQ(H5TypeName(H5Type::kFloat64), "float64");
+}
+
+// Groups can be made before any dataset (to hold attributes) and listed; members are names, not paths.
+TEST_F(H5FileTest, GroupsAreCreatedListedAndHoldAttributes) {
+  const std::vector<uint8_t> b = {1, 2};
+  {
+    H5File f = H5File::Create(Path("g.h5"));
+    f.CreateGroup("data");
+    f.SetIntAttribute("data", "total", 0);
+    f.CreateGroup("data");  // exists: left as it is
+    EXPECT_EQ(f.GetIntAttribute("data", "total"), 0);
+    f.Write<uint8_t>("data/demo_10/actions", {2}, b.data());
+    f.Write<uint8_t>("data/demo_2/actions", {2}, b.data());
+    f.CreateGroup("data/demo_2/obs/deep");
+    f.SetStringAttribute("data/demo_2", "task", "Grasp the red object");
+    EXPECT_THAT(ErrorOf([&] { f.CreateGroup("data/demo_2/actions"); }), HasSubstr("a dataset has that name"));
+  }
+  const H5File f = H5File::Open(Path("g.h5"));
+  EXPECT_TRUE(f.HasGroup("/"));
+  EXPECT_TRUE(f.HasGroup("data"));
+  EXPECT_TRUE(f.HasGroup("data/demo_2/obs/deep"));
+  EXPECT_FALSE(f.HasGroup("data/demo_2/actions"));  // a dataset
+  EXPECT_FALSE(f.HasGroup("nope/deeper"));
+  EXPECT_THAT(f.GroupMembers("data"), ElementsAre("demo_10", "demo_2"));
+  EXPECT_THAT(f.GroupMembers("data/demo_2"), ElementsAre("actions", "obs"));
+  EXPECT_THAT(f.GroupMembers("/"), ElementsAre("data"));
+  EXPECT_THAT(ErrorOf([&] { f.GroupMembers("data/demo_3"); }), HasSubstr("no group 'data/demo_3'"));
+  EXPECT_EQ(f.GetStringAttribute("data/demo_2", "task"), "Grasp the red object");
+}
+
+// Attributes are h5py-native: integers as integers (a full-range seed as unsigned), text as
+// variable-length UTF-8 strings (h5py gives a str, not bytes).
+TEST_F(H5FileTest, AttributesAreNativeIntegersAndVariableLengthUtf8) {
+  const uint64_t seed = 0xF00DFACEDEADBEEFull;  // above int64's range
+  {
+    H5File f = H5File::Create(Path("a.h5"));
+    f.SetUIntAttribute("/", "seed", seed);
+    f.SetUIntAttribute("/", "small", 7);
+    f.SetIntAttribute("/", "neg", -3);
+    f.SetStringAttribute("/", "task", "Stack the red object on the blue object \u00e9");
+    f.SetDoubleAttribute("/", "gamma", 0.8);
+  }
+  {
+    const H5File f = H5File::Open(Path("a.h5"));
+    EXPECT_EQ(f.GetUIntAttribute("/", "seed"), seed);
+    EXPECT_EQ(f.GetUIntAttribute("/", "small"), 7u);
+    EXPECT_EQ(f.GetIntAttribute("/", "small"), 7);
+    EXPECT_THAT(ErrorOf([&] { f.GetIntAttribute("/", "seed"); }), HasSubstr("above int64's range"));
+    EXPECT_THAT(ErrorOf([&] { f.GetUIntAttribute("/", "neg"); }), HasSubstr("non-negative"));
+    EXPECT_THAT(ErrorOf([&] { f.GetUIntAttribute("/", "task"); }), HasSubstr("not an integer"));
+    EXPECT_EQ(f.AttributeKind("/", "seed"), H5AttributeKind::kUnsignedInteger);
+    EXPECT_EQ(f.AttributeKind("/", "neg"), H5AttributeKind::kSignedInteger);
+    EXPECT_EQ(f.AttributeKind("/", "task"), H5AttributeKind::kString);
+    EXPECT_EQ(f.AttributeKind("/", "gamma"), H5AttributeKind::kFloat);
+    EXPECT_THAT(ErrorOf([&] { f.AttributeKind("/", "none"); }), HasSubstr("does not exist"));
+    EXPECT_EQ(f.GetStringAttribute("/", "task"), "Stack the red object on the blue object \u00e9");
+  }
+
+  // The stored types themselves, through the C API (what h5py looks at); H5File has closed the file.
+  const hid_t file = H5Fopen(Path("a.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t attr = H5Aopen_by_name(file, "/", "task", H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t type = H5Aget_type(attr);
+  EXPECT_EQ(H5Tget_class(type), H5T_STRING);
+  EXPECT_GT(H5Tis_variable_str(type), 0);
+  EXPECT_EQ(H5Tget_cset(type), H5T_CSET_UTF8);
+  H5Tclose(type);
+  H5Aclose(attr);
+  const hid_t seed_attr = H5Aopen_by_name(file, "/", "seed", H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t seed_type = H5Aget_type(seed_attr);
+  EXPECT_EQ(H5Tget_class(seed_type), H5T_INTEGER);
+  EXPECT_EQ(H5Tget_sign(seed_type), H5T_SGN_NONE);
+  EXPECT_EQ(H5Tget_size(seed_type), 8u);
+  H5Tclose(seed_type);
+  H5Aclose(seed_attr);
+  H5Fclose(file);
 }
 
 TEST_F(H5FileTest, DataIsCompressed) {
