@@ -29,12 +29,12 @@ std::vector<std::string> CaptionTexts() {
 
 }  // namespace
 
-std::map<std::string, std::string> VlmDataAttributes(const VlmDataSpec& spec) {
-  return {{"seed", std::to_string(spec.seed)},
-          {"pairs", std::to_string(spec.pairs)},
+std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec) {
+  return {{"seed", spec.seed},
+          {"pairs", std::int64_t{spec.pairs}},
           {"scene", spec.env.scene_path.empty() ? "assets/stack_scene.xml" : spec.env.scene_path},
-          {"workspace_half", std::to_string(spec.env.workspace_half)},
-          {"spawn_half", std::to_string(spec.env.spawn_half)},
+          {"workspace_half", spec.env.workspace_half},
+          {"spawn_half", spec.env.spawn_half},
           {"cameras", "front_left,front_right"},
           {"kinds", spec.kind ? SceneKindName(*spec.kind) : "mix"},
           {"generator", "lcagent vlm-data (SceneSampler: scripted scenes + random policy, annotator labels)"}};
@@ -116,9 +116,8 @@ bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::st
   if (!std::filesystem::is_regular_file(path, ec)) return fail("missing");
   try {
     const H5File f = H5File::Open(path);
-    auto attr = [&](const std::string& key) {
-      return f.HasAttribute("/", key) ? std::optional<std::string>(f.GetStringAttribute("/", key)) : std::nullopt;
-    };
+    // As text, so files that hold seed, pairs and the sizes as text (before numeric attributes) still match.
+    auto attr = [&](const std::string& key) { return ReadVlmAttributeText(f, key); };
     if (attr("format") != std::optional<std::string>("lcagent-vlm-data")) return fail("not an lcagent-vlm-data file");
     if (attr("captions") != std::optional<std::string>(Join(CaptionTexts(), "\n"))) return fail("different captions");
     for (const auto& [key, want] : VlmDataAttributes(spec)) {
@@ -126,7 +125,7 @@ bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::st
       std::optional<std::string> have = attr(key);
       if (!have && key == "kinds") have = "mix";  // files from before `vlm-data --kind` existed
       if (!have) return fail("no attribute '" + key + "'");
-      if (*have != want) return fail(key + " " + *have + ", wanted " + want);
+      if (*have != VlmAttributeText(want)) return fail(key + " " + *have + ", wanted " + VlmAttributeText(want));
     }
     for (const char* ds : {"images", "labels"}) {
       if (!f.HasDataset(ds)) return fail(std::string("no dataset '") + ds + "'");

@@ -14,6 +14,7 @@
 
 #include "env/scene_sampler.h"
 #include "env/stack_env.h"
+#include "vlm/vlm_dataset.h"
 
 namespace lcagent::vlm {
 
@@ -36,8 +37,9 @@ struct VlmDataSummary {
   double seconds = 0.0;                         // wall time
 };
 
-// The root attributes a dataset of `spec` carries (seed, pairs, scene parameters, kinds, generator).
-std::map<std::string, std::string> VlmDataAttributes(const VlmDataSpec& spec);
+// The root attributes a dataset of `spec` carries (seed, pairs, scene parameters, kinds, generator);
+// seed and pairs are integers, the scene's sizes doubles.
+std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec);
 
 // Renders `spec.pairs` samples into a new dataset file at `path` (truncating it). Throws
 // lcagent::Error on rendering (EGL) or file errors.

@@ -53,6 +53,25 @@ torch::Tensor ReadRows(const H5File& file, const char* name, int rank, torch::Sc
 
 }  // namespace
 
+std::string VlmAttributeText(const VlmAttribute& value) {
+  if (const auto* text = std::get_if<std::string>(&value)) return *text;
+  if (const auto* i = std::get_if<std::int64_t>(&value)) return std::to_string(*i);
+  if (const auto* u = std::get_if<std::uint64_t>(&value)) return std::to_string(*u);
+  return std::to_string(std::get<double>(value));
+}
+
+std::optional<std::string> ReadVlmAttributeText(const H5File& file, const std::string& key) {
+  if (!file.HasAttribute("/", key)) return std::nullopt;
+  switch (file.AttributeKind("/", key)) {
+    case H5AttributeKind::kString: return file.GetStringAttribute("/", key);
+    case H5AttributeKind::kSignedInteger: return VlmAttributeText(file.GetIntAttribute("/", key));
+    case H5AttributeKind::kUnsignedInteger: return VlmAttributeText(file.GetUIntAttribute("/", key));
+    case H5AttributeKind::kFloat: return VlmAttributeText(file.GetDoubleAttribute("/", key));
+    case H5AttributeKind::kOther: break;
+  }
+  return std::nullopt;
+}
+
 void VlmDataset::Validate(const std::string& source) const {
   const std::string pre = "VLM dataset '" + source + "': ";
   if (!images.defined() || !labels.defined()) throw Error(pre + "images or labels missing");
@@ -109,8 +128,8 @@ VlmDataset LoadVlmDataset(const std::string& path, int64_t limit) {
   VlmDataset d;
   for (const std::string& key : file.AttributeNames("/")) {
     try {
-      d.attributes[key] = file.GetStringAttribute("/", key);
-    } catch (const Error&) {  // non-string attributes are not part of the dataset's description
+      if (std::optional<std::string> text = ReadVlmAttributeText(file, key)) d.attributes[key] = *text;
+    } catch (const Error&) {  // an array attribute (not one this writer makes) is not part of the description
     }
   }
   auto it = d.attributes.find("captions");
@@ -139,7 +158,7 @@ struct VlmDatasetWriter::Handles {
 };
 
 VlmDatasetWriter::VlmDatasetWriter(const std::string& path, const std::vector<std::string>& captions, int num_views,
-                                   int height, int width, const std::map<std::string, std::string>& attributes,
+                                   int height, int width, const std::map<std::string, VlmAttribute>& attributes,
                                    int state_size)
     : h_(std::make_unique<Handles>()),
       path_(path),
@@ -162,8 +181,13 @@ VlmDatasetWriter::VlmDatasetWriter(const std::string& path, const std::vector<st
   if (state_size_ > 0) f.AppendRows<float>("states", {state_size_}, nullptr, 0, {kGzipLevel, kRowChunkRows});
   f.SetStringAttribute("/", "captions", Join(captions, "\n"));
   f.SetStringAttribute("/", "format", "lcagent-vlm-data");
-  for (const auto& [k, v] : attributes)
-    if (k != "captions" && k != "format") f.SetStringAttribute("/", k, v);
+  for (const auto& [k, v] : attributes) {
+    if (k == "captions" || k == "format") continue;
+    if (const auto* text = std::get_if<std::string>(&v)) f.SetStringAttribute("/", k, *text);
+    if (const auto* i = std::get_if<std::int64_t>(&v)) f.SetIntAttribute("/", k, *i);
+    if (const auto* u = std::get_if<std::uint64_t>(&v)) f.SetUIntAttribute("/", k, *u);
+    if (const auto* x = std::get_if<double>(&v)) f.SetDoubleAttribute("/", k, *x);
+  }
 }
 
 std::vector<std::int64_t> VlmDatasetWriter::ImageRow() const { return {num_views_, height_, width_, 3}; }

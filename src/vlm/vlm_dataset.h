@@ -7,19 +7,39 @@
 //   /states   float32 [N, S]         optional: the simulator state each sample was rendered from
 //                                    (env/world_state.h StateVector: object and tool positions, held
 //                                    object), the targets of the trainer's auxiliary state loss
-//   root attributes (strings): "captions" (the C caption texts joined by '\n', column order),
-//   "format" = "lcagent-vlm-data", plus free-form ones (seed, scene parameters, ...).
+//   root attributes: "captions" (text: the C caption texts joined by '\n', column order),
+//   "format" = "lcagent-vlm-data", plus free-form ones (seed, scene parameters, ...), numbers as
+//   HDF5 numbers (h5py reads an int or a float); files written before that hold them as text,
+//   which the readers accept too.
 #pragma once
 
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <torch/types.h>
 
+namespace lcagent {
+class H5File;
+}
+
 namespace lcagent::vlm {
+
+// A root attribute's value as written: text, or a number stored as an HDF5 integer (int64, or
+// uint64 for seeds of any bit pattern) or double. (An int literal is ambiguous: say int64_t{5}.)
+using VlmAttribute = std::variant<std::string, std::int64_t, std::uint64_t, double>;
+
+// The text of a value as VlmDataset::attributes holds it: strings as they are, integers in
+// decimal, doubles as std::to_string (6 decimals: what files before numeric attributes held).
+std::string VlmAttributeText(const VlmAttribute& value);
+
+// Root attribute `key` of `file` as text (VlmAttributeText of its value), whether the file holds it
+// as a number or, as older files do, as text; nullopt when missing or of another kind.
+std::optional<std::string> ReadVlmAttributeText(const H5File& file, const std::string& key);
 
 // An in-memory dataset (what training and evaluation consume).
 struct VlmDataset {
@@ -27,7 +47,7 @@ struct VlmDataset {
   torch::Tensor labels;               // uint8 [N, C], 0/1
   torch::Tensor states;               // float32 [N, S], or undefined when the file has no /states
   std::vector<std::string> captions;  // C texts, in label-column order
-  std::map<std::string, std::string> attributes;  // file attributes (seed, ...)
+  std::map<std::string, std::string> attributes;  // file attributes (seed, ...) as text (VlmAttributeText)
 
   // Number of samples.
   int64_t size() const { return images.defined() ? images.size(0) : 0; }
@@ -53,7 +73,7 @@ class VlmDatasetWriter {
   // Creates `path` (truncating) for views of `num_views` x height x width RGB and these captions;
   // with `state_size` > 0 every sample also carries that many state floats (/states).
   VlmDatasetWriter(const std::string& path, const std::vector<std::string>& captions, int num_views, int height,
-                   int width, const std::map<std::string, std::string>& attributes = {}, int state_size = 0);
+                   int width, const std::map<std::string, VlmAttribute>& attributes = {}, int state_size = 0);
   ~VlmDatasetWriter();
   VlmDatasetWriter(const VlmDatasetWriter&) = delete;
   VlmDatasetWriter& operator=(const VlmDatasetWriter&) = delete;

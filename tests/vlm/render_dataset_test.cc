@@ -10,6 +10,7 @@
 #include <torch/torch.h>
 
 #include "core/caption.h"
+#include "io/hdf5_file.h"
 #include "vlm/vlm_dataset.h"
 
 namespace lcagent::vlm {
@@ -18,13 +19,18 @@ namespace {
 using ::testing::HasSubstr;
 
 // Writes `rows` blank samples with the attributes of `spec` (minus `drop`), as vlm-data would.
-std::string WriteLike(const std::string& name, const VlmDataSpec& spec, int64_t rows, const std::string& drop = "") {
+// With `as_text`, every attribute is written as text, as files from before numeric attributes were.
+std::string WriteLike(const std::string& name, const VlmDataSpec& spec, int64_t rows, const std::string& drop = "",
+                      bool as_text = false) {
   const std::string path =
       (std::filesystem::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()) + ".h5")).string();
   std::vector<std::string> captions;
   for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
-  std::map<std::string, std::string> attrs = VlmDataAttributes(spec);
+  std::map<std::string, VlmAttribute> attrs = VlmDataAttributes(spec);
   attrs.erase(drop);
+  if (as_text) {
+    for (auto& [key, value] : attrs) value = VlmAttributeText(value);
+  }
   VlmDatasetWriter w(path, captions, 2, 8, 8, attrs);
   w.Append(torch::zeros({rows, 2, 8, 8, 3}, torch::kUInt8), torch::zeros({rows, kNumCaptions}, torch::kUInt8));
   w.Close();
@@ -90,6 +96,40 @@ TEST(RenderDatasetTest, StatesAgreeWithTheLabels) {
   }
   EXPECT_GT(stacked, 0) << "the scene mix should include stacks";
   std::filesystem::remove(path);
+}
+
+// seed and pairs are HDF5 integers (h5py reads ints), the scene's sizes doubles; a file that holds
+// them as text (written before) still matches its spec and loads with the same attribute texts.
+TEST(RenderDatasetTest, NumericAttributesAreNumbersAndOldTextOnesStillMatch) {
+  VlmDataSpec spec;
+  spec.seed = 0xF00DFACEDEADBEEFull;  // a derived seed: above int64's range
+  spec.pairs = 3;
+  const std::string typed = WriteLike("typed", spec, 3);
+  {
+    const H5File f = H5File::Open(typed);
+    EXPECT_EQ(f.AttributeKind("/", "seed"), H5AttributeKind::kUnsignedInteger);
+    EXPECT_EQ(f.GetUIntAttribute("/", "seed"), spec.seed);
+    EXPECT_EQ(f.AttributeKind("/", "pairs"), H5AttributeKind::kSignedInteger);
+    EXPECT_EQ(f.GetIntAttribute("/", "pairs"), 3);
+    EXPECT_EQ(f.AttributeKind("/", "workspace_half"), H5AttributeKind::kFloat);
+    EXPECT_DOUBLE_EQ(f.GetDoubleAttribute("/", "workspace_half"), spec.env.workspace_half);
+    EXPECT_EQ(f.AttributeKind("/", "kinds"), H5AttributeKind::kString);
+  }
+  const std::string old = WriteLike("text", spec, 3, "", /*as_text=*/true);
+  EXPECT_EQ(H5File::Open(old).AttributeKind("/", "seed"), H5AttributeKind::kString);
+  std::string why;
+  for (const std::string& path : {typed, old}) {
+    EXPECT_TRUE(VlmDatasetMatches(path, spec, &why)) << path << ": " << why;
+    VlmDataSpec other = spec;
+    other.pairs = 4;
+    EXPECT_FALSE(VlmDatasetMatches(path, other, &why));
+    EXPECT_THAT(why, HasSubstr("pairs 3, wanted 4")) << path;
+    const VlmDataset d = LoadVlmDataset(path);
+    EXPECT_EQ(d.attributes.at("seed"), "17297757510206078703") << path;
+    EXPECT_EQ(d.attributes.at("pairs"), "3") << path;
+    EXPECT_EQ(d.attributes.at("workspace_half"), "0.170000") << path;
+  }
+  for (const std::string& p : {typed, old}) std::filesystem::remove(p);
 }
 
 TEST(RenderDatasetTest, IncompleteOldOrForeignFiles) {
