@@ -214,10 +214,13 @@ const char* H5TypeName(H5Type type) {
 
 // ---- file lifetime ---------------------------------------------------------------------------
 
-H5File H5File::Create(const std::string& path) {
+H5File H5File::Create(const std::string& path, const H5FileOptions& options) {
   QuietHdf5 quiet;
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
+  if (options.format_1_10 && H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110) < 0) {
+    Fail("H5File '" + path + "': cannot select the HDF5 1.10 file format");
+  }
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
   if (id < 0) {
     const std::string hint = ParentDirectoryHint(path);

@@ -67,6 +67,16 @@ struct H5DatasetOptions {
   std::int64_t chunk_rows = 0;   // rows per chunk; 0 = about 256 KiB per chunk (>= 1 row; Write caps it at its row count)
 };
 
+// How a file is created.
+struct H5FileOptions {
+  // The HDF5 1.10 file format (superblock 3, compact chunk indexes, v2 object headers): a third of
+  // the bytes for many small datasets (measured on lifelong-store shards: 3.2 kB -> 1.1 kB per
+  // step without images), readable by HDF5 >= 1.10 (h5py 3). Its superblock marks a file open for
+  // writing, so a file whose writer died before Close does not open at all (`h5clear -s` clears
+  // the mark): only for files written whole and closed before anyone reads them.
+  bool format_1_10 = false;
+};
+
 // Shape and element type of a stored dataset.
 struct H5DatasetInfo {
   H5Type type = H5Type::kUInt8;
@@ -77,7 +87,7 @@ struct H5DatasetInfo {
 class H5File {
  public:
   // Creates (truncating) `path` for reading and writing; throws lcagent::Error naming the path.
-  static H5File Create(const std::string& path);
+  static H5File Create(const std::string& path, const H5FileOptions& options = {});
   // Opens an existing file read-only; throws lcagent::Error naming the path when it is missing,
   // not an HDF5 file, or truncated/corrupt.
   static H5File Open(const std::string& path);

@@ -196,6 +196,36 @@ TEST_F(H5FileTest, AttributesAreNativeIntegersAndVariableLengthUtf8) {
   H5Fclose(file);
 }
 
+// The 1.10 format stores many small datasets in far fewer bytes; the price: a file whose writer
+// died before closing it does not open (its superblock still says "open for writing").
+TEST_F(H5FileTest, Format110IsSmallerForSmallDatasetsAndNeedsAClose) {
+  const std::vector<float> row = {1, 2, 3, 4, 5, 6, 7, 8};
+  for (const bool v110 : {false, true}) {
+    H5File f = H5File::Create(Path(v110 ? "new.h5" : "old.h5"), {v110});
+    for (int d = 0; d < 100; ++d) f.Write<float>("data/demo_" + std::to_string(d) + "/x", {2, 4}, row.data());
+    f.SetIntAttribute("data", "total", 100);
+  }
+  const auto old_bytes = std::filesystem::file_size(Path("old.h5")), new_bytes = std::filesystem::file_size(Path("new.h5"));
+  std::printf("[ bytes    ] 100 tiny datasets: %ju (default format), %ju (1.10 format)\n",
+              static_cast<uintmax_t>(old_bytes), static_cast<uintmax_t>(new_bytes));
+  EXPECT_LT(new_bytes * 2, old_bytes);
+  const H5File f = H5File::Open(Path("new.h5"));
+  EXPECT_THAT(f.Read<float>("data/demo_99/x").data, ::testing::ElementsAreArray(row));
+  EXPECT_EQ(f.GetIntAttribute("data", "total"), 100);
+
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    H5File g = H5File::Create(Path("died.h5"), {true});
+    g.Write<float>("x", {2, 4}, row.data());
+    g.Flush();
+    _exit(0);  // no Close
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_THAT(ErrorOf([&] { H5File::Open(Path("died.h5")); }), HasSubstr("cannot open read-only"));
+}
+
 TEST_F(H5FileTest, DataIsCompressed) {
   const std::vector<uint8_t> zeros(64 * 128 * 128 * 3, 0);
   H5File f = H5File::Create(Path("z.h5"));
