@@ -157,6 +157,8 @@ add_dependencies(lcagent_planner lcagent_sentencepiece)
 set_source_files_properties(src/planner/sentencepiece_tokenizer.cc TARGET_DIRECTORY lcagent_planner PROPERTIES
     COMPILE_DEFINITIONS LCAGENT_SENTENCEPIECE_SHIM="$<TARGET_FILE:lcagent_sentencepiece>")
 lcagent_layer(policy TORCH DEPS lcagent_core lcagent_nn)
+# store: the lifelong store (HDF5 shards in robomimic's layout); plain data, no torch, no MuJoCo.
+lcagent_layer(store DEPS lcagent_core lcagent_io)
 # The actors' batch-1 forward (policy_kernel.h) is measurably faster at -O3 (README, "The agent").
 set_source_files_properties(src/policy/policy_kernel.cc TARGET_DIRECTORY lcagent_policy PROPERTIES COMPILE_OPTIONS "-O3")
 get_property(lower_layers GLOBAL PROPERTY LCAGENT_LAYERS)
@@ -173,7 +175,9 @@ target_link_libraries(lcagent PRIVATE ${all_layers} CLI11::CLI11 spdlog::spdlog)
 lcagent_tests(core lcagent_core)
 lcagent_tests(env lcagent_env lcagent_io)
 lcagent_tests(io lcagent_io)
-lcagent_tests(cli lcagent_core nlohmann_json::nlohmann_json)
+lcagent_tests(store lcagent_store)
+# The store command's test builds its store with the library.
+lcagent_tests(cli lcagent_core lcagent_store nlohmann_json::nlohmann_json)
 foreach(layer nn vlm planner policy agent)
   if(TARGET lcagent_${layer})
     lcagent_tests(${layer} lcagent_${layer})

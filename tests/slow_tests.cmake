@@ -23,3 +23,7 @@ set(LCAGENT_SLOW_TESTS_policy "BcTrainerTest.LearnsToPickTheNamedObject")
 set(LCAGENT_SLOW_SHARDS_policy 1)
 # Sparseness estimates over thousands of random env steps.
 set(LCAGENT_SLOW_TESTS_env "SplittingTest.*" "SparsenessTest.*")
+# The store's kill -9 loop (24 writers killed, ~3 s) and the robomimic check (a Python process).
+set(LCAGENT_SLOW_TESTS_store "LifelongStoreTest.KillNineAtAnyMomentLosesNoReturnedShard"
+    "LifelongStoreTest.RobomimicReadsTheExportAndTheShards")
+set(LCAGENT_SLOW_SHARDS_store 1)

@@ -9,8 +9,10 @@
 //   shards/NNNNNN_<key>.vlm-<sha8>.hdf5  embedding caches made later by other VLM weights (sidecars)
 //   *.tmp                              a write in flight; ignored by readers, removed by the next writer
 //
-// A shard (robomimic layout, h5py-native attribute types: integers as integers, text as UTF-8):
-//   data                      attrs total (int: samples in the shard), env_args (JSON text)
+// A shard (robomimic layout, h5py-native attribute types: integers as integers, text as UTF-8; the
+// HDF5 1.10 file format, which h5py 3 and HDF5 >= 1.10 read):
+//   data                      attrs total (int: samples in the shard), env_args (JSON text: the
+//                             meta's, plus "lcagent_store": {"format": ..., "version": ...})
 //   data/demo_i               attrs num_samples (int T), task (text), seed (int: reset seed),
 //                             run (text), episode (int: index in the run's stream), reward_step (int)
 //   data/demo_i/actions       float32 [T, 2]   the action points (m), cell centres of the run's grid
@@ -89,7 +91,7 @@ struct StoredEpisode {
 
 // One complete shard, as listed.
 struct ShardInfo {
-  std::string path;        // shards/NNNNNN_<key>.hdf5
+  std::string path;        // STORE/shards/NNNNNN_<key>.hdf5 (the store's directory joined with it)
   std::string key;         // the key given to Append
   int64_t demos = 0;       // episodes
   int64_t samples = 0;     // actions (data attr total)
@@ -98,6 +100,9 @@ struct ShardInfo {
   std::string embedding_sha256;  // of the shard's own vlm/embeddings; empty when none
   int embed_dim = 0;
   int64_t bytes = 0;       // file size
+  // Why the shard does not open (truncated, corrupt), or empty; the counts above are then 0 and
+  // ReadShard throws with this reason. Listing never fails on one bad shard.
+  std::string error;
 };
 
 // Embeddings of every observation of one shard (vlm/embeddings, or a sidecar's).
@@ -110,7 +115,8 @@ struct ShardEmbeddings {
 
 // Per-store counts for `lcagent store info`.
 struct StoreSummary {
-  int64_t shards = 0, demos = 0, samples = 0, observations = 0, bytes = 0;
+  int64_t shards = 0, demos = 0, samples = 0, observations = 0, bytes = 0;  // bytes: of the shard files
+  int64_t unreadable_shards = 0;  // listed but not readable (their demos are not counted; Verify says why)
   std::map<std::string, int64_t> demos_per_task;
   std::map<std::string, int64_t> solved_per_task;
   // Observations where each caption holds (annotator truth), AllCaptions order.
