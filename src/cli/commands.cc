@@ -14,6 +14,7 @@ const std::vector<CommandEntry>& AllCommands() {
       {"plan", AddPlanCommand},
       {"train", AddTrainCommand},
       {"eval", AddEvalCommand},
+      {"store", AddStoreCommand},
       {"bench", AddBenchCommand},
   };
   return commands;

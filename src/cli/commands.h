@@ -22,5 +22,6 @@ void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global);
 void AddPlanCommand(CLI::App& app, const GlobalOptions& global);
 void AddTrainCommand(CLI::App& app, const GlobalOptions& global);
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
+void AddStoreCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace lcagent::cli

@@ -345,7 +345,7 @@ LifelongStore LifelongStore::OpenReadOnly(const std::string& dir) {
   impl->dir = dir;
   const std::string where = impl->Where();
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw Error(where + " does not exist (a writer such as `lcagent train --store` makes it)");
+  if (!fs::is_directory(dir, ec)) throw Error(where + " does not exist (check the path; a store is made by its first writer)");
   const std::string meta_path = (fs::path(dir) / kMetaFile).string();
   if (!fs::exists(meta_path, ec)) {
     throw Error(where + " holds no " + kMetaFile + ": not a lifelong store (or its creation was interrupted)");
