@@ -86,9 +86,10 @@ void Verify(const std::string& dir, const GlobalOptions& global) {
   PrintResult(global, {{"store", dir}, {"shards", shards}, {"problems", problems}}, human);
   if (!problems.empty()) {
     // The exit status says it: scripts and CI stop on a damaged store.
-    throw Error(fmt::format("{} problem{} in store {} (listed above); a damaged shard can be moved out of its shards/ "
-                            "directory to drop it",
-                            problems.size(), problems.size() == 1 ? "" : "s", dir));
+    throw Error(
+        fmt::format("{} problem{} in store {} (listed above); a damaged shard can be moved out of its shards/ "
+                    "directory to drop it",
+                    problems.size(), problems.size() == 1 ? "" : "s", dir));
   }
 }
 
@@ -115,7 +116,8 @@ void AddStoreCommand(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sub = app.add_subcommand("store", "The lifelong store of every episode: info, verify, export");
   sub->require_subcommand(1);
 
-  CLI::App* info = sub->add_subcommand("info", "Shards, episodes, samples, episodes per task, captions, bytes per step");
+  CLI::App* info =
+      sub->add_subcommand("info", "Shards, episodes, samples, episodes per task, captions, bytes per step");
   info->add_option("store", opt->store, "Store directory")->required();
   AddJsonFlag(*info, global);
   info->callback([opt, &global] { Info(opt->store, global); });

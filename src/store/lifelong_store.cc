@@ -53,7 +53,9 @@ std::string KeyProblem(const std::string& key) {
     }
   }
   if (key.front() == '.') return "starts with '.'";
-  if (key.find(kSidecarTag) != std::string::npos) return std::string("contains '") + kSidecarTag + "' (sidecar names use it)";
+  if (key.find(kSidecarTag) != std::string::npos) {
+    return std::string("contains '") + kSidecarTag + "' (sidecar names use it)";
+  }
   return "";
 }
 
@@ -123,15 +125,17 @@ Listing ListShards(const std::string& shards_dir, const std::string& where) {
       case Entry::kUnknown: l.unknown.push_back(std::move(e)); break;
     }
   }
-  auto order = [](const Entry& a, const Entry& b) { return std::tie(a.number, a.key, a.sha8) < std::tie(b.number, b.key, b.sha8); };
+  auto order = [](const Entry& a, const Entry& b) {
+    return std::tie(a.number, a.key, a.sha8) < std::tie(b.number, b.key, b.sha8);
+  };
   std::sort(l.shards.begin(), l.shards.end(), order);
   std::sort(l.sidecars.begin(), l.sidecars.end(), order);
   return l;
 }
 
 nlohmann::json MetaJson(const StoreMeta& m) {
-  return {{"format", kStoreFormat},         {"version", kStoreVersion},       {"env_args", m.env_args},
-          {"physics_size", m.physics_size}, {"cameras", m.cameras},           {"image_height", m.image_height},
+  return {{"format", kStoreFormat},         {"version", kStoreVersion}, {"env_args", m.env_args},
+          {"physics_size", m.physics_size}, {"cameras", m.cameras},     {"image_height", m.image_height},
           {"image_width", m.image_width}};
 }
 
@@ -148,13 +152,15 @@ void CheckMeta(const StoreMeta& m, const std::string& where) {
   const nlohmann::json& a = m.env_args;
   if (!a.is_object() || !a.contains("env_name") || !a["env_name"].is_string() || !a.contains("type") ||
       !a["type"].is_number_integer() || !a.contains("env_kwargs") || !a["env_kwargs"].is_object()) {
-    throw Error(pre + "env_args must be an object with env_name (text), type (integer) and env_kwargs (object), as "
-                "robomimic reads it; got " + a.dump());
+    const std::string want = "env_args must be an object with env_name (text), type (integer) and env_kwargs (object)";
+    throw Error(pre + want + ", as robomimic reads it; got " + a.dump());
   }
   if (m.physics_size < 1) throw Error(pre + "physics_size " + std::to_string(m.physics_size) + ", expected >= 1");
   std::set<std::string> names;
   for (const std::string& c : m.cameras) {
-    if (c.empty() || c.find('/') != std::string::npos) throw Error(pre + "camera name '" + c + "' is empty or holds '/'");
+    if (c.empty() || c.find('/') != std::string::npos) {
+      throw Error(pre + "camera name '" + c + "' is empty or holds '/'");
+    }
     if (!names.insert(c).second) throw Error(pre + "camera '" + c + "' is listed twice");
   }
   if (!m.cameras.empty() && (m.image_height < 1 || m.image_width < 1)) {
@@ -177,8 +183,8 @@ StoreMeta ParseMeta(const std::string& path, const std::string& where) {
   }
   if (!j.is_object() || !j.contains("format") || j["format"] != kStoreFormat) {
     throw Error(where + ": '" + path + "' is not the description of a lifelong store (format '" +
-                (j.is_object() && j.contains("format") ? j["format"].dump() : std::string("missing")) + "', expected '" +
-                kStoreFormat + "')");
+                (j.is_object() && j.contains("format") ? j["format"].dump() : std::string("missing")) +
+                "', expected '" + kStoreFormat + "')");
   }
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kStoreVersion) {
     const std::string version = j.contains("version") ? j["version"].dump() : "missing";
@@ -200,7 +206,8 @@ StoreMeta ParseMeta(const std::string& path, const std::string& where) {
 }
 
 // The first difference between two JSON values, as "<path> <store's> in the store, <here> here".
-std::optional<std::string> JsonDifference(const nlohmann::json& store, const nlohmann::json& here, const std::string& path) {
+std::optional<std::string> JsonDifference(const nlohmann::json& store, const nlohmann::json& here,
+                                          const std::string& path) {
   if (store.is_object() && here.is_object()) {
     std::set<std::string> keys;
     for (auto it = store.begin(); it != store.end(); ++it) keys.insert(it.key());
@@ -221,7 +228,9 @@ std::optional<std::string> MetaDifference(const StoreMeta& store, const StoreMet
   if (auto d = JsonDifference(store.env_args, here.env_args, "env_args")) return d;
   const nlohmann::json a = MetaJson(store), b = MetaJson(here);
   for (const char* field : {"physics_size", "cameras", "image_height", "image_width"}) {
-    if (a[field] != b[field]) return std::string(field) + " " + a[field].dump() + " in the store, " + b[field].dump() + " here";
+    if (a[field] != b[field]) {
+      return std::string(field) + " " + a[field].dump() + " in the store, " + b[field].dump() + " here";
+    }
   }
   return std::nullopt;
 }
@@ -272,7 +281,9 @@ struct LifelongStore::Impl {
   Listing List() const { return ListShards(ShardsDir(), Where()); }
   std::string ShardPath(const Entry& e) const { return (fs::path(ShardsDir()) / e.name).string(); }
   void RequireWritable(const std::string& what) const {
-    if (!lock) throw Error(Where() + ": " + what + " needs the store open for appending (LifelongStore::OpenForAppend)");
+    if (!lock) {
+      throw Error(Where() + ": " + what + " needs the store open for appending (LifelongStore::OpenForAppend)");
+    }
   }
 };
 
@@ -345,7 +356,9 @@ LifelongStore LifelongStore::OpenReadOnly(const std::string& dir) {
   impl->dir = dir;
   const std::string where = impl->Where();
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw Error(where + " does not exist (check the path; a store is made by its first writer)");
+  if (!fs::is_directory(dir, ec)) {
+    throw Error(where + " does not exist (check the path; a store is made by its first writer)");
+  }
   const std::string meta_path = (fs::path(dir) / kMetaFile).string();
   if (!fs::exists(meta_path, ec)) {
     throw Error(where + " holds no " + kMetaFile + ": not a lifelong store (or its creation was interrupted)");
@@ -517,8 +530,8 @@ void LifelongStore::WriteEmbeddings(const ShardInfo& shard, const ShardEmbedding
     } catch (const Error&) {  // a damaged cache is replaced below
     }
     if (!have.empty() && have != embeddings.sha256) {
-      throw Error(what + ": '" + sidecar + "' holds the embeddings of VLM " + have + ", whose sum shares its first 8 hex "
-                  "digits with " + embeddings.sha256 + "; re-embed without caching");
+      throw Error(what + ": '" + sidecar + "' holds the embeddings of VLM " + have +
+                  ", whose sum shares its first 8 hex digits with " + embeddings.sha256 + "; re-embed without caching");
     }
   }
   WriteWhole(sidecar, what + ": cannot write '" + sidecar + "'", [&](const std::string& tmp) {
@@ -553,7 +566,8 @@ StoreSummary LifelongStore::Summarize() const {
         const std::vector<uint8_t> last = f.ReadRows<uint8_t>(g + "/next_obs/captions", t - 1, 1).data;
         captions.insert(captions.end(), last.begin(), last.end());
         if (captions.size() != static_cast<size_t>(t + 1) * kNumCaptions) {
-          throw Error("'" + g + "/obs/captions' is not [" + std::to_string(t) + ", " + std::to_string(kNumCaptions) + "]");
+          const std::string shape = "[" + std::to_string(t) + ", " + std::to_string(kNumCaptions) + "]";
+          throw Error("'" + g + "/obs/captions' is not " + shape);
         }
         for (size_t k = 0; k < captions.size(); ++k) one.caption_observations[k % kNumCaptions] += captions[k] ? 1 : 0;
         ++one.demos;
@@ -584,8 +598,8 @@ std::vector<std::string> LifelongStore::Verify() const {
     return {e.what()};
   }
   for (const Entry& e : listing.unknown) {
-    problems.push_back(s.ShardPath(e) + ": not a shard name (NNNNNN_<key>.hdf5), a sidecar (NNNNNN_<key>" + kSidecarTag +
-                       "<sha8>.hdf5) or a write in flight (.tmp)");
+    problems.push_back(s.ShardPath(e) + ": not a shard name (NNNNNN_<key>.hdf5), a sidecar (NNNNNN_<key>" +
+                       kSidecarTag + "<sha8>.hdf5) or a write in flight (.tmp)");
   }
   std::map<std::string, std::string> by_key;
   std::map<int64_t, std::string> by_number;
@@ -593,7 +607,9 @@ std::vector<std::string> LifelongStore::Verify() const {
   std::map<std::string, std::vector<int64_t>> observations;  // per shard file name, for its sidecars
   for (const Entry& e : listing.shards) {
     const std::string path = s.ShardPath(e);
-    if (!by_key.emplace(e.key, e.name).second) problems.push_back(path + ": key '" + e.key + "' also names " + by_key[e.key]);
+    if (!by_key.emplace(e.key, e.name).second) {
+      problems.push_back(path + ": key '" + e.key + "' also names " + by_key[e.key]);
+    }
     if (!by_number.emplace(e.number, e.name).second) {
       problems.push_back(path + ": number " + NumberText(e.number) + " also numbers " + by_number[e.number]);
     }

@@ -30,8 +30,8 @@ std::string ImageKey(const std::string& camera) { return camera + "_image"; }
 void ExpectDataset(const H5File& f, const std::string& name, H5Type type, const std::vector<int64_t>& shape) {
   const H5DatasetInfo info = f.Info(name);  // names a missing dataset, and an element type H5File does not map
   if (info.type != type || info.shape != shape) {
-    throw Error(f.path() + ": '" + name + "' is " + H5TypeName(info.type) + " " + ShapeText(info.shape) + ", expected " +
-                H5TypeName(type) + " " + ShapeText(shape));
+    throw Error(f.path() + ": '" + name + "' is " + H5TypeName(info.type) + " " + ShapeText(info.shape) +
+                ", expected " + H5TypeName(type) + " " + ShapeText(shape));
   }
 }
 
@@ -63,7 +63,8 @@ void CheckEpisode(const StoredEpisode& e, const StoreMeta& meta, const std::stri
   const int64_t t = e.actions_count();
   const std::string pre = what + ": ";
   if (t < 1) throw Error(pre + "no actions (an episode needs T >= 1 steps; robomimic keeps o_T only as next_obs)");
-  const std::string obs = " (T + 1 = " + std::to_string(t + 1) + " observations for T = " + std::to_string(t) + " actions)";
+  const std::string obs =
+      " (T + 1 = " + std::to_string(t + 1) + " observations for T = " + std::to_string(t) + " actions)";
   auto rows = [&](const char* field, size_t have, size_t per_row) {
     if (have != static_cast<size_t>(t + 1) * per_row) {
       throw Error(pre + field + " has " + std::to_string(have) + " values, expected " +
@@ -169,7 +170,9 @@ int64_t CountDemos(const H5File& f) {
 
 int64_t DemoSamples(const H5File& f, int64_t index) {
   const int64_t t = f.GetIntAttribute(DemoGroup(index), "num_samples");
-  if (t < 1) throw Error(f.path() + ": '" + DemoGroup(index) + "' has num_samples " + std::to_string(t) + ", expected >= 1");
+  if (t < 1) {
+    throw Error(f.path() + ": '" + DemoGroup(index) + "' has num_samples " + std::to_string(t) + ", expected >= 1");
+  }
   return t;
 }
 
@@ -242,7 +245,8 @@ std::vector<std::string> CheckDemoContent(const H5File& f, int64_t index, const 
   const std::vector<int64_t> dones = ReadExactly<int64_t>(f, g + "/dones", {t});
   for (int64_t i = 0; i < t; ++i) {
     if (dones[i] != (i == t - 1 ? 1 : 0)) {
-      problem("dones' is " + std::to_string(dones[i]) + " at step " + std::to_string(i) + ", expected 1 at the last step only");
+      problem("dones' is " + std::to_string(dones[i]) + " at step " + std::to_string(i) +
+              ", expected 1 at the last step only");
       break;
     }
   }
@@ -304,8 +308,8 @@ void CheckEmbeddings(const ShardEmbeddings& e, const std::vector<int64_t>& obser
   }
   if (e.dim < 1) throw Error("embedding dim " + std::to_string(e.dim) + ", expected >= 1");
   if (e.offsets.size() != observations.size() + 1) {
-    throw Error("embedding offsets has " + std::to_string(e.offsets.size()) + " entries, expected demos + 1 = " +
-                std::to_string(observations.size() + 1));
+    throw Error("embedding offsets has " + std::to_string(e.offsets.size()) +
+                " entries, expected demos + 1 = " + std::to_string(observations.size() + 1));
   }
   int64_t row = 0;
   for (size_t i = 0; i <= observations.size(); ++i) {

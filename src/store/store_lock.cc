@@ -26,7 +26,8 @@ StoreLock StoreLock::Acquire(const std::string& lock_path, const std::string& wh
     ::close(fd);
     std::string pid = n > 0 ? std::string(text, static_cast<size_t>(n)) : "";
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    throw Error(what + " is being written by " + (pid.empty() ? "another process (pid not yet written)" : "pid " + pid) +
+    throw Error(what + " is being written by " +
+                (pid.empty() ? "another process (pid not yet written)" : "pid " + pid) +
                 "; wait for it or use another store");
   }
   const std::string pid = std::to_string(::getpid()) + "\n";

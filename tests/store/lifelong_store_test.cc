@@ -56,14 +56,18 @@ class LifelongStoreTest : public ::testing::Test {
   // Names in shards/, sorted.
   std::vector<std::string> ShardFiles(const std::string& dir) const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(fs::path(dir) / "shards")) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "shards")) {
+      names.push_back(e.path().filename().string());
+    }
     std::sort(names.begin(), names.end());
     return names;
   }
   // `n` episodes of 1..5 actions from seeds base, base + 1, ...
   static std::vector<StoredEpisode> Episodes(uint64_t base, int n, const StoreMeta& meta, int embed_dim = 0) {
     std::vector<StoredEpisode> eps;
-    for (int i = 0; i < n; ++i) eps.push_back(TestEpisode(base + i, 1 + static_cast<int>((base + i) % 5), meta, embed_dim));
+    for (int i = 0; i < n; ++i) {
+      eps.push_back(TestEpisode(base + i, 1 + static_cast<int>((base + i) % 5), meta, embed_dim));
+    }
     return eps;
   }
   fs::path root_;
@@ -93,7 +97,9 @@ TEST_F(LifelongStoreTest, EpisodesWithoutImagesRoundTripBitExact) {
   EXPECT_EQ(shards[0].error, "");
   const std::vector<StoredEpisode> back = store.ReadShard(shards[0], /*with_images=*/true);
   ASSERT_EQ(back.size(), eps.size());
-  for (size_t i = 0; i < eps.size(); ++i) ExpectSameEpisode(back[i], eps[i], true, false, "episode " + std::to_string(i));
+  for (size_t i = 0; i < eps.size(); ++i) {
+    ExpectSameEpisode(back[i], eps[i], true, false, "episode " + std::to_string(i));
+  }
   EXPECT_THAT(store.Verify(), IsEmpty());
   EXPECT_EQ(store.Embeddings(shards[0], kShaA), std::nullopt);
 }
@@ -278,11 +284,17 @@ TEST_F(LifelongStoreTest, MismatchedEpisodesAreRefusedWritingNothing) {
   EXPECT_THAT(refused([](auto& e) { e[0].images.clear(); }), HasSubstr("episode 0: images has 0 bytes"));
   EXPECT_THAT(refused([](auto& e) { e[0].captions[0][3] = 2; }), HasSubstr("expected 0 or 1"));
   EXPECT_THAT(refused([](auto& e) { e[1].reward_step = 99; }), HasSubstr("reward_step 99 outside"));
-  EXPECT_THAT(refused([](auto& e) { e[0].actions.clear(); e[0].obs_state.resize(1); }), HasSubstr("no actions"));
+  auto no_actions = [](auto& e) {
+    e[0].actions.clear();
+    e[0].obs_state.resize(1);
+  };
+  EXPECT_THAT(refused(no_actions), HasSubstr("no actions"));
   EXPECT_THAT(refused([&](auto& e) { e[1] = TestEpisode(9, 2, meta, 4); }, kShaA),
               HasSubstr("episode 1: embeddings of dim 4, episode 0 has none"));
-  EXPECT_THAT(refused([&](auto& e) { for (auto& x : e) x = TestEpisode(9, 2, meta, 4); }, "abc"),
-              HasSubstr("not a SHA-256"));
+  auto all_embedded = [&](auto& e) {
+    for (auto& x : e) x = TestEpisode(9, 2, meta, 4);
+  };
+  EXPECT_THAT(refused(all_embedded, "abc"), HasSubstr("not a SHA-256"));
   EXPECT_THAT(ErrorOf([&] { store.Append(Episodes(1, 1, meta), "a/b", ""); }), HasSubstr("the key holds '/'"));
   EXPECT_THAT(ErrorOf([&] { store.Append({}, "empty", ""); }), HasSubstr("no episodes"));
   EXPECT_THAT(ShardFiles(Dir()), IsEmpty());
@@ -331,7 +343,9 @@ TEST_F(LifelongStoreTest, KillNineAtAnyMomentLosesNoReturnedShard) {
     int k = 0;
     while (read(pipefd[0], &k, sizeof(k)) == sizeof(k)) returned = std::max(returned, k);
     close(pipefd[0]);
-    for (const std::string& name : ShardFiles(Dir())) kills_during_write += name.size() > 4 && name.substr(name.size() - 4) == ".tmp";
+    for (const std::string& name : ShardFiles(Dir())) {
+      kills_during_write += name.size() > 4 && name.substr(name.size() - 4) == ".tmp";
+    }
 
     const LifelongStore reader = LifelongStore::OpenReadOnly(Dir());
     EXPECT_THAT(reader.Verify(), IsEmpty()) << "after kill " << round;
@@ -420,7 +434,8 @@ TEST_F(LifelongStoreTest, CorruptShardsAreReportedNotThrown) {
   const std::vector<std::string> problems = store.Verify();
   for (const std::string& p : problems) std::printf("[ problem  ] %s\n", p.c_str());
   auto names = [&](const std::string& path) {
-    return std::count_if(problems.begin(), problems.end(), [&](const std::string& p) { return p.find(path) != std::string::npos; });
+    return std::count_if(problems.begin(), problems.end(),
+                         [&](const std::string& p) { return p.find(path) != std::string::npos; });
   };
   EXPECT_EQ(names(good), 0);
   EXPECT_GE(names(flipped), 1);
@@ -488,8 +503,7 @@ TEST_F(LifelongStoreTest, SidecarsCacheOtherVlmsAndNeverServeAnotherSha) {
 
   LifelongStore reader = LifelongStore::OpenReadOnly(Dir());
   EXPECT_EQ(reader.Embeddings(shard, kShaB)->sha256, kShaB);
-  EXPECT_THAT(ErrorOf([&] { reader.WriteEmbeddings(shard, b); }),
-              HasSubstr("needs the store open for appending"));
+  EXPECT_THAT(ErrorOf([&] { reader.WriteEmbeddings(shard, b); }), HasSubstr("needs the store open for appending"));
 }
 
 TEST_F(LifelongStoreTest, SummarizeCountsTasksSolvedAndCaptions) {
@@ -618,7 +632,8 @@ TEST_F(LifelongStoreTest, RobomimicReadsTheExportAndTheShards) {
   const std::string script = std::string(LCAGENT_ASSET_DIR) + "/../tests/store/robomimic_check.py";
   const std::string obs = "--image-keys front_left_image,front_right_image --image-size 16";
   EXPECT_EQ(std::system(("/usr/bin/python3 " + script + " " + out + " --demos 5 " + obs).c_str()), 0);
-  EXPECT_EQ(std::system(("/usr/bin/python3 " + script + " " + Dir() + "/shards/000000_k0.hdf5 --demos 3 " + obs).c_str()), 0);
+  EXPECT_EQ(
+      std::system(("/usr/bin/python3 " + script + " " + Dir() + "/shards/000000_k0.hdf5 --demos 3 " + obs).c_str()), 0);
   // And it can fail: a file whose num_samples is text is refused.
   {
     H5File f = H5File::OpenReadWrite(out);

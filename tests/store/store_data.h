@@ -54,7 +54,8 @@ inline store::StoredEpisode TestEpisode(uint64_t seed, int actions, const store:
   e.episode = static_cast<int64_t>(seed);
   e.reward_step = DeriveSeed(seed, 1001) % 2 ? actions : 0;
   for (int t = 0; t < actions; ++t) {
-    e.actions.push_back({static_cast<float>(Uniform(seed, k++) * 0.34 - 0.17), static_cast<float>(Uniform(seed, k++) * 0.34 - 0.17)});
+    e.actions.push_back(
+        {static_cast<float>(Uniform(seed, k++) * 0.34 - 0.17), static_cast<float>(Uniform(seed, k++) * 0.34 - 0.17)});
   }
   for (int t = 0; t < obs; ++t) {
     std::array<float, store::kObsStateSize> s{};
