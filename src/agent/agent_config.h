@@ -62,6 +62,12 @@ struct AgentConfig {
   uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)
   double target_success = 0;                // stop once the greedy success rate reaches this (0: never)
   std::string vlm_dir;                      // VLM model directory; "" = the embedded default
+  // The lifelong store (store/lifelong_store.h): every training episode is appended to it, and a
+  // new run first extracts from it what its sub-goals and its task's env reward find there.
+  std::string store;                        // store directory; "" = none
+  bool reuse = true;                        // extract from the store at the start (when it holds episodes)
+  bool store_images = false;                // also keep both camera images of every observation
+  int reuse_bc_steps = 400;                 // BC steps on the extracted buffer before round 0's evaluation
   policy::PolicyConfig policy;
   policy::BcConfig bc = AgentBcDefaults();
   policy::ActConfig act = AgentActDefaults();  // exploration while collecting
@@ -89,6 +95,10 @@ void VisitFields(AgentConfig& c, V&& v) {
   v("eval_seed", c.eval_seed, "evaluation episode k resets with DeriveSeed(eval_seed, k)");
   v("target_success", c.target_success, "stop once the greedy success rate reaches this (0: never)");
   v("vlm_dir", c.vlm_dir, "VLM model directory; empty: the embedded default");
+  v("store", c.store, "lifelong store directory every episode is appended to; empty: none");
+  v("reuse", c.reuse, "extract from the store at the start of the run (when it holds episodes)");
+  v("store_images", c.store_images, "keep both camera images of every observation in the store");
+  v("reuse_bc_steps", c.reuse_bc_steps, "BC steps on the extracted buffer before round 0's evaluation");
   v("policy", c.policy, "policy architecture");
   v("bc", c.bc, "BC hyper-parameters");
   v("act", c.act, "exploration while collecting");

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -15,6 +16,9 @@
 
 #include "agent/infer_rewards.h"
 #include "core/error.h"
+#include "core/text_file.h"
+#include "io/sha256.h"
+#include "store/lifelong_store.h"
 #include "core/rng.h"
 #include "core/task.h"
 #include "planner/planner_registry.h"
@@ -142,6 +146,7 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Create(const AgentConfig& conf
   WriteFileAtomically(fs::path(dir) / "plan.json",
                       json{{"task", config.task}, {"planner", config.planner.backend}, {"subgoals", plan}}.dump(2) + "\n");
   WriteFileAtomically(fs::path(dir) / "metrics.csv", MetricsCsvHeader() + "\n");
+  WriteFileAtomically(fs::path(dir) / "run_id", run->run_id_ + "\n");
   return run;
 }
 
@@ -166,7 +171,13 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Load(const std::string& dir, i
   if (max_env_steps > 0) config.max_env_steps = max_env_steps;
   std::unique_ptr<CollectInferRun> run(new CollectInferRun(config, dir, std::move(factory)));
   run->read_only_ = read_only;
+  const fs::path id_path = fs::path(dir) / "run_id";
+  if (fs::exists(id_path)) {
+    run->run_id_ = ReadFile(id_path);
+    while (!run->run_id_.empty() && std::isspace(static_cast<unsigned char>(run->run_id_.back()))) run->run_id_.pop_back();
+  }
   run->Init();
+  if (!read_only && !fs::exists(id_path)) WriteFileAtomically(id_path, run->run_id_ + "\n");  // a run from before run ids
   run->LoadCheckpoint();
   return run;
 }
@@ -226,6 +237,18 @@ void CollectInferRun::Init() {
   buffer_ = std::make_unique<TaskBuffer>(d);
   goal_id_ = buffer_->AddGoal(goal_);
   const policy::ActionGrid grid{config_.policy.grid, config_.env.workspace_half};
+  if (run_id_.empty()) {
+    // Unique across runs that share a store: the directory's name and 64 random bits.
+    std::random_device device;
+    char suffix[17];
+    std::snprintf(suffix, sizeof suffix, "%08x%08x", device(), device());
+    run_id_ = fs::path(dir_).filename().string() + "-" + suffix;
+  }
+  if (!config_.store.empty() && !read_only_) {
+    store_ = std::make_unique<store::LifelongStore>(store::LifelongStore::OpenForAppend(
+        config_.store, StoreMetaFor(config_.env, RenderConfig{}, prototype_->PhysicsStateSize(), config_.store_images)));
+    vlm_sha256_ = Sha256File((fs::path(vlm_dir) / "model.safetensors").string());
+  }
   if (factory_) {
     collector_ = factory_(prototype_->model(), config_, detector_);
   } else {
@@ -263,18 +286,64 @@ std::vector<Episode> CollectInferRun::Rollouts(const policy::ActConfig& act, uin
   return collector_->Collect(actor, req);
 }
 
-double CollectInferRun::RunBc(int round) {
-  if (!BcHasWork(buffer_->size(), config_.bc_steps)) return Nan();
+void CollectInferRun::AddPrefixes(const std::vector<Episode>& episodes, const InferOutcome& outcome) {
+  for (const PrefixToAdd& p : outcome.prefixes) {
+    buffer_->AddPrefix(episodes[p.episode], p.length, goal_id_, config_.prefix_decay, p.source);
+  }
+}
+
+void CollectInferRun::ExtractAndTransfer(RoundMetrics& m) {
+  if (!store_ || !config_.reuse || store_->Shards().empty()) return;
+  // Its own env: the predicate and re-rendering move the weld flags of the model they use, and
+  // the actors copy the prototype's model.
+  StackEnv env(prototype_->model(), config_.env, prototype_->task());
+  ExtractionContext ctx;
+  ctx.detector = detector_.get();
+  ctx.vlm_sha256 = vlm_sha256_;
+  ctx.env = &env;
+  ctx.grid = policy::ActionGrid{config_.policy.grid, config_.env.workspace_half};
+  ctx.write_cache = true;
+  extraction_ = ExtractFromStore(*store_, prototype_->task(), subgoals_, {config_.rewards, config_.plan_order}, ctx,
+                                 [this](const std::vector<Episode>& episodes, const InferOutcome& outcome) {
+                                   AddPrefixes(episodes, outcome);
+                                 });
+  const auto t0 = Clock::now();
+  m.bc_loss = RunBc(0, config_.reuse_bc_steps);
+  m.bc_s = Seconds(t0);
+  m.buffer_samples = buffer_->size();
+  m.buffer_prefixes = buffer_->prefixes();
+  nlohmann::json j = extraction_.ToJson();
+  j["store"] = config_.store;
+  j["bc_steps"] = config_.reuse_bc_steps;
+  j["bc_loss"] = m.bc_loss;
+  j["buffer_samples"] = m.buffer_samples;
+  WriteFileAtomically(fs::path(dir_) / "extraction.json", j.dump(2) + "\n");
+}
+
+void CollectInferRun::AppendToStore(const std::vector<Episode>& episodes, int round) {
+  if (!store_) return;
+  const policy::ActionGrid grid{config_.policy.grid, config_.env.workspace_half};
+  std::vector<store::StoredEpisode> stored;
+  stored.reserve(episodes.size());
+  for (const Episode& e : episodes) stored.push_back(ToStoredEpisode(e, config_.task, run_id_, grid));
+  std::ostringstream key;
+  key << run_id_ << "_r" << std::setw(6) << std::setfill('0') << round;
+  store_->Append(stored, key.str(), NeedsImages(config_.rewards) ? vlm_sha256_ : "");
+}
+
+double CollectInferRun::RunBc(int round, int steps) {
+  if (steps < 0) steps = config_.bc_steps;
+  if (!BcHasWork(buffer_->size(), steps)) return Nan();
   // Actor threads set libtorch's (process-wide) intra-op pool to 1; an asynchronous learner must not
   // resize it under them (AgentConfig validation keeps learner_threads at 1 then).
   if (!config_.async_bc) torch::set_num_threads(std::max(1, config_.learner_threads));
   std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), round));
   double loss = 0;
-  for (int s = 0; s < config_.bc_steps; ++s) {
+  for (int s = 0; s < steps; ++s) {
     const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards, config_.env_reward_share);
     loss += trainer_->Step(b.goals, b.states, b.cells);
   }
-  return loss / config_.bc_steps;
+  return loss / steps;
 }
 
 RoundMetrics CollectInferRun::Step() {
@@ -284,7 +353,8 @@ RoundMetrics CollectInferRun::Step() {
   m.collect_s = m.infer_s = m.bc_s = m.busy_s = 0;
   m.bc_loss = Nan();
   if (history_.empty()) {
-    m.round = 0;  // the untrained policy
+    m.round = 0;  // the untrained policy, or the one trained on what the store held
+    ExtractAndTransfer(m);
   } else {
     m.round = history_.back().round + 1;
     // Collect.
@@ -297,6 +367,8 @@ RoundMetrics CollectInferRun::Step() {
     req.first_episode = m.episodes;
     req.episodes = config_.episodes_per_round;
     req.embed = NeedsImages(config_.rewards);
+    req.record_physics = store_ != nullptr;
+    req.record_images = store_ != nullptr && config_.store_images;
     std::vector<Episode> episodes;
     double overlapped_s = 0;
     {
@@ -339,12 +411,11 @@ RoundMetrics CollectInferRun::Step() {
     m.subgoal_rewards_true += inferred.subgoal_rewards_true;
     m.subgoal_missed += inferred.subgoal_missed;
     for (const auto& [caption, n] : inferred.rewards_per_subgoal) per_subgoal_[caption] += n;
-    for (const PrefixToAdd& p : inferred.prefixes) {
-      buffer_->AddPrefix(episodes[p.episode], p.length, goal_id_, config_.prefix_decay, p.source);
-    }
+    AddPrefixes(episodes, inferred);
     m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
     m.buffer_samples = buffer_->size();
     m.buffer_prefixes = buffer_->prefixes();
+    AppendToStore(episodes, m.round);
     m.infer_s = Seconds(t0);
     if (!config_.async_bc) {
       t0 = Clock::now();

@@ -19,6 +19,12 @@
 //   policy.safetensors   the latest policy (weights + config)
 //   checkpoints/LATEST   name of the newest complete checkpoint directory (replaced atomically)
 //   checkpoints/round_NNNNNN/{trainer.safetensors, buffer.safetensors, state.json}
+//   run_id               the id its episodes carry in the lifelong store
+//   extraction.json      with a store and reuse: what round 0 extracted from it (extraction.h)
+// With a store (config.store), every round's episodes are appended to it as one shard keyed by the
+// run id and the round (a resumed run re-collects a lost round identically, and the store keeps
+// one copy), and a new run extracts from it first: the prefixes its sub-goals and its task's
+// predicate find go into the buffer, BC runs reuse_bc_steps on them, and round 0 evaluates that.
 // All randomness derives from the seed and counters kept in state.json (episode k of the training
 // stream, BC batches of round r), so a resumed run continues the same curve; a kill loses at most
 // the round in flight (metrics rows after the checkpoint are dropped on resume).
@@ -32,6 +38,7 @@
 
 #include "agent/agent_config.h"
 #include "agent/collector.h"
+#include "agent/extraction.h"
 #include "agent/subgoal_rewards.h"
 #include "agent/task_buffer.h"
 #include "env/stack_env.h"
@@ -39,6 +46,9 @@
 
 namespace lcagent::vlm {
 class Detector;
+}
+namespace lcagent::store {
+class LifelongStore;
 }
 
 namespace lcagent::agent {
@@ -106,13 +116,21 @@ class CollectInferRun {
   const std::string& dir() const { return dir_; }
   // Seconds of this process's rounds (excludes earlier sessions of a resumed run).
   double session_seconds() const { return session_s_; }
+  // What round 0 extracted from the store (all zero without a store, reuse or stored episodes).
+  const ExtractionStats& extraction() const { return extraction_; }
 
  private:
   CollectInferRun(AgentConfig config, std::string dir, CollectorFactory factory);
   void Init();
   RoundMetrics Evaluate(RoundMetrics m);
-  // bc_steps minibatches of round `round` on the buffer; the mean loss (NaN when none ran).
-  double RunBc(int round);
+  // `steps` minibatches (default bc_steps) of round `round` on the buffer; the mean loss (NaN when none ran).
+  double RunBc(int round, int steps = -1);
+  // Adds an Infer outcome's prefixes to the buffer (the online rounds and the extraction alike).
+  void AddPrefixes(const std::vector<Episode>& episodes, const InferOutcome& outcome);
+  // Round 0 with a store: extraction, then reuse_bc_steps of BC on what it found.
+  void ExtractAndTransfer(RoundMetrics& m);
+  // Appends a round's episodes to the store (a no-op for a round stored before).
+  void AppendToStore(const std::vector<Episode>& episodes, int round);
   void Persist(const RoundMetrics& m);
   void LoadCheckpoint();
   static std::unique_ptr<CollectInferRun> Load(const std::string& dir, int64_t max_env_steps, CollectorFactory factory,
@@ -134,6 +152,9 @@ class CollectInferRun {
   RoundMetrics totals_;  // counters carried from round to round
   double session_s_ = 0;
   bool read_only_ = false;
+  std::unique_ptr<store::LifelongStore> store_;
+  std::string run_id_, vlm_sha256_;
+  ExtractionStats extraction_;
 };
 
 }  // namespace lcagent::agent

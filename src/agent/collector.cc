@@ -101,9 +101,22 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
   constexpr int64_t kNoFrame = -1;
   std::vector<int64_t> frame;
   int64_t frames = 0;
+  std::vector<RgbImage> rendered;  // this observation's views, when record_images rendered them
   auto observe = [&](bool missed_pick) {
     e.states.push_back(StateVector(env.state()));
     e.truth.push_back(CaptionLabels(env.state(), env_config_.on_top));
+    if (request.record_physics) {
+      const std::vector<double> p = env.PhysicsState();
+      e.physics_size = static_cast<int>(p.size());
+      e.physics.insert(e.physics.end(), p.begin(), p.end());
+    }
+    rendered.clear();
+    if (request.record_images) {
+      const auto t0 = Clock::now();
+      rendered = w.renderer->Render(env.model(), env.data());
+      for (const RgbImage& im : rendered) e.images.insert(e.images.end(), im.pixels.begin(), im.pixels.end());
+      stats.render_s += Seconds(t0);
+    }
     if (!request.embed) return;
     if (e.states.size() == 1) {
       frame.push_back(kNoFrame);
@@ -120,7 +133,7 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
       }
     }
     const auto t0 = Clock::now();
-    const auto images = w.renderer->Render(env.model(), env.data());
+    const auto images = rendered.empty() ? w.renderer->Render(env.model(), env.data()) : rendered;
     for (const RgbImage& im : images) w.views.insert(w.views.end(), im.pixels.begin(), im.pixels.end());
     stats.render_s += Seconds(t0);
     frame.push_back(frames++);
@@ -175,7 +188,7 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
     SetActorThreads();  // actors share the cores; no intra-op threads inside an actor
     Worker& w = *workers_[a];
     if (!w.env) w.env = std::make_unique<StackEnv>(scene_, env_config_, request.task);
-    if (request.embed && !w.renderer) {
+    if ((request.embed || request.record_images) && !w.renderer) {
       // Created (and made current) on this actor's own thread, where it stays for good.
       std::lock_guard<std::mutex> lock(EglMutex());
       w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);

@@ -51,6 +51,9 @@ struct CollectRequest {
   int64_t first_episode = 0;    // index of the first episode
   int episodes = 0;             // how many
   bool embed = false;           // render and embed the observations (VLM rewards)
+  bool record_physics = false;  // keep every observation's StackEnv::PhysicsState (Episode::physics)
+  bool record_images = false;   // render every observation and keep the pixels (Episode::images); the
+                                // embeddings still follow the reuse rule above, so curves do not change
 };
 
 // Where the time of a collection went (seconds summed over actors, plus the wall clock).

@@ -25,6 +25,9 @@ std::vector<uint8_t> SerializeEpisodes(const std::vector<Episode>& episodes) {
     w.PutVector(e.embeddings);
     w.Put<int32_t>(e.embed_dim);
     w.Put<int32_t>(e.reward_step);
+    w.PutVector(e.physics);
+    w.Put<int32_t>(e.physics_size);
+    w.PutVector(e.images);
   }
   return std::move(w.out);
 }
@@ -44,10 +47,14 @@ std::vector<Episode> DeserializeEpisodes(const uint8_t* bytes, size_t size) {
     e.embeddings = r.GetVector<float>();
     e.embed_dim = r.Get<int32_t>();
     e.reward_step = r.Get<int32_t>();
+    e.physics = r.GetVector<double>();
+    e.physics_size = r.Get<int32_t>();
+    e.images = r.GetVector<uint8_t>();
     const size_t obs = e.cells.size() + 1;
     if (e.states.size() != obs || e.truth.size() != obs || e.reward_step < 0 ||
         e.reward_step > static_cast<int>(e.cells.size()) || e.embed_dim < 0 ||
-        e.embeddings.size() != (e.embed_dim ? obs * e.embed_dim : 0)) {
+        e.embeddings.size() != (e.embed_dim ? obs * e.embed_dim : 0) || e.physics_size < 0 ||
+        e.physics.size() != obs * size_t(e.physics_size) || e.images.size() % obs != 0) {
       r.Fail("episode " + std::to_string(e.index) + "'s lengths (states " + std::to_string(e.states.size()) +
              ", actions " + std::to_string(e.cells.size()) + ")");
     }

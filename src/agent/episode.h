@@ -28,6 +28,10 @@ struct Episode {
   std::vector<float> embeddings;                     // VLM image embeddings, (T+1) x embed_dim, or empty
   int embed_dim = 0;                                 // columns of `embeddings` (0 when not embedded)
   int reward_step = 0;                               // actions after which the env reward came; 0: none
+  // Only when the collect request records them (the lifelong store, store/lifelong_store.h):
+  std::vector<double> physics;   // (T+1) x physics_size: StackEnv::PhysicsState of o_0 .. o_T
+  int physics_size = 0;
+  std::vector<uint8_t> images;   // (T+1) x cameras x H x W x 3: every observation rendered
 
   // Number of actions T.
   int actions() const { return static_cast<int>(cells.size()); }

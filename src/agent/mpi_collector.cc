@@ -226,6 +226,8 @@ std::vector<uint8_t> SerializeCollectRequest(const CollectRequest& q) {
   w.Put<int64_t>(q.first_episode);
   w.Put<int32_t>(q.episodes);
   w.Put<uint8_t>(q.embed);
+  w.Put<uint8_t>(q.record_physics);
+  w.Put<uint8_t>(q.record_images);
   return std::move(w.out);
 }
 
@@ -250,6 +252,8 @@ CollectRequest DeserializeCollectRequest(const uint8_t* bytes, size_t size) {
   q.first_episode = r.Get<int64_t>();
   q.episodes = r.Get<int32_t>();
   q.embed = r.Get<uint8_t>() != 0;
+  q.record_physics = r.Get<uint8_t>() != 0;
+  q.record_images = r.Get<uint8_t>() != 0;
   r.ExpectEnd();
   return q;
 }

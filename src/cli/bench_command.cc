@@ -11,6 +11,7 @@ const std::vector<CommandEntry>& AllBenchTargets() {
       {"vlm", AddBenchVlmTarget},
       {"policy", AddBenchPolicyTarget},
       {"train", AddBenchTrainTarget},
+      {"store", AddBenchStoreTarget},
   };
   return targets;
 }

@@ -22,5 +22,7 @@ void AddBenchVlmTarget(CLI::App& bench, const GlobalOptions& global);
 void AddBenchPolicyTarget(CLI::App& bench, const GlobalOptions& global);
 // `lcagent bench train`: Collect & Infer loop env steps/s against the env's own share, BC samples/s, time shares.
 void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global);
+// `lcagent bench store`: lifelong-store extraction speed per embedding source, bytes per stored step.
+void AddBenchStoreTarget(CLI::App& bench, const GlobalOptions& global);
 
 }  // namespace lcagent::cli

@@ -13,6 +13,7 @@ const std::vector<CommandEntry>& AllCommands() {
       {"vlm-study", AddVlmStudyCommand},
       {"plan", AddPlanCommand},
       {"train", AddTrainCommand},
+      {"curriculum", AddCurriculumCommand},
       {"eval", AddEvalCommand},
       {"store", AddStoreCommand},
       {"bench", AddBenchCommand},

@@ -8,6 +8,7 @@
 
 #include "agent/collect_infer.h"
 #include "agent/mpi_collector.h"
+#include "cli/agent_options.h"
 #include "cli/commands.h"
 #include "cli/config_flags.h"
 #include "cli/logging.h"
@@ -16,8 +17,6 @@
 
 namespace lcagent::cli {
 namespace {
-
-std::string Percent(double v) { return std::isnan(v) ? "-" : fmt::format("{:.0f}%", 100 * v); }
 
 nlohmann::json RowJson(const agent::RoundMetrics& m) {
   auto f = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
@@ -45,43 +44,11 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--rewards", opt->rewards, "vlm (ours), env (env reward only: the baseline) or oracle (annotator)")
       ->capture_default_str();
   sub->add_option("--steps", opt->steps, "Training env-step budget (default 20000; with --resume: the new budget)");
-  sub->add_option("--actors", c.actors, "Actor threads")->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--episodes-per-round", c.episodes_per_round, "Episodes collected between BC phases (paper: 1000)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--bc-steps", c.bc_steps, "BC minibatch steps per round")->capture_default_str();
-  sub->add_option("--prefix-decay", c.prefix_decay,
-                  "BC weight of a rewarded prefix's samples: decay^(steps before the reward); 1 = the paper's plain prefix")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--balance-rewards", c.balance_rewards,
-                  "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
-      ->capture_default_str();
-  sub->add_option("--env-share", c.env_reward_share,
-                  "With --balance-rewards: the env reward's share of each BC minibatch, the sub-goals sharing the rest (0: equal shares)")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
-  sub->add_option("--plan-order", c.plan_order,
-                  "Sub-goals earn rewards only in the plan's order (false: any order, as in the paper)")
-      ->capture_default_str();
-  sub->add_option("--async-bc", c.async_bc, "BC while the actors collect the next round (actors lag one round)")
-      ->capture_default_str();
-  sub->add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--bc-shards", c.bc.shards, "BC minibatch parts computed on parallel threads (summed in order: the numbers depend on this, not on timing)")
-      ->capture_default_str()->check(CLI::Range(1, 64));
-  sub->add_option("--batch", c.bc.batch_size, "BC minibatch size")->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--lr", c.bc.learning_rate, "BC Adam learning rate")->capture_default_str();
-  sub->add_option("--epsilon", c.act.epsilon, "Exploration: share of uniform random actions")->capture_default_str();
-  sub->add_option("--temperature", c.act.temperature, "Exploration: softmax temperature")->capture_default_str();
-  sub->add_option("--grid", c.policy.grid, "K of the K x K action grid")->capture_default_str();
-  AddFieldFlag(*sub, c.policy, "head", "--policy-head")
-      ->capture_default_str()
-      ->check(CLI::IsMember(std::vector<std::string>(std::begin(policy::kPolicyHeads), std::end(policy::kPolicyHeads))));
-  sub->add_option("--eval-episodes", c.eval_episodes, "Greedy evaluation episodes per round (fixed seeds)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")
-      ->capture_default_str();
-  sub->add_option("--vlm", c.vlm_dir, "VLM model directory (default: the embedded assets/models/vlm)");
-  AddFieldFlag(*sub, c.planner, "backend", "--planner")->capture_default_str();
-  AddFieldFlag(*sub, c.planner, "model", "--planner-model");
-  sub->add_option("--seed", c.seed, "Seed of the run")->capture_default_str();
+  AddAgentOptions(*sub, c);
+  sub->add_option("--store", c.store,
+                  "Lifelong store: every episode is appended to it, and the run first extracts from it what its "
+                  "sub-goals and env reward find there (created if missing)");
+  AddReuseOption(*sub, c.reuse, "With --store: extract from the store at the start (on when it holds episodes)");
   sub->add_option("--out", opt->out, "Run directory to create (must not exist)");
   sub->add_option("--resume", opt->resume, "Continue the run in this directory from its last checkpoint");
   AddJsonFlag(*sub, global);
@@ -111,9 +78,22 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
     spdlog::info("{} | rewards {} | seed {} | {} actors | run {}\nsub-goals:{}", cfg.task,
                  agent::RewardSourceName(cfg.rewards), cfg.seed, cfg.actors, run->dir(), plan);
     if (mpi.size() > 1) spdlog::info("MPI: {} actor ranks x {} actor threads", mpi.size() - 1, cfg.actors);
+    if (!cfg.store.empty()) spdlog::info("store {} (reuse {})", cfg.store, cfg.reuse ? "on" : "off");
     ProgressLine progress("train", !global.quiet);
     while (!run->Finished()) {
       const agent::RoundMetrics m = run->Step();
+      if (m.round == 0 && run->extraction().unreadable_shards > 0) {
+        spdlog::warn("{} shards of the store could not be read and were skipped; lcagent store verify {} tells why",
+                     run->extraction().unreadable_shards, cfg.store);
+      }
+      if (m.round == 0 && run->extraction().shards > 0) {
+        const agent::ExtractionStats& x = run->extraction();
+        spdlog::info("extracted from the store: {} episodes ({} observations) in {} shards: {} prefixes, {} samples "
+                     "({} env rewards, {} sub-goal rewards); embeddings: {} cached, {} re-embedded, {} re-rendered; "
+                     "{:.1f} s; round 0 success after {} BC steps on them: {}",
+                     x.episodes, x.observations, x.shards, x.prefixes, x.samples, x.env_rewards, x.subgoal_rewards,
+                     x.from_cache, x.re_embedded, x.re_rendered, x.total_s, cfg.reuse_bc_steps, Percent(m.eval_success));
+      }
       const std::string status = fmt::format("round {} | {} env steps | buffer {} | env rewards {} | sub-goal rewards {} "
                                              "(precision {}) | success {} | {:.0f} steps/s",
                                              m.round, m.env_steps, m.buffer_samples, m.env_rewards, m.subgoal_rewards,
@@ -137,7 +117,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
     const nlohmann::json j = {{"run", run->dir()}, {"task", cfg.task}, {"rewards", agent::RewardSourceName(cfg.rewards)},
                               {"seed", cfg.seed}, {"final", RowJson(last)}, {"best_success", best},
                               {"steps_to_target", steps_to_target}, {"rewards_per_subgoal", per},
-                              {"session_seconds", run->session_seconds()}};
+                              {"session_seconds", run->session_seconds()},
+                              {"extraction", run->extraction().shards > 0 ? run->extraction().ToJson() : nlohmann::json(nullptr)}};
     PrintResult(global, j,
                 fmt::format("train: {} env steps, greedy success {} (best {}), {} env rewards, {} sub-goal rewards; "
                             "metrics in {}/metrics.csv\n",

@@ -1,0 +1,23 @@
+// The flags of an agent run that `train` and `curriculum` share (one place, so a new setting is
+// one line here for both), bound to an AgentConfig.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "agent/agent_config.h"
+
+namespace lcagent::cli {
+
+// Adds --actors ... --seed (everything but the task, the reward source, the budget and the
+// directories) to `sub`, bound to `c`'s fields.
+void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c);
+
+// "42%" for 0.42, "-" for NaN (rates in progress lines and tables).
+std::string Percent(double v);
+
+// Adds --reuse on|off bound to `reuse`.
+CLI::Option* AddReuseOption(CLI::App& sub, bool& reuse, const char* help);
+
+}  // namespace lcagent::cli
