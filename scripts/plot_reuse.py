@@ -6,7 +6,8 @@ Reads OUT_DIR/seed<S>/{reuse,scratch}/NN_<task>/metrics.csv (and extraction.json
 `lcagent curriculum`; writes OUT_DIR/reuse.png (env steps to 50% and 90% greedy success per task,
 with reuse against from scratch: mean over seeds, bars = min..max; a seed that did not reach the
 level counts at its budget, marked) and OUT_DIR/reuse.md (the table, the greedy success of each
-reused task before its first new env step, and the targets' verdicts).
+reused task before its first new env step, and the targets' verdicts). Only finished curricula
+count (RUN/summary.json exists).
 """
 import csv
 import glob
@@ -44,7 +45,10 @@ def main(out):
     data = {}  # (condition, task) -> [run]
     tasks = []
     for run in sorted(glob.glob(os.path.join(out, "seed*", "*", "[0-9][0-9]_*"))):
-        if not os.path.exists(os.path.join(run, "metrics.csv")):
+        # Only finished curricula (summary.json written): a task still learning would count as
+        # "not reached" at whatever step it is at.
+        if not os.path.exists(os.path.join(run, "metrics.csv")) or \
+                not os.path.exists(os.path.join(os.path.dirname(run), "summary.json")):
             continue
         cond = os.path.basename(os.path.dirname(run))
         task = os.path.basename(run)
