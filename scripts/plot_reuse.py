@@ -91,7 +91,8 @@ def main(out):
         a, b = mean90("reuse", task), mean90("scratch", task)
         if a is not None and b is not None:
             verdicts.append(f"- {task[3:]}: reuse {a:,.0f} against scratch {b:,.0f} env steps to 90% (means): "
-                            f"**{'beats' if a < b else 'does not beat'}** its no-reuse run")
+                            f"**{'ties with' if abs(a - b) < 0.05 * b else ('beats' if a < b else 'does not beat')}** its "
+                            f"no-reuse run (a tie: within 5%)")
     with open(os.path.join(out, "reuse.md"), "w") as f:
         f.write("\n".join(md + [""] + verdicts) + "\n")
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.8), sharey=True)
