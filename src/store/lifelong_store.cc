@@ -486,6 +486,27 @@ std::vector<StoredEpisode> LifelongStore::ReadShard(const ShardInfo& shard, bool
   }
 }
 
+namespace {
+
+// The observations per demo as a cache's vlm/offsets gives them, checked against the shard's own
+// counts as listed (demos, and samples + demos from data's total): the cheap check for the read
+// path (a new task reads every shard's cache), where ObservationCounts opens every demo's
+// attributes; Verify still compares each demo's num_samples.
+std::vector<int64_t> CountsFromOffsets(const H5File& cache, const ShardInfo& shard) {
+  const std::vector<int64_t> off = cache.Read<int64_t>("vlm/offsets").data;
+  if (static_cast<int64_t>(off.size()) != shard.demos + 1 || off.front() != 0 || off.back() != shard.observations) {
+    throw Error(cache.path() + ": vlm/offsets hold " + std::to_string(off.size()) + " entries ending at " +
+                (off.empty() ? std::string("nothing") : std::to_string(off.back())) + ", the shard has " +
+                std::to_string(shard.demos) + " demos and " + std::to_string(shard.observations) +
+                " observations (lcagent store verify tells more)");
+  }
+  std::vector<int64_t> counts(off.size() - 1);
+  for (std::size_t i = 0; i + 1 < off.size(); ++i) counts[i] = off[i + 1] - off[i];
+  return counts;
+}
+
+}  // namespace
+
 std::optional<ShardEmbeddings> LifelongStore::Embeddings(const ShardInfo& shard, const std::string& sha256) const {
   const Impl& s = *impl_;
   const std::string what = s.Where() + ": embeddings of shard '" + shard.path + "'";
@@ -493,7 +514,7 @@ std::optional<ShardEmbeddings> LifelongStore::Embeddings(const ShardInfo& shard,
   try {
     if (shard.embedding_sha256 == sha256) {
       const H5File f = H5File::Open(shard.path);
-      return ReadEmbeddingGroup(f, ObservationCounts(f));
+      return ReadEmbeddingGroup(f, CountsFromOffsets(f, shard));
     }
     const std::string sidecar = SidecarPath(shard, sha256);
     std::error_code ec;
@@ -503,7 +524,7 @@ std::optional<ShardEmbeddings> LifelongStore::Embeddings(const ShardInfo& shard,
     int dim = 0;
     EmbeddingGroupInfo(cache, &have, &dim);
     if (have != sha256) return std::nullopt;  // another VLM whose sum starts with the same 8 hex digits
-    return ReadEmbeddingGroup(cache, ObservationCounts(H5File::Open(shard.path)));
+    return ReadEmbeddingGroup(cache, CountsFromOffsets(cache, shard));
   } catch (const Error& e) {
     throw Error(what + ": " + e.what());
   }
