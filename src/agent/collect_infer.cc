@@ -15,6 +15,7 @@
 #include <torch/torch.h>
 
 #include "agent/infer_rewards.h"
+#include "agent/run_files.h"
 #include "core/error.h"
 #include "core/text_file.h"
 #include "io/sha256.h"
@@ -35,40 +36,6 @@ constexpr uint64_t kTrainStream = 3, kPolicyInitStream = 7, kBcStream = 11;
 
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 double Nan() { return std::numeric_limits<double>::quiet_NaN(); }
-
-// Writes a file via a temporary and a rename, so a reader (or a resume) never sees half of it.
-void WriteFileAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) throw Error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot read " + path.string());
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-json ReadJson(const fs::path& path) {
-  try {
-    return json::parse(ReadFile(path));
-  } catch (const json::exception& e) {
-    throw Error(path.string() + " is not valid JSON (" + e.what() + "); the file is corrupt");
-  }
-}
-
-std::string CheckpointName(int round) {
-  std::ostringstream s;
-  s << "round_" << std::setw(6) << std::setfill('0') << round;
-  return s.str();
-}
 
 std::string Num(double v) {
   if (std::isnan(v)) return "nan";
@@ -155,25 +122,26 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Resume(const std::string& dir,
   return Load(dir, max_env_steps, std::move(factory), false);
 }
 
-std::unique_ptr<CollectInferRun> CollectInferRun::Open(const std::string& dir) {
-  auto run = Load(dir, 0, nullptr, true);
+std::unique_ptr<CollectInferRun> CollectInferRun::Open(const std::string& dir, int horizon) {
+  auto run = Load(dir, 0, nullptr, true, horizon);
   if (run->history_.empty()) throw Error(dir + " has no checkpoint yet: nothing to inspect");
   return run;
 }
 
 std::unique_ptr<CollectInferRun> CollectInferRun::Load(const std::string& dir, int64_t max_env_steps,
-                                                       CollectorFactory factory, bool read_only) {
+                                                       CollectorFactory factory, bool read_only, int horizon) {
   const fs::path config_path = fs::path(dir) / "config.json";
   if (!fs::exists(config_path)) {
     throw Error(dir + " is not a run directory (no config.json); start a run there with lcagent train --out " + dir);
   }
-  AgentConfig config = AgentConfigFromJson(ReadJson(config_path), config_path.string());
+  AgentConfig config = AgentConfigFromJson(ReadJsonFile(config_path), config_path.string());
   if (max_env_steps > 0) config.max_env_steps = max_env_steps;
+  if (horizon > 0) config.env.horizon = horizon;
   std::unique_ptr<CollectInferRun> run(new CollectInferRun(config, dir, std::move(factory)));
   run->read_only_ = read_only;
   const fs::path id_path = fs::path(dir) / "run_id";
   if (fs::exists(id_path)) {
-    run->run_id_ = ReadFile(id_path);
+    run->run_id_ = ReadWholeFile(id_path);
     while (!run->run_id_.empty() && std::isspace(static_cast<unsigned char>(run->run_id_.back()))) run->run_id_.pop_back();
   }
   run->Init();
@@ -444,33 +412,21 @@ bool CollectInferRun::Finished() const {
 
 void CollectInferRun::Persist(const RoundMetrics& m) {
   const fs::path dir(dir_);
-  {
-    std::ofstream f(dir / "metrics.csv", std::ios::app);
-    f << MetricsCsvRow(m) << "\n";
-    f.flush();
-    if (!f) throw Error("cannot append to " + (dir / "metrics.csv").string());
-  }
-  const fs::path ckpts = dir / "checkpoints";
-  const std::string name = CheckpointName(m.round);
-  const fs::path tmp = ckpts / (name + ".tmp");
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  trainer_->Save((tmp / "trainer.safetensors").string());
-  buffer_->Save((tmp / "buffer.safetensors").string());
-  json per = json::object();
-  for (const auto& [k, v] : per_subgoal_) per[k] = v;
-  const json state = {{"round", m.round}, {"env_steps", m.env_steps}, {"episodes", m.episodes},
-                      {"env_rewards", m.env_rewards}, {"subgoal_rewards", m.subgoal_rewards},
-                      {"subgoal_rewards_true", m.subgoal_rewards_true}, {"subgoal_missed", m.subgoal_missed},
-                      {"wall_s", m.wall_s}, {"bc_steps_total", trainer_->steps()},
-                      {"rewards_per_subgoal", per},
-                      {"rng", "all streams derive from config.seed, the episode counter and the round"}};
-  WriteFileAtomically(tmp / "state.json", state.dump(2) + "\n");
-  fs::remove_all(ckpts / name);
-  fs::rename(tmp, ckpts / name);
-  const std::string previous = fs::exists(ckpts / "LATEST") ? ReadFile(ckpts / "LATEST") : "";
-  WriteFileAtomically(ckpts / "LATEST", name);
-  if (!previous.empty() && previous != name) fs::remove_all(ckpts / previous);
+  AppendLine((dir / "metrics.csv").string(), MetricsCsvRow(m));
+  CommitCheckpoint(dir_, m.round, [&](const std::string& tmp_dir) {
+    const fs::path tmp(tmp_dir);
+    trainer_->Save((tmp / "trainer.safetensors").string());
+    buffer_->Save((tmp / "buffer.safetensors").string());
+    json per = json::object();
+    for (const auto& [k, v] : per_subgoal_) per[k] = v;
+    const json state = {{"round", m.round}, {"env_steps", m.env_steps}, {"episodes", m.episodes},
+                        {"env_rewards", m.env_rewards}, {"subgoal_rewards", m.subgoal_rewards},
+                        {"subgoal_rewards_true", m.subgoal_rewards_true}, {"subgoal_missed", m.subgoal_missed},
+                        {"wall_s", m.wall_s}, {"bc_steps_total", trainer_->steps()},
+                        {"rewards_per_subgoal", per},
+                        {"rng", "all streams derive from config.seed, the episode counter and the round"}};
+    WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n");
+  });
   const fs::path policy_tmp = dir / "policy.safetensors.tmp";
   policy::SavePolicy(policy_tmp.string(), trainer_->net());
   fs::rename(policy_tmp, dir / "policy.safetensors");
@@ -478,22 +434,22 @@ void CollectInferRun::Persist(const RoundMetrics& m) {
 
 void CollectInferRun::LoadCheckpoint() {
   const fs::path dir(dir_);
-  const fs::path latest = dir / "checkpoints" / "LATEST";
   const fs::path metrics = dir / "metrics.csv";
-  if (!fs::exists(latest)) {
+  const std::string latest = LatestCheckpoint(dir_);
+  if (latest.empty()) {
     // Killed before the first checkpoint: nothing to keep but the config; start over.
     if (!read_only_) WriteFileAtomically(metrics, MetricsCsvHeader() + "\n");
     return;
   }
-  const fs::path ckpt = dir / "checkpoints" / ReadFile(latest);
-  const json state = ReadJson(ckpt / "state.json");
+  const fs::path ckpt(latest);
+  const json state = ReadJsonFile(ckpt / "state.json");
   trainer_->Load((ckpt / "trainer.safetensors").string());
   *buffer_ = TaskBuffer::Load((ckpt / "buffer.safetensors").string());
   goal_id_ = buffer_->AddGoal(goal_);
   const int round = state.at("round").get<int>();
   for (const auto& [k, v] : state.at("rewards_per_subgoal").items()) per_subgoal_[k] = v.get<int64_t>();
   // Keep the metrics rows up to the checkpoint's round; later ones belong to a lost round.
-  std::stringstream lines(fs::exists(metrics) ? ReadFile(metrics) : "");
+  std::stringstream lines(fs::exists(metrics) ? ReadWholeFile(metrics) : "");
   std::string line, kept = MetricsCsvHeader() + "\n";
   std::getline(lines, line);
   while (std::getline(lines, line)) {

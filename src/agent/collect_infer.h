@@ -94,8 +94,9 @@ class CollectInferRun {
   static std::unique_ptr<CollectInferRun> Resume(const std::string& dir, int64_t max_env_steps = 0,
                                                  CollectorFactory factory = nullptr);
   // Opens a run's newest checkpoint for inspection (Rollouts) without writing anything, so it is
-  // safe on a run that is still training; Step throws on a run opened this way.
-  static std::unique_ptr<CollectInferRun> Open(const std::string& dir);
+  // safe on a run that is still training; Step throws on a run opened this way. `horizon` > 0
+  // replaces the env's episode step limit for the rollouts (e.g. to match the scheduler's budget).
+  static std::unique_ptr<CollectInferRun> Open(const std::string& dir, int horizon = 0);
   ~CollectInferRun();
 
   // Runs one round (the first call of a new run evaluates the untrained policy: round 0) and
@@ -134,7 +135,7 @@ class CollectInferRun {
   void Persist(const RoundMetrics& m);
   void LoadCheckpoint();
   static std::unique_ptr<CollectInferRun> Load(const std::string& dir, int64_t max_env_steps, CollectorFactory factory,
-                                               bool read_only);
+                                               bool read_only, int horizon = 0);
 
   AgentConfig config_;
   std::string dir_;

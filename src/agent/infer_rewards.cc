@@ -31,7 +31,9 @@ InferOutcome InferRewards(const std::vector<Episode>& episodes, const SubgoalSet
         out.subgoal_missed += first_seen_later;
       }
     }
-    for (const PrefixReward& p : RewardedPrefixes(rewards)) out.prefixes.push_back({k, p.length, p.subgoal + 1});
+    for (const PrefixReward& p : settings.every_reward ? rewards : RewardedPrefixes(rewards)) {
+      out.prefixes.push_back({k, p.length, p.subgoal + 1});
+    }
   }
   return out;
 }

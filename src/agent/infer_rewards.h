@@ -18,6 +18,10 @@ namespace lcagent::agent {
 struct InferSettings {
   RewardSource rewards = RewardSource::kVlm;
   bool plan_order = false;  // relabel.h FindRewards
+  // One prefix per reward, each credited to its own source, instead of one per distinct length
+  // (RewardedPrefixes): hindsight relabeling in language, where every sub-goal reached is a goal
+  // of its own (the skill runs, skill_run.h), so two rewards of one length are two samples.
+  bool every_reward = false;
 };
 
 // One prefix to append to the task buffer.

@@ -14,6 +14,8 @@ const std::vector<CommandEntry>& AllCommands() {
       {"plan", AddPlanCommand},
       {"train", AddTrainCommand},
       {"curriculum", AddCurriculumCommand},
+      {"train-skills", AddTrainSkillsCommand},
+      {"run", AddRunCommand},
       {"eval", AddEvalCommand},
       {"store", AddStoreCommand},
       {"bench", AddBenchCommand},

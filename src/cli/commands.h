@@ -22,6 +22,8 @@ void AddVlmStudyCommand(CLI::App& app, const GlobalOptions& global);
 void AddPlanCommand(CLI::App& app, const GlobalOptions& global);
 void AddTrainCommand(CLI::App& app, const GlobalOptions& global);
 void AddCurriculumCommand(CLI::App& app, const GlobalOptions& global);
+void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global);
+void AddRunCommand(CLI::App& app, const GlobalOptions& global);
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 void AddStoreCommand(CLI::App& app, const GlobalOptions& global);
 

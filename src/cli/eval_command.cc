@@ -17,6 +17,7 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     int episodes = 100;
     uint64_t seed = 7000001;
     bool sample = false;
+    int horizon = 0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -26,9 +27,12 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--seed", opt->seed, "Episode k resets with DeriveSeed(seed, k)")->capture_default_str();
   sub->add_flag("--sample", opt->sample,
                 "Sample actions as the actors do while training (the run's temperature and epsilon) instead of argmax");
+  sub->add_option("--horizon", opt->horizon,
+                  "Episode step limit (default: the run's; e.g. the scheduler's budget, to compare with lcagent run)")
+      ->check(CLI::NonNegativeNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    auto run = agent::CollectInferRun::Open(opt->run);
+    auto run = agent::CollectInferRun::Open(opt->run, opt->horizon);
     policy::ActConfig act = run->config().act;
     act.greedy = !opt->sample;
     const auto episodes = run->Rollouts(act, opt->seed, opt->episodes);

@@ -1,0 +1,52 @@
+// Skills (paper, section 5.3): one language-conditioned policy whose goals are the sub-goal
+// captions themselves. Skill g is the caption g of the vocabulary (core/caption.h); its goal
+// embedding is the VLM's text embedding of the caption, and it succeeds when the caption holds.
+// A skill run (skill_run.h) learns them all at once; the scheduler (scheduler.h) chains them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "agent/agent_config.h"
+#include "core/caption.h"
+#include "core/config_fields.h"
+#include "core/task.h"
+
+namespace lcagent::agent {
+
+// The env task whose success is a skill's caption: grasping X -> "Grasp the X object",
+// X on top of Y -> "Stack the X object on the Y object". Its success predicate is the
+// annotator's truth of the caption (env/annotator.h), so it ends a skill's episode and scores it.
+Task SkillTask(const Caption& skill);
+
+// "grasp_red", "red_on_blue": file and column names.
+std::string SkillSlug(const Caption& skill);
+
+// Parses a skill list: "all" (the 9 captions, in vocabulary order) or captions in the paper's
+// wording separated by ';'. Throws lcagent::Error quoting a caption it cannot parse or a repeat.
+std::vector<Caption> ParseSkillList(const std::string& list);
+
+// Settings of a skill run (`lcagent train-skills`), saved as SKILLS/config.json. Everything but
+// `skills` is a task run's (agent_config.h): `agent.task` is unused, `agent.env.horizon` is each
+// training and evaluation episode's step limit, `agent.eval_episodes` the greedy episodes per skill.
+struct SkillsConfig {
+  std::string skills = "all";  // ParseSkillList
+  AgentConfig agent;
+};
+
+template <class V>
+void VisitFields(SkillsConfig& c, V&& v) {
+  v("skills", c.skills, "the skills: all, or captions separated by ';'");
+  v("agent", c.agent, "Collect & Infer settings (task unused; env.horizon: a skill episode's step limit)");
+}
+
+// The defaults of a skill run: a task run's, with the grasp-free task field blanked.
+SkillsConfig DefaultSkillsConfig();
+
+// The JSON form; the inverse rejects unknown keys, naming `source` and the key.
+nlohmann::json SkillsConfigToJson(const SkillsConfig& c);
+SkillsConfig SkillsConfigFromJson(const nlohmann::json& j, const std::string& source);
+
+}  // namespace lcagent::agent

@@ -1,0 +1,196 @@
+// `lcagent run --skills SKILLS/ "<command>"`: the planner decomposes the command, the scheduler
+// chains the learned skills (agent/scheduler.h), open-loop or closed-loop (--recover).
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "agent/scheduler.h"
+#include "cli/agent_options.h"
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "env/renderer.h"
+#include "io/image_ops.h"
+#include "io/png.h"
+#include "io/text_overlay.h"
+#include "io/video_writer.h"
+#include "planner/planner_registry.h"
+#include "planner/template_planner.h"
+#include "vlm/detector.h"
+
+namespace lcagent::cli {
+namespace {
+
+// Writes the scheduled episodes' frames: both cameras (2x) over a band with the command, the
+// active sub-goal and the VLM's score.
+class ScheduleVideo {
+ public:
+  ScheduleVideo(const std::string& path, const mjModel* model, std::string command, std::vector<Caption> plan,
+                double gamma, std::string mode, std::string frames_dir)
+      : renderer_(model), command_(std::move(command)), plan_(std::move(plan)), gamma_(gamma), mode_(std::move(mode)),
+        frames_dir_(std::move(frames_dir)) {
+    if (!frames_dir_.empty()) std::filesystem::create_directories(frames_dir_);
+    const RgbImage probe = Frame(model, nullptr, {});
+    writer_ = std::make_unique<VideoWriter>(path, probe.width, probe.height, 30);
+  }
+
+  agent::ScheduleObserver For(int episode, uint64_t seed) {
+    return [this, episode, seed](const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
+      episode_ = episode;
+      seed_ = seed;
+      const RgbImage frame = Frame(m, d, s);
+      if (!frames_dir_.empty() && (s.step_end || s.step == 0 || s.done) && !(s.step == 0 && started_)) {
+        WritePng(fmt::format("{}/ep{:03d}_step{:02d}{}.png", frames_dir_, episode, s.step, s.done ? "_end" : ""), frame);
+      }
+      // Hold the first and last frames of an episode for a second, so they can be read.
+      const int repeat = (s.done || (s.step == 0 && !started_)) ? 30 : 1;
+      started_ = !s.done;
+      for (int i = 0; i < repeat; ++i) writer_->AddFrame(frame);
+    };
+  }
+  void Close() { writer_->Close(); }
+  const std::string& path() const { return writer_->path(); }
+
+ private:
+  RgbImage Frame(const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
+    RgbImage scene(512, 256);
+    if (d) scene = Upscale(TileHorizontally(renderer_.Render(m, d)), 2);
+    const int n = static_cast<int>(plan_.size());
+    std::vector<std::string> lines;
+    lines.push_back(fmt::format("{} | {} | episode {} | step {}", command_, mode_, episode_, s.step));
+    if (s.subgoal < n) {
+      lines.push_back(fmt::format("sub-goal {}/{}: {}", s.subgoal + 1, n, CaptionText(plan_[s.subgoal])));
+      lines.push_back(fmt::format("VLM score {:.2f} {} gamma {:.2f}", s.score, s.score > gamma_ ? ">" : "<=", gamma_));
+    } else {
+      lines.push_back("plan spent");
+      lines.push_back("");
+    }
+    if (s.done) lines.back() = s.outcome;
+    return WithTextBand(scene, lines, text_);
+  }
+
+  Renderer renderer_;
+  TextRenderer text_;
+  std::string command_;
+  std::vector<Caption> plan_;
+  double gamma_;
+  std::string mode_, frames_dir_;
+  std::unique_ptr<VideoWriter> writer_;
+  int episode_ = 0;
+  uint64_t seed_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace
+
+void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
+  struct Options {
+    std::string skills, command, video, vlm, frames;
+    uint64_t seed = 7000001;
+    int episodes = 1, first_episode = 0;
+    int video_episodes = 5;
+    bool log_episodes = false;
+    agent::SchedulerConfig scheduler;
+    PlannerOptions planner;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "Carry out a command with learned skills: the planner's sub-goals, each skill until the VLM sees its caption");
+  sub->add_option("command", opt->command, "The command, e.g. \"Stack all three objects\"")->required();
+  sub->add_option("--skills", opt->skills, "Skills directory (lcagent train-skills --out)")->required();
+  sub->add_option("--seed", opt->seed, "Episode k starts from reset seed DeriveSeed(seed, k) (as lcagent eval's)")
+      ->capture_default_str();
+  sub->add_option("--episodes", opt->episodes, "Episodes (seeded starts)")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--first-episode", opt->first_episode, "Index k of the first episode (to look at one)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_flag("--recover", opt->scheduler.recover,
+                "Closed-loop: after every step re-enter the plan at the first sub-goal whose effect the VLM misses");
+  sub->add_option("--skill-steps", opt->scheduler.skill_step_limit, "Steps a skill may act per attempt")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--retries", opt->scheduler.max_retries, "Closed-loop: re-entries and retries allowed per episode")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--video", opt->video, "MP4 of the first --video-episodes episodes (both cameras, sub-goal, VLM score)");
+  sub->add_option("--frames", opt->frames, "With --video: also a PNG of every step's last frame in this directory");
+  sub->add_option("--video-episodes", opt->video_episodes, "Episodes written to the video")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--vlm", opt->vlm, "VLM directory (default: the one the skills were trained with; must be the same weights)");
+  sub->add_option("--planner", opt->planner.backend, "Planner backend: template, t5, http")->capture_default_str();
+  sub->add_option("--planner-model", opt->planner.model_dir, "t5: model directory");
+  sub->add_flag("--log-episodes", opt->log_episodes, "With --json: every episode's steps (skill, VLM scores, annotator, events)");
+  AddJsonFlag(*sub, global);
+  sub->callback([opt, &global] {
+    const agent::SkillLibrary lib = agent::LoadSkillLibrary(opt->skills, opt->vlm);
+    // The env's predicate reads the command with the template grammar, whatever plans it.
+    Task task;
+    try {
+      task = UnderstandInstruction(opt->command);
+    } catch (const Error& e) {
+      throw Error("cannot tell when '" + opt->command + "' is solved: " + e.what());
+    }
+    PlanResult plan;
+    try {
+      plan = MakePlanner(opt->planner)->Plan(opt->command);
+    } catch (const Error& e) {
+      throw Error("the " + opt->planner.backend + " planner refused '" + opt->command + "': " + e.what());
+    }
+    agent::Scheduler scheduler(lib, opt->scheduler);
+    scheduler.CheckPlan(plan.subgoals);  // names a skill never learned before anything acts
+    std::string plan_text;
+    for (const Caption& c : plan.subgoals) plan_text += "\n  - " + CaptionText(c);
+    const std::string mode = opt->scheduler.recover ? "closed-loop" : "open-loop";
+    spdlog::info("{} | {} | skills {} (round {}) | {} episodes from seed {}\nplan:{}", opt->command, mode, lib.dir,
+                 lib.round, opt->episodes, opt->seed, plan_text);
+    std::unique_ptr<ScheduleVideo> video;
+    std::unique_ptr<StackEnv> video_scene;
+    if (!opt->video.empty()) {
+      video_scene = std::make_unique<StackEnv>(lib.config.agent.env, task);
+      video = std::make_unique<ScheduleVideo>(opt->video, video_scene->model(), opt->command, plan.subgoals,
+                                              scheduler.gamma(), mode, opt->frames);
+    }
+    ProgressLine progress("run", !global.quiet);
+    auto observer = [&](int k) -> agent::ScheduleObserver {
+      if (!video || k >= opt->first_episode + opt->video_episodes) return nullptr;
+      return video->For(k, DeriveSeed(opt->seed, static_cast<uint64_t>(k)));
+    };
+    const agent::CommandRun result = agent::ScheduleCommand(
+        scheduler, opt->command, task, plan.subgoals, opt->seed, opt->first_episode, opt->episodes, observer,
+        [&](int done) { progress.Update(fmt::format("{}/{} episodes", done, opt->episodes)); });
+    if (video) video->Close();
+    progress.Finish(fmt::format("{} episodes, success {}", opt->episodes, Percent(result.success())));
+    nlohmann::json j = result.ToJson(opt->log_episodes);
+    j["mode"] = mode;
+    j["skills"] = lib.dir;
+    j["seed"] = opt->seed;
+    j["first_episode"] = opt->first_episode;
+    j["skill_step_limit"] = opt->scheduler.skill_step_limit;
+    j["max_retries"] = opt->scheduler.max_retries;
+    j["gamma"] = scheduler.gamma();
+    if (video) j["video"] = video->path();
+    std::ostringstream human;
+    human << fmt::format("run: {} ({}): success {} over {} episodes", opt->command, mode, Percent(result.success()),
+                         opt->episodes);
+    for (const auto& [kind, n] : result.failures()) human << fmt::format("; {} {}", n, kind);
+    human << "\n";
+    if (opt->episodes == 1) {
+      const agent::ScheduledEpisode& e = result.episodes.front();
+      for (size_t t = 0; t < e.steps.size(); ++t) {
+        const agent::ScheduledStep& s = e.steps[t];
+        std::string events;
+        for (auto ev : s.events) events += " " + agent::ScheduleEventName(ev);
+        human << fmt::format("  step {}: {} (VLM {:.2f}){}\n", t + 1, CaptionText(plan.subgoals[s.subgoal]),
+                             s.scores[s.subgoal], events);
+      }
+      human << "  ended: " << agent::ScheduleEndName(e.end) << "\n";
+    }
+    if (video) human << "video: " << video->path() << "\n";
+    PrintResult(global, j, human.str());
+  });
+}
+
+}  // namespace lcagent::cli
