@@ -91,8 +91,9 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
   }
   for (int64_t g = 0; g < text.size(0); ++g) {
     const float* row = text.data_ptr<float>() + g * text.size(1);
-    lib.goals.emplace_back(row, row + text.size(1));
+    lib.text.emplace_back(row, row + text.size(1));
   }
+  lib.goals = SkillGoals(*lib.detector, lib.skills);
   std::stringstream lines(ReadWholeFile((root / "metrics.csv").string()));
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty() && std::isdigit(static_cast<unsigned char>(line[0]))) lib.round = std::stoi(line);
@@ -205,7 +206,7 @@ std::vector<float> Scheduler::Scores(const std::vector<Caption>& plan) {
   const int d = static_cast<int>(emb.size(1));
   std::vector<float> scores;
   for (const Caption& c : plan) {
-    scores.push_back(Cosine(emb.data_ptr<float>(), library_.goals[library_.IndexOf(c)].data(), d));
+    scores.push_back(Cosine(emb.data_ptr<float>(), library_.text[library_.IndexOf(c)].data(), d));
   }
   return scores;
 }

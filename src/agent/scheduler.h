@@ -48,7 +48,8 @@ struct SkillLibrary {
   std::string dir;
   SkillsConfig config;
   std::vector<Caption> skills;             // in goal order
-  std::vector<std::vector<float>> goals;   // the VLM's text embedding of each skill's caption
+  std::vector<std::vector<float>> text;    // the VLM's text embedding of each skill's caption (detection)
+  std::vector<std::vector<float>> goals;   // the policy's goal of each skill (SkillGoals)
   std::shared_ptr<const vlm::Detector> detector;
   std::string vlm_dir, vlm_sha256;
   policy::PolicyNet net{nullptr};

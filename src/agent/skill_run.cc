@@ -115,12 +115,14 @@ void SkillRun::Init() {
     const float* row = text.data_ptr<float>() + g * d;
     captions_.text.emplace_back(row, row + d);
   }
+  goals_ = SkillGoals(*detector_, skills_);
+  mean_caption_cosine_ = MeanCaptionCosine(*detector_);
   config_.agent.policy.workspace_half = a.env.workspace_half;
   prototype_ = std::make_unique<StackEnv>(a.env, SkillTask(skills_[0]));
   policy::PolicyNet net = policy::MakePolicyNet(config_.agent.policy, DeriveSeed(a.seed, kPolicyInitStream));
   trainer_ = std::make_unique<policy::BcTrainer>(net, a.bc);
   buffer_ = std::make_unique<TaskBuffer>(d);
-  for (const auto& row : captions_.text) goal_ids_.push_back(buffer_->AddGoal(row));
+  for (const auto& row : goals_) goal_ids_.push_back(buffer_->AddGoal(row));
   skill_episodes_.assign(skills_.size(), 0);
   if (run_id_.empty()) {
     std::random_device device;
@@ -252,7 +254,7 @@ void SkillRun::Evaluate(SkillRoundMetrics& m) {
   for (size_t g = 0; g < skills_.size(); ++g) {
     CollectRequest req;
     req.task = SkillTask(skills_[g]);
-    req.goal = captions_.text[g];
+    req.goal = goals_[g];
     req.act.greedy = true;
     req.stream_seed = config_.agent.eval_seed;  // the same starts for every skill
     req.episodes = config_.agent.eval_episodes;
@@ -280,19 +282,22 @@ SkillRoundMetrics SkillRun::Step() {
     ExtractAndTransfer(m);
   } else {
     m.round = history_.back().round + 1;
-    // Each episode's skill, drawn uniformly; skill g's episodes are the next ones of its stream.
+    // Each episode's skill is drawn with probability proportional to 1.1 minus the skill's last
+    // greedy success, so the weak skills get the episodes (the first round: uniformly); skill g's
+    // episodes are the next ones of its own stream.
     std::mt19937_64 draw(DeriveSeed(DeriveSeed(a.seed, kDrawStream), static_cast<uint64_t>(m.round)));
+    std::vector<double> weight;
+    for (double s : history_.back().success) weight.push_back(1.1 - s);
+    std::discrete_distribution<size_t> pick(weight.begin(), weight.end());
     std::vector<int> count(skills_.size(), 0);
-    for (int k = 0; k < a.episodes_per_round; ++k) {
-      ++count[std::uniform_int_distribution<size_t>(0, skills_.size() - 1)(draw)];
-    }
+    for (int k = 0; k < a.episodes_per_round; ++k) ++count[pick(draw)];
     const policy::PolicyActor actor(trainer_->net());
     for (size_t g = 0; g < skills_.size(); ++g) {
       if (count[g] == 0) continue;
       auto t0 = Clock::now();
       CollectRequest req;
       req.task = SkillTask(skills_[g]);
-      req.goal = captions_.text[g];
+      req.goal = goals_[g];
       req.act = a.act;
       req.stream_seed = DeriveSeed(DeriveSeed(a.seed, kTrainStream), g);
       req.first_episode = skill_episodes_[g];
@@ -377,7 +382,7 @@ void SkillRun::LoadCheckpoint() {
   trainer_->Load((ckpt / "trainer.safetensors").string());
   *buffer_ = TaskBuffer::Load((ckpt / "buffer.safetensors").string());
   goal_ids_.clear();
-  for (const auto& row : captions_.text) goal_ids_.push_back(buffer_->AddGoal(row));
+  for (const auto& row : goals_) goal_ids_.push_back(buffer_->AddGoal(row));
   const int round = state.at("round").get<int>();
   const auto counts = state.at("skill_episodes").get<std::vector<int64_t>>();
   if (counts.size() != skills_.size()) {

@@ -2,7 +2,8 @@
 // relabeling in language, in a run directory (`lcagent train-skills`).
 //
 // Round r:
-//   Collect  N episodes, the skill of each drawn uniformly (skill g's episodes form their own
+//   Collect  N episodes, the skill of each drawn in proportion to 1.1 - its last greedy success
+//            (the weak skills get the episodes; skill g's episodes form their own
 //            stream, so what episode k of skill g does depends only on the policy and k), each
 //            conditioned on its skill's caption embedding and ended by its caption (SkillTask).
 //   Infer    InferRewards against every skill's caption with every_reward: each caption the VLM
@@ -70,6 +71,8 @@ class SkillRun {
   const std::string& dir() const { return dir_; }
   double session_seconds() const { return session_s_; }
   const ExtractionStats& extraction() const { return extraction_; }
+  // Mean pairwise cosine of the VLM's raw caption embeddings (why the goals are centred: SkillGoals).
+  double mean_caption_cosine() const { return mean_caption_cosine_; }
   // metrics.csv's header for these skills.
   std::string CsvHeader() const;
 
@@ -93,7 +96,8 @@ class SkillRun {
   std::vector<Caption> skills_;
   std::unique_ptr<StackEnv> prototype_;
   std::shared_ptr<const vlm::Detector> detector_;
-  SubgoalSet captions_;  // every skill's caption: what relabeling detects
+  SubgoalSet captions_;  // every skill's caption: what relabeling detects (the raw text embeddings)
+  std::vector<std::vector<float>> goals_;  // the policy's goal of each skill (SkillGoals)
   std::vector<int> goal_ids_;
   std::unique_ptr<policy::BcTrainer> trainer_;
   std::unique_ptr<TaskBuffer> buffer_;
@@ -105,6 +109,7 @@ class SkillRun {
   SkillRoundMetrics totals_;
   ExtractionStats extraction_;
   double session_s_ = 0;
+  double mean_caption_cosine_ = 0;
 };
 
 }  // namespace lcagent::agent

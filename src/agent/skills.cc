@@ -1,10 +1,14 @@
 #include "agent/skills.h"
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
+#include <torch/torch.h>
 
 #include "core/config_json.h"
 #include "core/error.h"
 #include "core/text.h"
+#include "vlm/detector.h"
 
 namespace lcagent::agent {
 
@@ -42,6 +46,36 @@ std::vector<Caption> ParseSkillList(const std::string& list) {
   }
   if (skills.empty()) throw Error("no skills in '" + list + "': give 'all' or captions separated by ';'");
   return skills;
+}
+
+namespace {
+
+torch::Tensor VocabularyEmbeddings(const vlm::Detector& detector) {
+  std::vector<std::string> texts;
+  for (const Caption& c : AllCaptions()) texts.push_back(CaptionText(c));
+  return detector.Embed(texts).contiguous();
+}
+
+}  // namespace
+
+std::vector<std::vector<float>> SkillGoals(const vlm::Detector& detector, const std::vector<Caption>& skills) {
+  const torch::Tensor all = VocabularyEmbeddings(detector);
+  torch::Tensor centred = all - all.mean(0, true);
+  centred = (centred / centred.norm(2, 1, true)).contiguous();
+  const int64_t d = centred.size(1);
+  std::vector<std::vector<float>> goals;
+  for (const Caption& c : skills) {
+    const float* row = centred.data_ptr<float>() + CaptionIndex(c) * d;
+    goals.emplace_back(row, row + d);
+  }
+  return goals;
+}
+
+double MeanCaptionCosine(const vlm::Detector& detector) {
+  const torch::Tensor all = VocabularyEmbeddings(detector);
+  const torch::Tensor cos = all.matmul(all.t());
+  const int64_t n = all.size(0);
+  return ((cos.sum() - cos.diagonal().sum()) / double(n * (n - 1))).item<double>();
 }
 
 SkillsConfig DefaultSkillsConfig() {

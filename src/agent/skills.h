@@ -14,7 +14,22 @@
 #include "core/config_fields.h"
 #include "core/task.h"
 
+namespace lcagent::vlm {
+class Detector;
+}
+
 namespace lcagent::agent {
+
+// The policy's goal for each of `skills`: the VLM's text embedding of its caption minus the mean
+// embedding of the whole 9-caption vocabulary, L2-normalised. The raw embeddings of captions one
+// word apart point in nearly the same direction (mean pairwise cosine: `lcagent train-skills` logs
+// it), and a policy conditioned on them learnt to ignore the goal (README: measured); the centred
+// ones keep every difference and lose only what all captions share. A fixed linear map of the
+// language embedding, the same for training and scheduling, and independent of which skills a run
+// learns. (The VLM's detections still use the raw embeddings.)
+std::vector<std::vector<float>> SkillGoals(const vlm::Detector& detector, const std::vector<Caption>& skills);
+// Mean pairwise cosine of the raw text embeddings of the 9 captions (for the log).
+double MeanCaptionCosine(const vlm::Detector& detector);
 
 // The env task whose success is a skill's caption: grasping X -> "Grasp the X object",
 // X on top of Y -> "Stack the X object on the Y object". Its success predicate is the

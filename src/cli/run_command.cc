@@ -126,18 +126,18 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     const agent::SkillLibrary lib = agent::LoadSkillLibrary(opt->skills, opt->vlm);
+    PlanResult plan;
+    try {
+      plan = MakePlanner(opt->planner)->Plan(opt->command);
+    } catch (const Error& e) {
+      throw Error("the " + opt->planner.backend + " planner refused '" + opt->command + "': " + e.what());
+    }
     // The env's predicate reads the command with the template grammar, whatever plans it.
     Task task;
     try {
       task = UnderstandInstruction(opt->command);
     } catch (const Error& e) {
       throw Error("cannot tell when '" + opt->command + "' is solved: " + e.what());
-    }
-    PlanResult plan;
-    try {
-      plan = MakePlanner(opt->planner)->Plan(opt->command);
-    } catch (const Error& e) {
-      throw Error("the " + opt->planner.backend + " planner refused '" + opt->command + "': " + e.what());
     }
     agent::Scheduler scheduler(lib, opt->scheduler);
     scheduler.CheckPlan(plan.subgoals);  // names a skill never learned before anything acts

@@ -84,6 +84,8 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
     LogToRunDirectory(run->dir());
     spdlog::info("{} skills | rewards {} | seed {} | {} actors | budget {} env steps | {}", run->skills().size(),
                  agent::RewardSourceName(cfg.rewards), cfg.seed, cfg.actors, cfg.max_env_steps, run->dir());
+    spdlog::info("goals: caption embeddings centred on the vocabulary's mean (raw mean pairwise cosine {:.3f})",
+                 run->mean_caption_cosine());
     if (!global.quiet) spdlog::info("greedy success per skill ({} episodes each):\n{}", cfg.eval_episodes, TableHeader(run->skills()));
     ProgressLine progress("train-skills", !global.quiet);
     while (!run->Finished()) {

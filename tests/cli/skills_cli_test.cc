@@ -1,0 +1,117 @@
+// `lcagent train-skills` and `lcagent run` as a user runs them: a scheduled command with its video,
+// and every bad input of the issue refused with a message naming the problem.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_lcagent.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using lcagent::testing::RunLcagent;
+using Result = lcagent::testing::RunResult;
+
+const char* kSmall = "train-skills --rewards oracle --steps 100 --episodes-per-round 30 --eval-episodes 2 --actors 1 "
+                     "--bc-steps 4 --seed 2 --quiet";
+
+class SkillsCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("lcagent_skills_cli_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    const Result r = RunLcagent(std::string(kSmall) + " --out " + (root_ / "skills").string());
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  // A copy of the trained skills to damage.
+  static fs::path Copy(const std::string& name) {
+    const fs::path d = root_ / name;
+    fs::remove_all(d);
+    fs::copy(root_ / "skills", d, fs::copy_options::recursive);
+    return d;
+  }
+  static std::string Run(const fs::path& skills, const std::string& command, const std::string& extra = "") {
+    const Result r = RunLcagent("run --skills " + skills.string() + " '" + command + "' --quiet " + extra);
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    return r.out;
+  }
+
+  static fs::path root_;
+};
+fs::path SkillsCli::root_;
+
+TEST_F(SkillsCli, RunsACommandWithItsLogAndVideo) {
+  const fs::path video = root_ / "run.mp4";
+  const Result r = RunLcagent("run --skills " + (root_ / "skills").string() +
+                                  " 'Stack the red object on the blue object' --episodes 3 --recover --video " +
+                                  video.string() + " --log-episodes --json",
+                              "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["episodes"], 3);
+  EXPECT_EQ(j["mode"], "closed-loop");
+  ASSERT_EQ(j["plan"].size(), 2u);
+  ASSERT_EQ(j["episode_log"].size(), 3u);
+  for (const auto& e : j["episode_log"]) {
+    EXPECT_FALSE(e["end"].get<std::string>().empty());
+    for (const auto& s : e["steps"]) {
+      EXPECT_TRUE(s.contains("skill"));
+      EXPECT_EQ(s["vlm_scores"].size(), 2u);
+    }
+  }
+  EXPECT_GT(fs::file_size(video), 1000u);
+}
+
+TEST_F(SkillsCli, ACommandNeedingASkillNeverLearnedIsRefusedBeforeActing) {
+  const fs::path one = root_ / "one";
+  const Result t = RunLcagent(std::string(kSmall) + " --skills 'The robot is grasping the red object' --out " + one.string());
+  ASSERT_EQ(t.exit_code, 0) << t.out;
+  const std::string out = Run(one, "Stack the red object on the blue object");
+  EXPECT_NE(out.find("never learned: 'The red object is on top of the blue object'"), std::string::npos) << out;
+}
+
+TEST_F(SkillsCli, ACommandThePlannerRefusesNamesThePlanner) {
+  const std::string out = Run(root_ / "skills", "Juggle the red object");
+  EXPECT_NE(out.find("template planner refused 'Juggle the red object'"), std::string::npos) << out;
+}
+
+TEST_F(SkillsCli, SkillsOfAnotherVlmOrGridAreRefused) {
+  const fs::path vlm = Copy("other_vlm");
+  auto info = nlohmann::json::parse(std::ifstream(vlm / "skills.json"));
+  info["vlm_sha256"] = std::string(64, 'a');
+  std::ofstream(vlm / "skills.json") << info.dump();
+  std::string out = Run(vlm, "Stack the red object on the blue object");
+  EXPECT_NE(out.find("were trained with the VLM"), std::string::npos) << out;
+
+  const fs::path grid = Copy("other_grid");
+  auto config = nlohmann::json::parse(std::ifstream(grid / "config.json"));
+  config["agent"]["policy"]["grid"] = 16;
+  std::ofstream(grid / "config.json") << config.dump();
+  out = Run(grid, "Stack the red object on the blue object");
+  EXPECT_NE(out.find("32x32 grid"), std::string::npos) << out;
+  EXPECT_NE(out.find("16x16"), std::string::npos) << out;
+}
+
+TEST_F(SkillsCli, AMissingOrTruncatedPolicyIsRefused) {
+  const fs::path missing = Copy("missing");
+  fs::remove(missing / "policy.safetensors");
+  std::string out = Run(missing, "Stack all three objects");
+  EXPECT_NE(out.find("has no policy.safetensors"), std::string::npos) << out;
+
+  const fs::path cut = Copy("cut");
+  fs::resize_file(cut / "policy.safetensors", fs::file_size(cut / "policy.safetensors") / 2);
+  out = Run(cut, "Stack all three objects");
+  EXPECT_NE(out.find("cannot load the skills' policy"), std::string::npos) << out;
+
+  out = Run(root_ / "nowhere", "Stack all three objects");
+  EXPECT_NE(out.find("is not a skills directory"), std::string::npos) << out;
+}
+
+}  // namespace
