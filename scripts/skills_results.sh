@@ -11,11 +11,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/skills}
 SEEDS=${2:-"0 1 2"}
-SKILL_STEPS=${SKILL_STEPS:-25000}
+SKILL_STEPS=${SKILL_STEPS:-50000}
 EPISODES=${EPISODES:-100}
 RUN_SEED=${RUN_SEED:-7000001}     # lcagent run's and lcagent eval's default: the same starts
-STACK_STEPS=${STACK_STEPS:-8000}  # reference task runs (stop at 95% greedy success)
-LONG_STEPS=${LONG_STEPS:-16000}    # reference runs of Triple Stack and the compositions (stop at 90%)
+STACK_STEPS=${STACK_STEPS:-6000}  # reference task runs (stop at 95% greedy success)
+LONG_STEPS=${LONG_STEPS:-12000}    # reference runs of Triple Stack and the compositions (stop at 90%)
 ONLY=${ONLY:-all}                  # all, skills, run, reference
 
 mkdir -p "$OUT/bin"

@@ -124,6 +124,8 @@ void SkillRun::Init() {
   buffer_ = std::make_unique<TaskBuffer>(d);
   for (const auto& row : goals_) goal_ids_.push_back(buffer_->AddGoal(row));
   skill_episodes_.assign(skills_.size(), 0);
+  if (config_.reset_growth <= 1.0) throw Error("reset_growth must exceed 1, got " + std::to_string(config_.reset_growth));
+  next_reset_ = config_.reset_samples;
   if (run_id_.empty()) {
     std::random_device device;
     char suffix[17];
@@ -330,7 +332,16 @@ SkillRoundMetrics SkillRun::Step() {
     m.buffer_samples = buffer_->size();
     m.buffer_prefixes = buffer_->prefixes();
     const auto t0 = Clock::now();
-    m.bc_loss = RunBc(m.round, a.bc_steps);
+    if (config_.reset_samples > 0 && buffer_->size() >= next_reset_) {
+      // A fresh policy, trained on the whole buffer (see SkillsConfig::reset_samples).
+      ++resets_;
+      trainer_ = std::make_unique<policy::BcTrainer>(
+          policy::MakePolicyNet(config_.agent.policy, DeriveSeed(DeriveSeed(a.seed, kPolicyInitStream), resets_)), a.bc);
+      m.bc_loss = RunBc(m.round, config_.reset_bc_steps);
+      while (next_reset_ <= buffer_->size()) next_reset_ = static_cast<int64_t>(std::ceil(next_reset_ * config_.reset_growth));
+    } else {
+      m.bc_loss = RunBc(m.round, a.bc_steps);
+    }
     m.bc_s = Seconds(t0);
     const double busy = m.collect_s + m.infer_s + m.bc_s;
     m.steps_per_s = busy > 0 ? (m.env_steps - totals_.env_steps) / busy : 0;
@@ -359,7 +370,8 @@ void SkillRun::Persist(const SkillRoundMetrics& m) {
     trainer_->Save((tmp / "trainer.safetensors").string());
     buffer_->Save((tmp / "buffer.safetensors").string());
     const json state = {{"round", m.round}, {"env_steps", m.env_steps}, {"episodes", m.episodes},
-                        {"skill_episodes", skill_episodes_}, {"env_rewards", m.env_rewards},
+                        {"skill_episodes", skill_episodes_}, {"next_reset", next_reset_}, {"resets", resets_},
+                        {"env_rewards", m.env_rewards},
                         {"subgoal_rewards", m.subgoal_rewards}, {"subgoal_rewards_true", m.subgoal_rewards_true},
                         {"wall_s", m.wall_s}, {"bc_steps_total", trainer_->steps()},
                         {"rng", "all streams derive from config.agent.seed, the per-skill episode counters and the round"}};
@@ -390,6 +402,8 @@ void SkillRun::LoadCheckpoint() {
                 " skills, the config lists " + std::to_string(skills_.size()) + "; the directory is corrupt");
   }
   skill_episodes_ = counts;
+  next_reset_ = state.at("next_reset").get<int64_t>();
+  resets_ = state.at("resets").get<int>();
   std::stringstream lines(fs::exists(metrics) ? ReadWholeFile(metrics) : "");
   std::string line, kept = CsvHeader() + "\n";
   std::getline(lines, line);

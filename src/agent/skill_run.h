@@ -11,6 +11,8 @@
 //            sample conditioned on that caption, whichever skill the episode was collected for;
 //            the env reward (the episode's own caption, by the predicate) counts for its skill.
 //            BC minibatches draw each skill's samples equally often (balance_rewards).
+//            When the buffer has grown by reset_growth since the last time (skills.h), the policy
+//            is re-initialised and trained reset_bc_steps on the whole buffer instead.
 //   Evaluate per skill, eval_episodes greedy episodes on fixed seeds: success = the caption holds.
 //   Persist  one metrics.csv row, then a checkpoint (as a task run, run_files.h).
 // With a store (agent.store), every round is appended to it and round 0 first extracts from it
@@ -105,6 +107,8 @@ class SkillRun {
   std::unique_ptr<store::LifelongStore> store_;
   std::string run_id_, vlm_sha256_;
   std::vector<int64_t> skill_episodes_;  // training episodes collected per skill (its stream's counter)
+  int64_t next_reset_ = 0;               // buffer size at which the policy is re-initialised next
+  int resets_ = 0;
   std::vector<SkillRoundMetrics> history_;
   SkillRoundMetrics totals_;
   ExtractionStats extraction_;

@@ -21,12 +21,12 @@ class Detector;
 namespace lcagent::agent {
 
 // The policy's goal for each of `skills`: the VLM's text embedding of its caption minus the mean
-// embedding of the whole 9-caption vocabulary, L2-normalised. The raw embeddings of captions one
-// word apart point in nearly the same direction (mean pairwise cosine: `lcagent train-skills` logs
-// it), and a policy conditioned on them learnt to ignore the goal (README: measured); the centred
-// ones keep every difference and lose only what all captions share. A fixed linear map of the
-// language embedding, the same for training and scheduling, and independent of which skills a run
-// learns. (The VLM's detections still use the raw embeddings.)
+// embedding of the whole 9-caption vocabulary, L2-normalised: what all captions share is dropped
+// and every difference kept, so the goals stay apart whatever the text encoder's geometry (the
+// embedded VLM's captions have a mean pairwise cosine of 0.54, and centring measured no change in
+// learning at 4.7k env steps, README; another text encoder may put them closer). A
+// fixed linear map of the language embedding, the same for training and scheduling, independent of
+// which skills a run learns. The VLM's detections still use the raw embeddings.
 std::vector<std::vector<float>> SkillGoals(const vlm::Detector& detector, const std::vector<Caption>& skills);
 // Mean pairwise cosine of the raw text embeddings of the 9 captions (for the log).
 double MeanCaptionCosine(const vlm::Detector& detector);
@@ -48,12 +48,23 @@ std::vector<Caption> ParseSkillList(const std::string& list);
 // training and evaluation episode's step limit, `agent.eval_episodes` the greedy episodes per skill.
 struct SkillsConfig {
   std::string skills = "all";  // ParseSkillList
+  // A policy trained round after round on the growing buffer stopped using its goal: offline on
+  // the buffer of round 21, it picked the goal's object in 41% of states and stayed there for
+  // 1,500 more BC steps, while a freshly initialised one reached 95% in 300 steps (README:
+  // measured). So whenever the buffer has grown by `reset_growth` since the last re-initialisation
+  // (first at `reset_samples`), the policy starts again and trains `reset_bc_steps` steps on it.
+  int reset_samples = 1000;
+  double reset_growth = 1.5;
+  int reset_bc_steps = 400;
   AgentConfig agent;
 };
 
 template <class V>
 void VisitFields(SkillsConfig& c, V&& v) {
   v("skills", c.skills, "the skills: all, or captions separated by ';'");
+  v("reset_samples", c.reset_samples, "buffer samples at the first re-initialisation of the policy (0: never)");
+  v("reset_growth", c.reset_growth, "buffer growth factor between re-initialisations");
+  v("reset_bc_steps", c.reset_bc_steps, "BC steps after a re-initialisation");
   v("agent", c.agent, "Collect & Infer settings (task unused; env.horizon: a skill episode's step limit)");
 }
 

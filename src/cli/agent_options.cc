@@ -14,7 +14,7 @@ namespace lcagent::cli {
 
 std::string Percent(double v) { return std::isnan(v) ? "-" : fmt::format("{:.0f}%", 100 * v); }
 
-void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c) {
+void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
   sub.add_option("--actors", c.actors, "Actor threads")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--episodes-per-round", c.episodes_per_round, "Episodes collected between BC phases (paper: 1000)")
       ->capture_default_str()->check(CLI::PositiveNumber);
@@ -25,14 +25,16 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c) {
   sub.add_option("--balance-rewards", c.balance_rewards,
                  "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
       ->capture_default_str();
-  sub.add_option("--env-share", c.env_reward_share,
-                 "With --balance-rewards: the env reward's share of each BC minibatch, the sub-goals sharing the rest (0: equal shares)")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
-  sub.add_option("--plan-order", c.plan_order,
-                 "Sub-goals earn rewards only in the plan's order (false: any order, as in the paper)")
-      ->capture_default_str();
-  sub.add_option("--async-bc", c.async_bc, "BC while the actors collect the next round (actors lag one round)")
-      ->capture_default_str();
+  if (task_flags) {
+    sub.add_option("--env-share", c.env_reward_share,
+                   "With --balance-rewards: the env reward's share of each BC minibatch, the sub-goals sharing the rest (0: equal shares)")
+        ->capture_default_str()->check(CLI::Range(0.0, 0.99));
+    sub.add_option("--plan-order", c.plan_order,
+                   "Sub-goals earn rewards only in the plan's order (false: any order, as in the paper)")
+        ->capture_default_str();
+    sub.add_option("--async-bc", c.async_bc, "BC while the actors collect the next round (actors lag one round)")
+        ->capture_default_str();
+  }
   sub.add_option("--learner-threads", c.learner_threads, "Torch threads for BC")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--bc-shards", c.bc.shards, "BC minibatch parts computed on parallel threads (summed in order: the numbers depend on this, not on timing)")
       ->capture_default_str()->check(CLI::Range(1, 64));
@@ -49,8 +51,10 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c) {
   sub.add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")
       ->capture_default_str();
   sub.add_option("--vlm", c.vlm_dir, "VLM model directory (default: the embedded assets/models/vlm)");
-  AddFieldFlag(sub, c.planner, "backend", "--planner")->capture_default_str();
-  AddFieldFlag(sub, c.planner, "model", "--planner-model");
+  if (task_flags) {
+    AddFieldFlag(sub, c.planner, "backend", "--planner")->capture_default_str();
+    AddFieldFlag(sub, c.planner, "model", "--planner-model");
+  }
   AddFieldFlag(sub, c, "store_images", "--store-images")->capture_default_str();
   AddFieldFlag(sub, c, "reuse_bc_steps", "--reuse-bc-steps")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub.add_option("--seed", c.seed, "Seed of the run")->capture_default_str();

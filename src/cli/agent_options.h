@@ -11,8 +11,9 @@
 namespace lcagent::cli {
 
 // Adds --actors ... --seed (everything but the task, the reward source, the budget and the
-// directories) to `sub`, bound to `c`'s fields.
-void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c);
+// directories) to `sub`, bound to `c`'s fields. Without `task_flags`, the flags that only a task
+// run uses (--env-share, --plan-order, --async-bc, --planner, --planner-model) are left out.
+void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags = true);
 
 // "42%" for 0.42, "-" for NaN (rates in progress lines and tables).
 std::string Percent(double v);

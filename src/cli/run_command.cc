@@ -14,7 +14,6 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/progress.h"
-#include "core/rng.h"
 #include "env/renderer.h"
 #include "io/image_ops.h"
 #include "io/png.h"
@@ -40,10 +39,9 @@ class ScheduleVideo {
     writer_ = std::make_unique<VideoWriter>(path, probe.width, probe.height, 30);
   }
 
-  agent::ScheduleObserver For(int episode, uint64_t seed) {
-    return [this, episode, seed](const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
+  agent::ScheduleObserver For(int episode) {
+    return [this, episode](const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
       episode_ = episode;
-      seed_ = seed;
       const RgbImage frame = Frame(m, d, s);
       if (!frames_dir_.empty() && (s.step_end || s.step == 0 || s.done) && !(s.step == 0 && started_)) {
         WritePng(fmt::format("{}/ep{:03d}_step{:02d}{}.png", frames_dir_, episode, s.step, s.done ? "_end" : ""), frame);
@@ -83,7 +81,6 @@ class ScheduleVideo {
   std::string mode_, frames_dir_;
   std::unique_ptr<VideoWriter> writer_;
   int episode_ = 0;
-  uint64_t seed_ = 0;
   bool started_ = false;
 };
 
@@ -156,7 +153,7 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
     ProgressLine progress("run", !global.quiet);
     auto observer = [&](int k) -> agent::ScheduleObserver {
       if (!video || k >= opt->first_episode + opt->video_episodes) return nullptr;
-      return video->For(k, DeriveSeed(opt->seed, static_cast<uint64_t>(k)));
+      return video->For(k);
     };
     const agent::CommandRun result = agent::ScheduleCommand(
         scheduler, opt->command, task, plan.subgoals, opt->seed, opt->first_episode, opt->episodes, observer,

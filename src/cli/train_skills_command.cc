@@ -60,7 +60,7 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--steps", opt->steps, "Training env-step budget (default 40000; with --resume: the new budget)");
   sub->add_option("--horizon", c.env.horizon, "Step limit of a skill's training and evaluation episodes")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  AddAgentOptions(*sub, c);
+  AddAgentOptions(*sub, c, false);
   sub->add_option("--store", c.store,
                   "Lifelong store: its episodes are extracted for every skill first, and every round is appended");
   AddReuseOption(*sub, c.reuse, "With --store: extract from the store at the start (on when it holds episodes)");

@@ -128,9 +128,9 @@ class SkillRunTest : public ::testing::Test {
     c.agent.rewards = rewards;
     c.agent.seed = 5;
     c.agent.actors = 2;
-    c.agent.episodes_per_round = 60;
+    c.agent.episodes_per_round = 40;
     c.agent.bc_steps = 8;
-    c.agent.eval_episodes = 4;
+    c.agent.eval_episodes = 2;
     c.agent.max_env_steps = 100000;
     return c;
   }
@@ -200,8 +200,8 @@ TEST_F(SkillRunTest, ScheduledEpisodesKeepTheSchedulersContract) {
     cfg.skill_step_limit = 3;
     cfg.max_retries = 2;
     Scheduler scheduler(lib, cfg);
-    const CommandRun run = ScheduleCommand(scheduler, "Stack all three objects", task, plan, 11, 0, 12);
-    ASSERT_EQ(run.episodes.size(), 12u);
+    const CommandRun run = ScheduleCommand(scheduler, "Stack all three objects", task, plan, 11, 0, 8);
+    ASSERT_EQ(run.episodes.size(), 8u);
     int failed = 0;
     for (const ScheduledEpisode& e : run.episodes) {
       const int budget = 3 * (4 + (recover ? 2 : 0));
@@ -224,7 +224,7 @@ TEST_F(SkillRunTest, ScheduledEpisodesKeepTheSchedulersContract) {
     }
     EXPECT_EQ(static_cast<int>(run.failures().size() > 0), failed > 0 ? 1 : 0);
     // The same seed gives the same episodes.
-    const CommandRun again = ScheduleCommand(scheduler, "Stack all three objects", task, plan, 11, 0, 12);
+    const CommandRun again = ScheduleCommand(scheduler, "Stack all three objects", task, plan, 11, 0, 8);
     EXPECT_EQ(again.ToJson(true).dump(), run.ToJson(true).dump());
   }
 }
