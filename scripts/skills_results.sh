@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/skills}
 SEEDS=${2:-"0 1 2"}
-SKILL_STEPS=${SKILL_STEPS:-50000}
+SKILL_STEPS=${SKILL_STEPS:-20000}
 EPISODES=${EPISODES:-100}
 RUN_SEED=${RUN_SEED:-7000001}     # lcagent run's and lcagent eval's default: the same starts
 STACK_STEPS=${STACK_STEPS:-6000}  # reference task runs (stop at 95% greedy success)
@@ -94,13 +94,16 @@ reference() {
   done
 }
 
+# Skills of every seed first (the per-skill table), then the scheduler on the first seed's skills,
+# the reference task runs, and the scheduler on the other seeds' skills.
 first=${SEEDS%% *}
-if [[ $ONLY == all || $ONLY == skills ]]; then train_skills "$first"; fi
+for s in $SEEDS; do
+  if [[ $ONLY == all || $ONLY == skills ]]; then train_skills "$s"; fi
+done
 if [[ $ONLY == all || $ONLY == run ]]; then schedule "$first"; fi
 if [[ $ONLY == all || $ONLY == reference ]]; then reference 0; fi
 for s in $SEEDS; do
   [[ $s == "$first" ]] && continue
-  if [[ $ONLY == all || $ONLY == skills ]]; then train_skills "$s"; fi
   if [[ $ONLY == all || $ONLY == run ]]; then schedule "$s"; fi
 done
 python3 scripts/plot_skills.py "$OUT" || echo "skills_results: plot_skills.py failed" >&2

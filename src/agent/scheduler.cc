@@ -248,9 +248,15 @@ ScheduledEpisode Scheduler::Run(const Task& task, const std::vector<Caption>& pl
     env_->set_physics_observer([&](const mjModel* m, const mjData* d) { observer(m, d, status); }, 16);
   }
   int in_skill = 0;
-  std::mt19937_64 rng(reset_seed);  // unused by greedy acting; Act takes one
+  // Greedy acting; after a closed-loop re-entry or retry the policy samples (the training's
+  // exploration, without uniform actions) until the next sub-goal is reached, since a greedy policy
+  // in the state it failed from repeats the failure (measured: README).
+  std::mt19937_64 rng(DeriveSeed(reset_seed, 17));
   policy::ActConfig greedy;
   greedy.greedy = true;
+  policy::ActConfig retry = library_.config.agent.act;
+  retry.epsilon = 0;
+  bool retrying = false;
   ep.end = ScheduleEnd::kPlanSpent;
   while (true) {
     if (current >= n) {
@@ -266,7 +272,7 @@ ScheduledEpisode Scheduler::Run(const Task& task, const std::vector<Caption>& pl
     const std::vector<float>& goal = library_.goals[library_.IndexOf(plan[current])];
     const torch::Tensor g = torch::from_blob(const_cast<float*>(goal.data()), {static_cast<int64_t>(goal.size())},
                                              torch::kFloat32);
-    step.cell = actor_->Act(g, StateVector(env_->state()), greedy, rng);
+    step.cell = actor_->Act(g, StateVector(env_->state()), retrying ? retry : greedy, rng);
     const auto xy = grid_.CenterOf(step.cell);
     const StepResult r = env_->Step(Action{xy[0], xy[1]});
     ++in_skill;
@@ -300,15 +306,18 @@ ScheduledEpisode Scheduler::Run(const Task& task, const std::vector<Caption>& pl
       for (int i = current; i < next; ++i) all_true = all_true && (step.truth[i] || (i + 1 < n && step.truth[i + 1]));
       step.events.push_back(all_true ? ScheduleEvent::kReached : ScheduleEvent::kFalsePositive);
       in_skill = 0;
+      retrying = false;
     } else if (moved_back) {
       step.events.push_back(ScheduleEvent::kUndone);
       ++ep.retries;
       in_skill = 0;
+      retrying = true;
     } else if (in_skill >= config_.skill_step_limit) {
       step.events.push_back(step.truth[current] ? ScheduleEvent::kVlmMissed : ScheduleEvent::kSkillLimit);
       in_skill = 0;
       if (config_.recover) {
         ++ep.retries;  // the same sub-goal again
+        retrying = true;
       } else {
         next = current + 1;  // open-loop: the plan goes on
       }

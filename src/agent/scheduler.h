@@ -9,7 +9,8 @@
 // point (ResumePoint: the first sub-goal whose effect is missing); the scheduler goes there, forward
 // when the active one was reached, back when an achieved one was undone (a tower fell), and retries
 // a skill that ran past its limit; each backward move or retry spends one of max_retries, and the
-// budget grows by max_retries x skill_step_limit steps.
+// budget grows by max_retries x skill_step_limit steps. After a re-entry or retry the skill samples
+// its actions (the training temperature) instead of acting greedily, until a sub-goal is reached.
 // Every step records which skill acted, what the VLM said of each plan caption, what the annotator
 // knows, and the events; a failed episode is classified by its first failure event.
 #pragma once
