@@ -31,12 +31,16 @@ def main(out):
         first = load(seeds[0])
         names = list(first["skills"].keys())
         lines.append("### Skills: greedy success per skill after training (30 starts each)\n")
-        lines.append("| seed | env steps | wall-clock (s) | " + " | ".join(names) + " | mean | min |")
-        lines.append("|" + "---|" * (len(names) + 5))
+        lines.append("| seed | env steps | wall-clock (s) | every skill >= 0.9 at (env steps, s) | " +
+                     " | ".join(names) + " | mean | min |")
+        lines.append("|" + "---|" * (len(names) + 6))
         for p in seeds:
             j = load(p)
+            rows = list(csv.DictReader(open(os.path.join(p[:-5], "metrics.csv"))))
+            first = next((r for r in rows if float(r["min_success"]) >= 0.9), None)
+            at90 = f"{first['env_steps']}, {float(first['wall_s']):.0f}" if first else "never"
             cells = [f"{j['skills'][n]['success']:.2f}" for n in names]
-            lines.append(f"| {j['seed']} | {j['env_steps']} | {j['wall_s']:.0f} | " + " | ".join(cells) +
+            lines.append(f"| {j['seed']} | {j['env_steps']} | {j['wall_s']:.0f} | {at90} | " + " | ".join(cells) +
                          f" | {j['mean_success']:.2f} | {j['min_success']:.2f} |")
         lines.append("")
         fig, ax = plt.subplots(figsize=(6, 3.5))

@@ -26,6 +26,8 @@ if [[ ! -x $OUT/bin/lcagent ]]; then
   { git rev-parse HEAD; git status --short | sed 's/^/dirty: /'; } > "$OUT/bin/COMMIT"
 fi
 BIN="$PWD/$OUT/bin/lcagent"
+# Debian's python3 has matplotlib (install-deps.sh); a pyenv or venv python3 first on PATH may not.
+PY=python3; [[ -x /usr/bin/python3 ]] && PY=/usr/bin/python3
 export LCAGENT_ASSETS="$PWD/$OUT/bin/assets"
 
 COMMANDS=("Stack the red object on the green object" "Stack the red object on the blue object"
@@ -37,7 +39,7 @@ COMMANDS=("Stack the red object on the green object" "Stack the red object on th
           "Put the green block onto the blue block" "Build a tower of all three blocks")
 slug() { echo "$1" | tr 'A-Z' 'a-z' | sed 's/[^a-z]\+/_/g; s/^_//; s/_$//'; }
 # The scheduler's step budget for a command (plan length x 5, + 3 x 5 closed-loop), for the reference.
-budget() { local n; n=$("$BIN" plan "$1" --json 2>/dev/null | python3 -c 'import json,sys; print(len(json.load(sys.stdin)["subgoals"]))'); echo $((n * 5 + $2 * 15)); }
+budget() { local n; n=$("$BIN" plan "$1" --json 2>/dev/null | "$PY" -c 'import json,sys; print(len(json.load(sys.stdin)["subgoals"]))'); echo $((n * 5 + $2 * 15)); }
 
 train_skills() {
   local seed=$1 dir="$OUT/skills/seed$1"
@@ -49,7 +51,7 @@ train_skills() {
     "$BIN" train-skills --out "$dir" --seed "$seed" --steps "$SKILL_STEPS" --quiet --json > "$dir.json.tmp"
   fi
   mv "$dir.json.tmp" "$dir.json"
-  echo "skills seed $seed: $(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["env_steps"], "steps, mean", j["mean_success"], "min", j["min_success"])' "$dir.json")"
+  echo "skills seed $seed: $("$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["env_steps"], "steps, mean", j["mean_success"], "min", j["min_success"])' "$dir.json")"
 }
 
 schedule() {
@@ -63,7 +65,7 @@ schedule() {
       "$BIN" run --skills "$OUT/skills/seed$seed" "$c" --episodes "$EPISODES" --seed "$RUN_SEED" "${flag[@]}" \
         --quiet --json > "$f.tmp"
       mv "$f.tmp" "$f"
-      echo "run seed $seed $mode: $c: $(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["success"], j["failures"])' "$f")"
+      echo "run seed $seed $mode: $c: $("$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["success"], j["failures"])' "$f")"
     done
   done
 }
@@ -90,7 +92,7 @@ reference() {
         --json > "$f.tmp" 2>/dev/null
       mv "$f.tmp" "$f"
     done
-    echo "reference seed $seed: $c: $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["success"])' "$dir.eval_open.json")"
+    echo "reference seed $seed: $c: $("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["success"])' "$dir.eval_open.json")"
   done
 }
 
@@ -106,4 +108,4 @@ for s in $SEEDS; do
   [[ $s == "$first" ]] && continue
   if [[ $ONLY == all || $ONLY == run ]]; then schedule "$s"; fi
 done
-python3 scripts/plot_skills.py "$OUT" || echo "skills_results: plot_skills.py failed" >&2
+"$PY" scripts/plot_skills.py "$OUT" || echo "skills_results: plot_skills.py failed" >&2
