@@ -37,13 +37,6 @@ constexpr uint64_t kTrainStream = 3, kPolicyInitStream = 7, kBcStream = 11;
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 double Nan() { return std::numeric_limits<double>::quiet_NaN(); }
 
-std::string Num(double v) {
-  if (std::isnan(v)) return "nan";
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
-
 // Parses a metrics.csv row back (the columns MetricsCsvRow writes).
 RoundMetrics ParseRow(const std::string& line, const std::string& source) {
   std::vector<std::string> f;
@@ -88,8 +81,8 @@ std::string MetricsCsvRow(const RoundMetrics& m) {
   std::ostringstream s;
   s << m.round << ',' << m.env_steps << ',' << m.episodes << ',' << m.buffer_samples << ',' << m.buffer_prefixes << ','
     << m.env_rewards << ',' << m.subgoal_rewards << ',' << m.subgoal_rewards_true << ',' << m.subgoal_missed << ','
-    << Num(m.reward_precision) << ',' << Num(m.eval_success) << ',' << Num(m.bc_loss) << ',' << Num(m.collect_s)
-    << ',' << Num(m.infer_s) << ',' << Num(m.bc_s) << ',' << Num(m.eval_s) << ',' << Num(m.wall_s);
+    << CsvNumber(m.reward_precision) << ',' << CsvNumber(m.eval_success) << ',' << CsvNumber(m.bc_loss) << ',' << CsvNumber(m.collect_s)
+    << ',' << CsvNumber(m.infer_s) << ',' << CsvNumber(m.bc_s) << ',' << CsvNumber(m.eval_s) << ',' << CsvNumber(m.wall_s);
   return s.str();
 }
 
@@ -206,11 +199,7 @@ void CollectInferRun::Init() {
   goal_id_ = buffer_->AddGoal(goal_);
   const policy::ActionGrid grid{config_.policy.grid, config_.env.workspace_half};
   if (run_id_.empty()) {
-    // Unique across runs that share a store: the directory's name and 64 random bits.
-    std::random_device device;
-    char suffix[17];
-    std::snprintf(suffix, sizeof suffix, "%08x%08x", device(), device());
-    run_id_ = fs::path(dir_).filename().string() + "-" + suffix;
+    run_id_ = NewRunId(dir_);
   }
   if (!config_.store.empty() && !read_only_) {
     store_ = std::make_unique<store::LifelongStore>(store::LifelongStore::OpenForAppend(

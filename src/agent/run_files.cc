@@ -1,8 +1,11 @@
 #include "agent/run_files.h"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -65,6 +68,20 @@ std::string LatestCheckpoint(const std::string& run_dir) {
   const fs::path latest = fs::path(run_dir) / "checkpoints" / "LATEST";
   if (!fs::exists(latest)) return "";
   return (fs::path(run_dir) / "checkpoints" / ReadWholeFile(latest.string())).string();
+}
+
+std::string NewRunId(const std::string& run_dir) {
+  std::random_device device;
+  char suffix[17];
+  std::snprintf(suffix, sizeof suffix, "%08x%08x", device(), device());
+  return fs::path(run_dir).filename().string() + "-" + suffix;
+}
+
+std::string CsvNumber(double v) {
+  if (std::isnan(v)) return "nan";
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
 }
 
 void AppendLine(const std::string& path, const std::string& line) {

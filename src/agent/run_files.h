@@ -25,6 +25,13 @@ void CommitCheckpoint(const std::string& run_dir, int round, const std::function
 // RUN/checkpoints/<LATEST>, or "" when no checkpoint was committed yet.
 std::string LatestCheckpoint(const std::string& run_dir);
 
+// A run's id in the lifelong store, unique across runs that share one: the directory's name and 64
+// random bits.
+std::string NewRunId(const std::string& run_dir);
+
+// A metrics.csv cell: 6 significant digits, "nan" for NaN.
+std::string CsvNumber(double v);
+
 // Appends one line to a file (metrics.csv); throws lcagent::Error naming it on failure.
 void AppendLine(const std::string& path, const std::string& line);
 

@@ -142,6 +142,8 @@ class Scheduler {
                        const ScheduleObserver& observer = nullptr);
   double gamma() const;
   const SchedulerConfig& config() const { return config_; }
+  // The scene the episodes run in (for a video renderer of the caller's).
+  const mjModel* model() const { return env_->model(); }
 
  private:
   std::vector<float> Scores(const std::vector<Caption>& plan);  // of the env's current view

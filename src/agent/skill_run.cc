@@ -34,13 +34,6 @@ constexpr uint64_t kTrainStream = 3, kPolicyInitStream = 7, kBcStream = 11, kDra
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 double Nan() { return std::numeric_limits<double>::quiet_NaN(); }
 
-std::string Num(double v) {
-  if (std::isnan(v)) return "nan";
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
-
 }  // namespace
 
 SkillRun::SkillRun(SkillsConfig config, std::string dir, CollectorFactory factory)
@@ -127,10 +120,7 @@ void SkillRun::Init() {
   if (config_.reset_growth <= 1.0) throw Error("reset_growth must exceed 1, got " + std::to_string(config_.reset_growth));
   next_reset_ = config_.reset_samples;
   if (run_id_.empty()) {
-    std::random_device device;
-    char suffix[17];
-    std::snprintf(suffix, sizeof suffix, "%08x%08x", device(), device());
-    run_id_ = fs::path(dir_).filename().string() + "-" + suffix;
+    run_id_ = NewRunId(dir_);
   }
   if (!a.store.empty()) {
     store_ = std::make_unique<store::LifelongStore>(store::LifelongStore::OpenForAppend(
@@ -156,11 +146,11 @@ std::string SkillRun::CsvHeader() const {
 std::string SkillRun::CsvRow(const SkillRoundMetrics& m) const {
   std::ostringstream s;
   s << m.round << ',' << m.env_steps << ',' << m.episodes << ',' << m.buffer_samples << ',' << m.buffer_prefixes << ','
-    << m.env_rewards << ',' << m.subgoal_rewards << ',' << m.subgoal_rewards_true << ',' << Num(m.reward_precision)
-    << ',' << Num(m.mean_success) << ',' << Num(m.min_success);
-  for (double v : m.success) s << ',' << Num(v);
-  s << ',' << Num(m.bc_loss) << ',' << Num(m.collect_s) << ',' << Num(m.infer_s) << ',' << Num(m.bc_s) << ','
-    << Num(m.eval_s) << ',' << Num(m.wall_s);
+    << m.env_rewards << ',' << m.subgoal_rewards << ',' << m.subgoal_rewards_true << ',' << CsvNumber(m.reward_precision)
+    << ',' << CsvNumber(m.mean_success) << ',' << CsvNumber(m.min_success);
+  for (double v : m.success) s << ',' << CsvNumber(v);
+  s << ',' << CsvNumber(m.bc_loss) << ',' << CsvNumber(m.collect_s) << ',' << CsvNumber(m.infer_s) << ',' << CsvNumber(m.bc_s) << ','
+    << CsvNumber(m.eval_s) << ',' << CsvNumber(m.wall_s);
   return s.str();
 }
 

@@ -144,10 +144,8 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
     spdlog::info("{} | {} | skills {} (round {}) | {} episodes from seed {}\nplan:{}", opt->command, mode, lib.dir,
                  lib.round, opt->episodes, opt->seed, plan_text);
     std::unique_ptr<ScheduleVideo> video;
-    std::unique_ptr<StackEnv> video_scene;
     if (!opt->video.empty()) {
-      video_scene = std::make_unique<StackEnv>(lib.config.agent.env, task);
-      video = std::make_unique<ScheduleVideo>(opt->video, video_scene->model(), opt->command, plan.subgoals,
+      video = std::make_unique<ScheduleVideo>(opt->video, scheduler.model(), opt->command, plan.subgoals,
                                               scheduler.gamma(), mode, opt->frames);
     }
     ProgressLine progress("run", !global.quiet);
