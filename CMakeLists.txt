@@ -177,7 +177,7 @@ lcagent_tests(env lcagent_env lcagent_io)
 lcagent_tests(io lcagent_io)
 lcagent_tests(store lcagent_store)
 # The store command's test builds its store with the library.
-lcagent_tests(cli lcagent_core lcagent_store nlohmann_json::nlohmann_json)
+lcagent_tests(cli lcagent_core lcagent_io lcagent_store nlohmann_json::nlohmann_json)
 foreach(layer nn vlm planner policy agent)
   if(TARGET lcagent_${layer})
     lcagent_tests(${layer} lcagent_${layer})

@@ -167,7 +167,7 @@ json ScheduledEpisode::ToJson(const std::vector<Caption>& plan) const {
   }
   return {{"reset_seed", reset_seed}, {"solved", solved}, {"end", ScheduleEndName(end)},
           {"failure", solved ? json(nullptr) : json(FailureKind())}, {"retries", retries},
-          {"steps", steps_j}};
+          {"final_captions", CaptionTexts(final_captions)}, {"steps", steps_j}};
 }
 
 Scheduler::Scheduler(const SkillLibrary& library, SchedulerConfig config)
@@ -343,6 +343,7 @@ ScheduledEpisode Scheduler::Run(const Task& task, const std::vector<Caption>& pl
     }
   }
   if (ep.solved) ep.failure = ScheduleEvent::kNone;
+  ep.final_captions = TrueCaptions(env_->state(), library_.config.agent.env.on_top);
   status.done = true;
   status.outcome = ep.solved ? "solved" : "failed: " + ep.FailureKind();
   status.step = static_cast<int>(ep.steps.size());

@@ -112,6 +112,7 @@ struct ScheduledEpisode {
   int retries = 0;
   std::vector<float> initial_scores;
   std::vector<ScheduledStep> steps;
+  std::vector<Caption> final_captions;           // the annotator's true captions at the end
   // "skill_limit", "plan_spent" ...: the failure event's name, else the end's (failed episodes only).
   std::string FailureKind() const;
   nlohmann::json ToJson(const std::vector<Caption>& plan) const;

@@ -17,6 +17,8 @@ const std::vector<CommandEntry>& AllCommands() {
       {"train-skills", AddTrainSkillsCommand},
       {"run", AddRunCommand},
       {"eval", AddEvalCommand},
+      {"demo-video", AddDemoVideoCommand},
+      {"imitate", AddImitateCommand},
       {"store", AddStoreCommand},
       {"bench", AddBenchCommand},
   };

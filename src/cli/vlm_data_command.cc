@@ -18,6 +18,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     std::string out;
     int threads = std::max(1u, std::thread::hardware_concurrency());
     std::string kind;
+    bool variety = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("vlm-data", "Render labelled scenes (both cameras + true captions) into an HDF5 dataset");
@@ -28,9 +29,13 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--threads", opt->threads, "Parallel renderers")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--kind", opt->kind,
                   "Only this scene kind (e.g. random_policy: states a random policy visits); default: the mix");
+  sub->add_flag("--variety", opt->variety,
+                "Draw 3 in 4 samples with a varied tool (colour, size, primitive shape, a leaning rod), lights and "
+                "camera poses, so the VLM learns the cubes rather than the tool's look (never a hand)");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     vlm::VlmDataSpec spec;
+    spec.variety = opt->variety;
     spec.env = opt->env.Config();
     spec.seed = opt->env.seed;
     spec.pairs = opt->pairs;
@@ -41,7 +46,8 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     const std::vector<std::string>& captions = summary.captions;
     const auto& positives = summary.positives;
     nlohmann::json j = {{"out", opt->out}, {"pairs", opt->pairs}, {"seed", opt->env.seed},
-                        {"seconds", summary.seconds}, {"kinds", summary.kind_counts}};
+                        {"seconds", summary.seconds}, {"kinds", summary.kind_counts},
+                        {"variety", opt->variety}};
     std::ostringstream human;
     human << "wrote " << opt->pairs << " samples (2 views of 128x128, 9 labels) to " << opt->out << "\npositives per caption:\n";
     for (int c = 0; c < kNumCaptions; ++c) {

@@ -112,4 +112,10 @@ Caption ParseCaption(std::string_view text) {
               " with X, Y among red, green, blue");
 }
 
+std::vector<std::string> CaptionTexts(const std::vector<Caption>& captions) {
+  std::vector<std::string> out;
+  for (const Caption& c : captions) out.push_back(CaptionText(c));
+  return out;
+}
+
 }  // namespace lcagent

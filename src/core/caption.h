@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/caption_kind.h"
 #include "core/color.h"
@@ -41,6 +42,9 @@ int CaptionIndex(const Caption& c);
 
 // The paper's exact wording, e.g. "The red object is on top of the blue object".
 std::string CaptionText(const Caption& c);
+
+// CaptionText of each caption, in order.
+std::vector<std::string> CaptionTexts(const std::vector<Caption>& captions);
 
 // Parses the exact paper wording (case-insensitive, whitespace-tolerant, optional final period);
 // returns nullopt for anything else.

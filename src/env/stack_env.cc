@@ -392,15 +392,14 @@ void StackEnv::Settle(StepResult& r) {
   mj_forward(model_.get(), data_.get());
 }
 
-void StackEnv::UpdateState() {
-  const int held = state_.held;
-  state_ = WorldState{};
-  state_.held = held;
+WorldState StackEnv::ObserveState() const {
+  WorldState state;
+  state.held = state_.held;
   for (int i = 0; i < kNumColors; ++i) {
-    for (int k = 0; k < 3; ++k) state_.objects[i].pos[k] = data_->xpos[3 * body_[i] + k];
-    for (int k = 0; k < 4; ++k) state_.objects[i].quat[k] = data_->xquat[4 * body_[i] + k];
+    for (int k = 0; k < 3; ++k) state.objects[i].pos[k] = data_->xpos[3 * body_[i] + k];
+    for (int k = 0; k < 4; ++k) state.objects[i].quat[k] = data_->xquat[4 * body_[i] + k];
   }
-  state_.tool_pos = Tool();
+  state.tool_pos = Tool();
   auto object_of = [&](int geom) {
     for (int i = 0; i < kNumColors; ++i)
       if (geom_[i] == geom) return i;
@@ -412,13 +411,14 @@ void StackEnv::UpdateState() {
     const int a = object_of(con.geom1), b = object_of(con.geom2);
     auto mark = [&](int obj, int other_geom, int other_obj) {
       if (obj < 0) return;
-      if (other_obj >= 0) state_.objects[obj].touches[other_obj] = true;
-      if (is_basket_geom_[other_geom]) state_.objects[obj].touches_basket = true;
-      if (other_geom == suction_geom_) state_.objects[obj].touches_tool = true;
+      if (other_obj >= 0) state.objects[obj].touches[other_obj] = true;
+      if (is_basket_geom_[other_geom]) state.objects[obj].touches_basket = true;
+      if (other_geom == suction_geom_) state.objects[obj].touches_tool = true;
     };
     mark(a, con.geom2, b);
     mark(b, con.geom1, a);
   }
+  return state;
 }
 
 }  // namespace lcagent

@@ -94,8 +94,11 @@ class StackEnv {
   // step after the episode ended.
   StepResult Step(const Action& action);
 
-  // The current scene facts.
+  // The current scene facts (as of the end of the last env step or reset).
   const WorldState& state() const { return state_; }
+  // The scene facts of the physics state right now, also inside a step (a physics observer's
+  // frame): positions, contacts of the last physics step, and the held object.
+  WorldState ObserveState() const;
   // The task whose success ends the episode.
   const Task& task() const { return task_; }
   // Changes the task (takes effect at the next step's success check).
@@ -147,7 +150,7 @@ class StackEnv {
   void Grasp(int object);
   void Release();
   void Settle(StepResult& r);
-  void UpdateState();
+  void UpdateState() { state_ = ObserveState(); }
   bool TouchesSomething(int geom, int ignore_geom) const;
 
   StackEnvConfig config_;

@@ -42,6 +42,39 @@ RgbImage TileHorizontally(const std::vector<RgbImage>& images) {
   return out;
 }
 
+RgbImage TileVertically(const std::vector<RgbImage>& images) {
+  if (images.empty()) throw Error("TileVertically: no images to tile");
+  int width = 0, height = 0;
+  for (size_t i = 0; i < images.size(); ++i) {
+    CheckImage(images[i], "TileVertically: image " + std::to_string(i));
+    width = std::max(width, images[i].width);
+    height += images[i].height;
+  }
+  RgbImage out(width, height);
+  int y0 = 0;
+  for (const RgbImage& im : images) {
+    for (int y = 0; y < im.height; ++y) std::copy_n(im.at(0, y), 3 * im.width, out.at(0, y0 + y));
+    y0 += im.height;
+  }
+  return out;
+}
+
+std::vector<RgbImage> SplitHorizontally(const RgbImage& image, int parts) {
+  CheckImage(image, "SplitHorizontally");
+  if (parts < 1 || image.width % parts != 0) {
+    throw Error("SplitHorizontally: width " + std::to_string(image.width) + " is not a multiple of " +
+                std::to_string(parts));
+  }
+  const int w = image.width / parts;
+  std::vector<RgbImage> out;
+  for (int p = 0; p < parts; ++p) {
+    RgbImage piece(w, image.height);
+    for (int y = 0; y < image.height; ++y) std::copy_n(image.at(p * w, y), 3 * w, piece.at(0, y));
+    out.push_back(std::move(piece));
+  }
+  return out;
+}
+
 RgbImage Upscale(const RgbImage& image, int factor) {
   CheckImage(image, "Upscale");
   if (factor < 1) throw Error("Upscale: factor must be >= 1, got " + std::to_string(factor));

@@ -16,6 +16,14 @@ void CheckImage(const RgbImage& image, std::string_view what);
 // or an image's pixel buffer does not match its size.
 RgbImage TileHorizontally(const std::vector<RgbImage>& images);
 
+// Places images top to bottom, left-aligned (narrower ones padded with black on the right);
+// throws lcagent::Error if the list is empty or an image is inconsistent.
+RgbImage TileVertically(const std::vector<RgbImage>& images);
+
+// Cuts an image into `parts` equal side-by-side pieces (the inverse of TileHorizontally for
+// equal widths); throws lcagent::Error when the width is not a multiple of `parts`.
+std::vector<RgbImage> SplitHorizontally(const RgbImage& image, int parts);
+
 // Nearest-neighbour upscale by an integer `factor` >= 1 (each pixel becomes factor x factor);
 // throws lcagent::Error on factor < 1 or an inconsistent image.
 RgbImage Upscale(const RgbImage& image, int factor);

@@ -13,6 +13,7 @@
 #include "core/rng.h"
 #include "core/text.h"
 #include "env/annotator.h"
+#include "env/appearance_variety.h"
 #include "env/renderer.h"
 #include "env/world_state.h"
 #include "io/hdf5_file.h"
@@ -37,6 +38,7 @@ std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec) {
           {"spawn_half", spec.env.spawn_half},
           {"cameras", "front_left,front_right"},
           {"kinds", spec.kind ? SceneKindName(*spec.kind) : "mix"},
+          {"variety", spec.variety ? "tool look, lights, cameras" : "none"},
           {"generator", "lcagent vlm-data (SceneSampler: scripted scenes + random policy, annotator labels)"}};
 }
 
@@ -62,6 +64,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
   struct Worker {
     std::unique_ptr<SceneSampler> sampler;
     std::unique_ptr<Renderer> renderer;
+    std::unique_ptr<AppearanceVariety> variety;
   };
   std::vector<Worker> workers(threads);
   // Worker t renders on the same thread for every batch, so its EGL context never changes threads
@@ -75,6 +78,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
       if (!w.sampler) {
         w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
         w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc);
+        if (spec.variety) w.variety = std::make_unique<AppearanceVariety>(w.sampler->env().model());
       }
       for (int64_t i = t; i < n; i += threads) {
         const uint64_t index = first + i;
@@ -84,7 +88,13 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
         states[i] = StateVector(s);
         for (int c = 0; c < kNumCaptions; ++c) labels[i][c] = truth[c];
         kinds[i] = SceneKindName(kind);
-        const auto views_rgb = w.renderer->Render(w.sampler->env().model(), w.sampler->env().data());
+        const mjModel* look = w.sampler->env().model();
+        const mjData* state = w.sampler->env().data();
+        if (w.variety) {
+          look = w.variety->Apply(state, DeriveSeed(DeriveSeed(spec.seed, index), 0x10c4));
+          state = w.variety->Data();
+        }
+        const auto views_rgb = w.renderer->Render(look, state);
         for (int v = 0; v < views; ++v) {
           std::memcpy(images.data() + i * sample_bytes + v * views_rgb[v].pixels.size(), views_rgb[v].pixels.data(),
                       views_rgb[v].pixels.size());
@@ -124,6 +134,7 @@ bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::st
       if (key == "generator") continue;  // a description, not a parameter
       std::optional<std::string> have = attr(key);
       if (!have && key == "kinds") have = "mix";  // files from before `vlm-data --kind` existed
+      if (!have && key == "variety") have = "none";  // files from before `vlm-data --variety` existed
       if (!have) return fail("no attribute '" + key + "'");
       if (*have != VlmAttributeText(want)) return fail(key + " " + *have + ", wanted " + VlmAttributeText(want));
     }

@@ -24,6 +24,7 @@ struct VlmDataSpec {
   uint64_t seed = 0;               // seed of the scene draws
   int64_t pairs = 1000;            // samples
   std::optional<SceneKind> kind;   // only this scene kind; unset: the SceneSampler's mix
+  bool variety = false;            // draw the tool, lights and cameras varied (env/appearance_variety.h)
   int threads = 1;                 // parallel renderers
   bool progress = true;            // progress line on stderr
 };

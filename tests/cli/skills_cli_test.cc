@@ -9,6 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/run_lcagent.h"
+#include "core/image.h"
+#include "io/video_reader.h"
+#include "io/video_writer.h"
 
 namespace {
 
@@ -112,6 +115,92 @@ TEST_F(SkillsCli, AMissingOrTruncatedPolicyIsRefused) {
 
   out = Run(root_ / "nowhere", "Stack all three objects");
   EXPECT_NE(out.find("is not a skills directory"), std::string::npos) << out;
+}
+
+// Imitation (issue 17): a demonstration video recorded, read and reproduced, with its pictures.
+TEST_F(SkillsCli, ADemonstrationIsRecordedReadAndReproduced) {
+  const fs::path demo = root_ / "demo.mp4";
+  Result r = RunLcagent("demo-video --command 'Stack the red object on the blue object' --embodiment tool --seed 4 --out " +
+                            demo.string() + " --json",
+                        "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["solved"].get<bool>());
+  EXPECT_EQ(j["truth_sequence"], j["plan"]);
+  EXPECT_TRUE(fs::exists(root_ / "demo.json"));
+  const fs::path video = root_ / "imitation.mp4", strip = root_ / "strip.png";
+  r = RunLcagent("imitate --skills " + (root_ / "skills").string() + " --video " + demo.string() + " --out-video " +
+                     video.string() + " --strip " + strip.string() + " --json",
+                 "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["sequence"], (nlohmann::json{"The robot is grasping the red object", "The red object is on top of the blue object"}));
+  EXPECT_EQ(j["demo_final_on_top"], (nlohmann::json{"The red object is on top of the blue object"}));
+  EXPECT_EQ(j["mode"], "closed-loop");
+  ASSERT_EQ(j["reproductions"].size(), 1u);
+  EXPECT_TRUE(j["reproductions"][0].contains("final_on_top"));
+  EXPECT_TRUE(j["video"]["resized"].get<bool>());  // 512x256 read as 2 views of 128x128
+  EXPECT_GT(fs::file_size(video), 1000u);
+  EXPECT_GT(fs::file_size(strip), 1000u);
+
+  // Another size and frame rate: read as it is, and said so.
+  const fs::path small = root_ / "small.mp4";
+  ASSERT_EQ(RunLcagent("demo-video --command 'Stack the red object on the blue object' --embodiment tool --seed 4 "
+                       "--scale 1 --fps 15 --quiet --out " + small.string()).exit_code, 0);
+  r = RunLcagent("imitate --skills " + (root_ / "skills").string() + " --video " + small.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("256x128 at 15 fps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 views of 128x128 (the VLM's input)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("resized"), std::string::npos) << r.out;
+}
+
+TEST_F(SkillsCli, ImitationRefusesWhatItCannotReadOrDo) {
+  const std::string skills = (root_ / "skills").string();
+  auto imitate = [&](const fs::path& video, const std::string& skills_dir) {
+    const Result r = RunLcagent("imitate --skills " + skills_dir + " --video " + video.string() + " --quiet");
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    return r.out;
+  };
+  const fs::path text = root_ / "notes.mp4";
+  std::ofstream(text) << "not a video at all\n";
+  std::string out = imitate(text, skills);
+  EXPECT_NE(out.find("not a video"), std::string::npos) << out;
+
+  const fs::path none = root_ / "none.mp4";
+  lcagent::VideoWriter(none.string(), 256, 128, 30).Close();
+  out = imitate(none, skills);
+  EXPECT_NE(out.find(none.string()), std::string::npos) << out;
+
+  // A video in which nothing happens: a demonstration's first frame, still.
+  const fs::path start = root_ / "start.mp4", still = root_ / "still.mp4";
+  ASSERT_EQ(RunLcagent("demo-video --command 'Stack the red object on the blue object' --embodiment tool --seed 4 --quiet "
+                       "--out " + start.string()).exit_code, 0);
+  {
+    lcagent::RgbImage first;
+    ASSERT_TRUE(lcagent::VideoReader(start.string()).Next(first));
+    lcagent::VideoWriter w(still.string(), first.width, first.height, 30);
+    for (int i = 0; i < 30; ++i) w.AddFrame(first);
+  }
+  out = imitate(still, skills);
+  EXPECT_NE(out.find("nothing to imitate, nothing executed"), std::string::npos) << out;
+
+  // A demonstration that needs a skill the library never learned.
+  const fs::path only = root_ / "grasp_only";
+  const Result t = RunLcagent(std::string(kSmall) + " --skills 'The robot is grasping the red object' --out " + only.string());
+  ASSERT_EQ(t.exit_code, 0) << t.out;
+  const fs::path demo = root_ / "demo_blue.mp4";
+  ASSERT_EQ(RunLcagent("demo-video --command 'Stack the red object on the blue object' --embodiment tool --seed 4 --quiet "
+                       "--out " + demo.string()).exit_code, 0);
+  out = imitate(demo, only.string());
+  EXPECT_NE(out.find("never learned: 'The red object is on top of the blue object'"), std::string::npos) << out;
+
+  // demo-video's own bad input.
+  Result r = RunLcagent("demo-video --command 'Juggle the red object' --out " + (root_ / "x.mp4").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("cannot demonstrate 'Juggle the red object'"), std::string::npos) << r.out;
+  r = RunLcagent("demo-video --command 'Stack all three objects' --embodiment robot --out " + (root_ / "x.mp4").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("unknown embodiment 'robot'"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -1,0 +1,113 @@
+<!-- lcagent demonstration scene (the hand embodiment; the VLM never trains on it): the stacking scene
+     of stack_scene.xml with a human hand in place of the suction tool. Same basket, cubes, cameras and
+     names as stack_scene.xml. Original header:
+     lcagent stacking scene: a basket with a red, a green and a blue 5 cm cube, a mocap-driven
+     suction tool, and two 128x128 cameras (30 deg field of view) on the basket's front corners.
+     Loads in stock MuJoCo 2.2.2 (mujoco-compile, mujoco-simulate) as well as in lcagent.
+     Names are part of lcagent's contract with this file: bodies red/green/blue, geoms
+     red_geom/green_geom/blue_geom, body tool with geom suction, basket geoms basket_*,
+     weld equalities grasp_red/grasp_green/grasp_blue, cameras front_left/front_right. -->
+<mujoco model="lcagent_stack_hand">
+  <compiler angle="degree" autolimits="true"/>
+  <option timestep="0.002" gravity="0 0 -9.81" cone="elliptic" impratio="2"/>
+  <size njmax="400" nconmax="100"/>
+
+  <visual>
+    <global offwidth="256" offheight="256"/>
+    <quality shadowsize="1024" offsamples="0"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
+  </visual>
+
+  <default>
+    <geom friction="0.9 0.005 0.0001" solref="0.005 1" solimp="0.95 0.99 0.001"/>
+    <default class="cube">
+      <geom type="box" size="0.025 0.025 0.025" mass="0.1" condim="4"/>
+    </default>
+    <default class="skin">
+      <geom rgba="0.88 0.67 0.54 1" contype="0" conaffinity="0" mass="0.001"/>
+    </default>
+    <default class="finger">
+      <geom type="capsule" size="0.0085" rgba="0.88 0.67 0.54 1" contype="0" conaffinity="0" mass="0.001"/>
+    </default>
+    <default class="finger_small">
+      <geom type="capsule" size="0.0075" rgba="0.88 0.67 0.54 1" contype="0" conaffinity="0" mass="0.001"/>
+    </default>
+    <default class="thumb">
+      <geom type="capsule" size="0.0095" rgba="0.88 0.67 0.54 1" contype="0" conaffinity="0" mass="0.001"/>
+    </default>
+    <default class="wall">
+      <geom type="box" rgba="0.55 0.45 0.35 1" condim="3"/>
+    </default>
+  </default>
+
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.6 0.7 0.8" rgb2="0.2 0.2 0.25" width="64" height="64"/>
+    <texture name="ground_tex" type="2d" builtin="checker" rgb1="0.3 0.3 0.3" rgb2="0.35 0.35 0.35" width="64" height="64"/>
+    <material name="ground" texture="ground_tex" texrepeat="8 8" reflectance="0.2"/>
+    <material name="basket_floor" rgba="0.75 0.72 0.65 1" reflectance="0.1"/>
+  </asset>
+
+  <worldbody>
+    <light name="key" pos="0.3 -0.4 1.2" dir="-0.25 0.35 -1" directional="false" diffuse="0.6 0.6 0.6" castshadow="true"/>
+    <geom name="ground" type="plane" pos="0 0 -0.02" size="1 1 0.25" material="ground" contype="0" conaffinity="0"/>
+
+    <!-- Basket: inner floor 0.40 m x 0.40 m at z = 0 (a plane: box-box floor contacts misbehave for some yaws), walls 0.08 m high. -->
+    <geom name="basket_floor" type="plane" pos="0 0 0" size="0.21 0.21 0.105" material="basket_floor"/>
+    <geom name="basket_wall_front" class="wall" pos="0 -0.205 0.04" size="0.215 0.005 0.04"/>
+    <geom name="basket_wall_back" class="wall" pos="0 0.205 0.04" size="0.215 0.005 0.04"/>
+    <geom name="basket_wall_left" class="wall" pos="-0.205 0 0.04" size="0.005 0.2 0.04"/>
+    <geom name="basket_wall_right" class="wall" pos="0.205 0 0.04" size="0.005 0.2 0.04"/>
+
+    <body name="view_target" pos="0 0.02 0.03"/>
+    <camera name="front_left" mode="targetbody" target="view_target" pos="-0.36 -0.56 0.42" fovy="30"/>
+    <camera name="front_right" mode="targetbody" target="view_target" pos="0.36 -0.56 0.42" fovy="30"/>
+
+    <!-- The demonstrator's hand, in place of the suction tool: the same mocap body "tool" with
+         the same contact geom "suction" (here in geom group 3, which the cameras do not draw), so
+         the physics of a pick or place is the tool's exactly; everything drawn is skin, visual
+         only (contype 0). A palm over the grasped cube, four fingers that curl down over its -x
+         face and a thumb over its +x face (lcagent moves each hand_*_open geom towards its
+         hand_*_closed twin as the hand grips, and draws only the moved one), and a forearm
+         that comes in from outside the basket, up and to the right. -->
+    <body name="tool" mocap="true" pos="0 0 0.3">
+      <geom name="suction" type="cylinder" size="0.01 0.006" pos="0 0 0.006" group="3" rgba="0.15 0.15 0.15 1" mass="0.01"/>
+      <geom name="hand_palm" class="skin" type="box" size="0.042 0.04 0.011" pos="0.008 0 0.019" euler="0 -6 0"/>
+      <geom name="hand_palm_heel" class="skin" type="capsule" size="0.02" fromto="0.04 -0.028 0.028 0.04 0.028 0.028"/>
+      <geom name="hand_wrist" class="skin" type="capsule" size="0.024" fromto="0.045 0 0.03 0.075 0 0.05"/>
+      <geom name="hand_forearm" class="skin" type="capsule" size="0.026" fromto="0.075 0 0.05 0.30 0 0.30"/>
+      <geom name="hand_sleeve" type="cylinder" size="0.036 0.09" fromto="0.25 0 0.245 0.40 0 0.41" rgba="0.35 0.35 0.38 1" contype="0" conaffinity="0"/>
+      <!-- Fingers: index to little finger along y; open (reaching) and closed (curled over the cube). -->
+      <geom name="hand_f1_open" class="finger" fromto="-0.034 -0.03 0.02 -0.09 -0.036 0.005"/>
+      <geom name="hand_f1_closed" class="finger" fromto="-0.036 -0.03 0.024 -0.036 -0.03 -0.03"/>
+      <geom name="hand_f2_open" class="finger" fromto="-0.034 -0.01 0.02 -0.095 -0.012 0.004"/>
+      <geom name="hand_f2_closed" class="finger" fromto="-0.036 -0.01 0.024 -0.036 -0.01 -0.033"/>
+      <geom name="hand_f3_open" class="finger" fromto="-0.034 0.01 0.02 -0.092 0.012 0.005"/>
+      <geom name="hand_f3_closed" class="finger" fromto="-0.036 0.01 0.024 -0.036 0.01 -0.031"/>
+      <geom name="hand_f4_open" class="finger_small" fromto="-0.034 0.03 0.02 -0.08 0.038 0.006"/>
+      <geom name="hand_f4_closed" class="finger_small" fromto="-0.035 0.03 0.024 -0.035 0.03 -0.022"/>
+      <geom name="hand_thumb_open" class="thumb" fromto="0.03 -0.04 0.016 0.05 -0.085 0.0"/>
+      <geom name="hand_thumb_closed" class="thumb" fromto="0.035 -0.03 0.02 0.035 -0.012 -0.028"/>
+    </body>
+
+    <body name="red" pos="-0.08 0 0.025">
+      <freejoint name="red_joint"/>
+      <geom name="red_geom" class="cube" rgba="0.85 0.1 0.1 1"/>
+    </body>
+    <body name="green" pos="0 0 0.025">
+      <freejoint name="green_joint"/>
+      <geom name="green_geom" class="cube" rgba="0.1 0.7 0.15 1"/>
+    </body>
+    <body name="blue" pos="0.08 0 0.025">
+      <freejoint name="blue_joint"/>
+      <geom name="blue_geom" class="cube" rgba="0.1 0.2 0.85 1"/>
+    </body>
+  </worldbody>
+
+  <!-- Suction grasp: lcagent writes the tool-to-object relative pose into eq_data and switches
+       one of these on at grasp, off at release. -->
+  <equality>
+    <weld name="grasp_red" body1="tool" body2="red" active="false" solref="0.01 1"/>
+    <weld name="grasp_green" body1="tool" body2="green" active="false" solref="0.01 1"/>
+    <weld name="grasp_blue" body1="tool" body2="blue" active="false" solref="0.01 1"/>
+  </equality>
+</mujoco>
