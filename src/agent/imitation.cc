@@ -93,7 +93,15 @@ std::vector<Detection> DetectCaptions(const std::vector<CaptionScores>& scores, 
 
 std::vector<Caption> SubgoalSequence(const std::vector<Detection>& detections) {
   std::vector<Caption> out;
-  for (const Detection& d : detections) out.push_back(AllCaptions()[d.caption]);
+  for (const Detection& d : detections)
+    if (d.first_frame > 0) out.push_back(AllCaptions()[d.caption]);
+  return out;
+}
+
+std::vector<Caption> InitialCaptions(const std::vector<Detection>& detections) {
+  std::vector<Caption> out;
+  for (const Detection& d : detections)
+    if (d.first_frame == 0) out.push_back(AllCaptions()[d.caption]);
   return out;
 }
 
@@ -163,6 +171,7 @@ nlohmann::json Imitation::ToJson(bool with_frames) const {
             {"gamma", gamma},
             {"k", k},
             {"detections", detections_j},
+            {"initial", CaptionTexts(initial)},
             {"sequence", CaptionTexts(sequence)},
             {"demo_final_on_top", CaptionTexts(demo_final)},
             {"task", TaskText(task)},
@@ -183,13 +192,15 @@ Imitation ReadImitation(const SkillLibrary& library, const std::string& video, c
   im.gamma = config.gamma < -1 ? library.detector->gamma() : config.gamma;
   im.k = config.k;
   im.detections = DetectCaptions(im.reading.scores, im.gamma, config.k);
-  if (im.detections.empty()) {
-    throw Error(fmt::format("video '{}': no skill caption scored over gamma {:.2f} in {} consecutive frames of its {}; "
-                            "nothing to imitate, nothing executed (is it a demonstration in the basket? a lower --k "
-                            "or --gamma reads more)",
-                            video, im.gamma, config.k, im.reading.frames.size()));
-  }
+  im.initial = InitialCaptions(im.detections);
   im.sequence = SubgoalSequence(im.detections);
+  if (im.sequence.empty()) {
+    throw Error(fmt::format("video '{}': no skill caption came to score over gamma {:.2f} in {} consecutive frames of its "
+                            "{}{}; nothing to imitate, nothing executed (is it a demonstration in the basket? a lower "
+                            "--k or --gamma reads more)",
+                            video, im.gamma, config.k, im.reading.frames.size(),
+                            im.initial.empty() ? "" : " (" + SequenceText(im.initial) + " held from the first frame on)"));
+  }
   im.demo_final = FinalOnTop(im.reading.scores, im.gamma, config.k);
   im.task = TaskOfSequence(im.sequence);
   const std::vector<Caption> missing = MissingSkills(library, im.sequence);

@@ -62,8 +62,13 @@ struct Detection {
 // (ties in AllCaptions() order). k >= 1.
 std::vector<Detection> DetectCaptions(const std::vector<CaptionScores>& scores, double gamma, int k);
 
-// The sub-goal sequence of the detections (their captions, in order).
+// The sub-goal sequence of the detections: their captions in order, leaving out those detected from
+// the video's first frame on, which held before the demonstrator did anything (the paper's list is
+// of the sub-goals the expert encountered, not of the scene it started from).
 std::vector<Caption> SubgoalSequence(const std::vector<Detection>& detections);
+
+// The captions detected from the first frame on (the start, as the VLM saw it).
+std::vector<Caption> InitialCaptions(const std::vector<Detection>& detections);
 
 // The "on top" captions over gamma in every one of the last k frames (all frames if fewer).
 std::vector<Caption> FinalOnTop(const std::vector<CaptionScores>& scores, double gamma, int k);
@@ -98,6 +103,7 @@ struct Imitation {
   double gamma = 0;
   int k = 0;
   std::vector<Detection> detections;
+  std::vector<Caption> initial;        // detected from the first frame: the start, not sub-goals
   std::vector<Caption> sequence;       // the sub-goals read
   std::vector<Caption> demo_final;     // the demonstration's final "on top" relations (VLM)
   Task task;                           // TaskOfSequence(sequence)
@@ -109,7 +115,7 @@ struct Imitation {
 };
 
 // Reads `video` with the library's VLM and checks that the sequence can be executed: throws
-// lcagent::Error when no caption is ever detected (nothing to imitate), when the sequence's
+// lcagent::Error when no sub-goal is ever detected (nothing to imitate), when the sequence's
 // placements cannot be made, or when it needs a skill the library never learned.
 Imitation ReadImitation(const SkillLibrary& library, const std::string& video, const ImitationConfig& config);
 

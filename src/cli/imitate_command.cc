@@ -143,6 +143,7 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
                           im.reading.fps > 0 ? fmt::format(" ({:.2f} s)", d.first_frame / im.reading.fps) : "",
                           CaptionText(AllCaptions()[d.caption]));
     }
+    for (const Caption& c : im.initial) read << "\n  (true from the first frame, the start, not a sub-goal: " << CaptionText(c) << ")";
     std::string final_text;
     for (const Caption& c : im.demo_final) final_text += "\n  " + CaptionText(c);
     read << "\nthe demonstration ends with:" << (final_text.empty() ? " no object on another" : final_text);

@@ -56,8 +56,13 @@ TEST(ImitationTest, FlickerShorterThanKIsIgnoredAndOrderFollowsFirstDetection) {
   // With k = 2 the blip counts, and comes first.
   EXPECT_EQ(SubgoalSequence(DetectCaptions(s, 0.8, 2)), (std::vector<Caption>{kGraspGreen, kGraspRed, kRedOnBlue}));
   // A caption counted once, at its first run, even when it comes back later.
-  const auto again = Scores({{kGraspRed, "11100000111"}, {kRedOnBlue, "00011111000"}});
+  const auto again = Scores({{kGraspRed, "01110000111"}, {kRedOnBlue, "00001111000"}});
   EXPECT_EQ(SubgoalSequence(DetectCaptions(again, 0.8, 3)), (std::vector<Caption>{kGraspRed, kRedOnBlue}));
+  // What holds from the first frame on is the start, not a sub-goal of the demonstrator.
+  const auto start = Scores({{kGreenOnRed, "111111111"}, {kGraspRed, "000111000"}});
+  const auto d2 = DetectCaptions(start, 0.8, 3);
+  EXPECT_EQ(InitialCaptions(d2), (std::vector<Caption>{kGreenOnRed}));
+  EXPECT_EQ(SubgoalSequence(d2), (std::vector<Caption>{kGraspRed}));
   EXPECT_THAT(ErrorOf([&] { DetectCaptions(s, 0.8, 0); }), HasSubstr("k >= 1"));
 }
 
