@@ -12,6 +12,7 @@
 #include "env/expert.h"
 #include "env/renderer.h"
 #include "io/image_ops.h"
+#include "io/png.h"
 #include "io/video_writer.h"
 
 namespace lcagent::agent {
@@ -75,7 +76,11 @@ class Recorder {
 
   void Emit(const mjData* d, const WorldState& s) {
     const mjModel* m = pose_.Pose(grip_);
-    writer_.AddFrame(Upscale(TileHorizontally(renderer_.Render(m, d)), spec_.scale));
+    const RgbImage frame = Upscale(TileHorizontally(renderer_.Render(m, d)), spec_.scale);
+    writer_.AddFrame(frame);
+    if (!spec_.frames_dir.empty() && truth_.size() % std::max(1, spec_.frames_every) == 0) {
+      WritePng(spec_.frames_dir + "/frame_" + std::to_string(1000 + truth_.size()).substr(1) + ".png", frame);
+    }
     truth_.push_back(CaptionLabels(s, spec_.env.on_top));
   }
 
@@ -200,6 +205,7 @@ DemoResult RecordDemonstration(const DemoSpec& spec) {
   result.video = spec.out;
   result.sidecar = DemoSidecarPath(spec.out);
   result.plan = DecomposeTask(spec.task);
+  if (!spec.frames_dir.empty()) std::filesystem::create_directories(spec.frames_dir);
   Recorder recorder(spec, env);
   recorder.Start();
   env.set_physics_observer([&](const mjModel* m, const mjData* d) { recorder.OnPhysics(m, d); }, spec.physics_every);

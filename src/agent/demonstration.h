@@ -37,6 +37,8 @@ struct DemoSpec {
   double travel_speed = 0.5;        // m/s of the drawn free-space travel
   int grip_frames = 6;              // frames of the fingers closing (or opening)
   int hold_frames = 15;             // the first and the last frame are shown this often
+  std::string frames_dir;           // non-empty: also every frames_every-th frame as PNG here
+  int frames_every = 5;
   StackEnvConfig env;               // scene_path is set from the embodiment
 };
 

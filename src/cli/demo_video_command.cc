@@ -33,6 +33,7 @@ void AddDemoVideoCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--fps", opt->spec.fps, "Frames per second")->capture_default_str()->check(CLI::Range(1, 240));
   sub->add_option("--travel-speed", opt->spec.travel_speed, "Speed of the drawn free-space travel (m/s)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--frames", opt->spec.frames_dir, "Also write every 5th frame as a PNG into this directory");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     agent::DemoSpec spec = opt->spec;
