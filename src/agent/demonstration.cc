@@ -172,8 +172,7 @@ nlohmann::json DemoResult::ToJson(const DemoSpec& spec) const {
       if (t[c]) row.push_back(c);
     frames.push_back(row);
   }
-  std::vector<std::string> captions;
-  for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
+  const std::vector<std::string> captions = CaptionTexts({AllCaptions().begin(), AllCaptions().end()});
   return {{"command", spec.command},
           {"task", TaskText(spec.task)},
           {"embodiment", EmbodimentOf(spec.embodiment).name},

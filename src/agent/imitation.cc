@@ -16,11 +16,7 @@
 namespace lcagent::agent {
 namespace {
 
-std::vector<std::string> AllCaptionTexts() {
-  std::vector<std::string> out;
-  for (const Caption& c : AllCaptions()) out.push_back(CaptionText(c));
-  return out;
-}
+std::vector<std::string> AllCaptionTexts() { return CaptionTexts({AllCaptions().begin(), AllCaptions().end()}); }
 
 std::string SequenceText(const std::vector<Caption>& seq) {
   std::string s;

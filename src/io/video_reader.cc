@@ -11,27 +11,15 @@ extern "C" {
 }
 
 #include "core/error.h"
+#include "io/ffmpeg_handles.h"
 
 namespace lcagent {
 namespace {
 
-std::string AvError(int code) {
-  char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
-  av_strerror(code, buf, sizeof(buf));
-  return buf;
-}
+using ffmpeg::AvError;
 
 struct InputDeleter {
   void operator()(AVFormatContext* f) const { avformat_close_input(&f); }
-};
-struct CodecContextDeleter {
-  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
-};
-struct FrameDeleter {
-  void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-struct PacketDeleter {
-  void operator()(AVPacket* p) const { av_packet_free(&p); }
 };
 
 }  // namespace
@@ -45,9 +33,9 @@ struct VideoReader::Impl {
   bool flushing = false, finished = false;
   // Declaration order = reverse destruction order: the demuxer (and file) goes last.
   std::unique_ptr<AVFormatContext, InputDeleter> format;
-  std::unique_ptr<AVCodecContext, CodecContextDeleter> codec;
-  std::unique_ptr<AVFrame, FrameDeleter> frame;
-  std::unique_ptr<AVPacket, PacketDeleter> packet;
+  ffmpeg::CodecContextPtr codec;
+  ffmpeg::FramePtr frame;
+  ffmpeg::PacketPtr packet;
   SwsContext* sws = nullptr;  // sws_getCachedContext may replace it; freed with the reader
 
   ~Impl() { sws_freeContext(sws); }

@@ -16,26 +16,17 @@ extern "C" {
 }
 
 #include "core/error.h"
+#include "io/ffmpeg_handles.h"
 #include "io/image_ops.h"
 
 namespace lcagent {
 namespace {
 
-std::string AvError(int code) {
-  char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
-  av_strerror(code, buf, sizeof(buf));
-  return buf;
-}
+using ffmpeg::AvError;
+using ffmpeg::CodecContextPtr;
+using ffmpeg::FrameDeleter;
+using ffmpeg::PacketDeleter;
 
-struct CodecContextDeleter {
-  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
-};
-struct FrameDeleter {
-  void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-struct PacketDeleter {
-  void operator()(AVPacket* p) const { av_packet_free(&p); }
-};
 struct SwsDeleter {
   void operator()(SwsContext* s) const { sws_freeContext(s); }
 };
@@ -46,8 +37,6 @@ struct FormatContextDeleter {
     avformat_free_context(f);
   }
 };
-
-using CodecContextPtr = std::unique_ptr<AVCodecContext, CodecContextDeleter>;
 
 }  // namespace
 
