@@ -199,12 +199,10 @@ Imitation ReadImitation(const SkillLibrary& library, const std::string& video, c
   }
   im.demo_final = FinalOnTop(im.reading.scores, im.gamma, config.k);
   im.task = TaskOfSequence(im.sequence);
-  const std::vector<Caption> missing = MissingSkills(library, im.sequence);
-  if (!missing.empty()) {
-    std::string names;
-    for (const Caption& c : missing) names += (names.empty() ? "'" : ", '") + CaptionText(c) + "'";
-    throw Error("the demonstration needs skills " + library.dir + " never learned: " + names +
-                " (sequence read: " + SequenceText(im.sequence) + "); train them with lcagent train-skills --skills");
+  try {
+    CheckPlanSkills(library, im.sequence);
+  } catch (const Error& e) {
+    throw Error("the demonstration's sub-goals (" + SequenceText(im.sequence) + "): " + e.what());
   }
   return im;
 }

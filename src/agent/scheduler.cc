@@ -185,15 +185,17 @@ Scheduler::~Scheduler() = default;
 
 double Scheduler::gamma() const { return library_.detector->gamma(); }
 
-void Scheduler::CheckPlan(const std::vector<Caption>& plan) const {
+void CheckPlanSkills(const SkillLibrary& library, const std::vector<Caption>& plan) {
   if (plan.empty()) throw Error("the plan has no sub-goals");
-  const std::vector<Caption> missing = MissingSkills(library_, plan);
+  const std::vector<Caption> missing = MissingSkills(library, plan);
   if (missing.empty()) return;
   std::string names;
   for (const Caption& c : missing) names += (names.empty() ? "'" : ", '") + CaptionText(c) + "'";
-  throw Error("the plan needs skills that " + library_.dir + " never learned: " + names +
+  throw Error("the plan needs skills that " + library.dir + " never learned: " + names +
               " (train them: lcagent train-skills --skills all)");
 }
+
+void Scheduler::CheckPlan(const std::vector<Caption>& plan) const { CheckPlanSkills(library_, plan); }
 
 std::vector<float> Scheduler::Scores(const std::vector<Caption>& plan) {
   const std::vector<RgbImage> views = renderer_->Render(env_->model(), env_->data());

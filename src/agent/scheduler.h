@@ -68,6 +68,10 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
 // The skills a plan needs that the library lacks (empty: it can run).
 std::vector<Caption> MissingSkills(const SkillLibrary& library, const std::vector<Caption>& plan);
 
+// Throws lcagent::Error when the plan is empty or needs skills the library lacks, naming them and
+// the fix (what Scheduler::CheckPlan and imitation's reading both check).
+void CheckPlanSkills(const SkillLibrary& library, const std::vector<Caption>& plan);
+
 // The first plan index whose effect is missing, given which plan captions hold now (holds[i] for
 // plan[i]): a caption that holds is done, and so is a grasping caption whose next sub-goal holds
 // (the object was grasped and then placed). plan.size() when every effect holds.
