@@ -137,9 +137,10 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
     const std::string mode = config.scheduler.recover ? "closed-loop" : "open-loop";
     std::ostringstream read;
     read << fmt::format("{}: {}\nsub-goals read (gamma {:.2f}, k {}):", opt->video, im.reading.Describe(), im.gamma, im.k);
-    for (size_t i = 0; i < im.detections.size(); ++i) {
-      const agent::Detection& d = im.detections[i];
-      read << fmt::format("\n  {}. frame {}{}: {}", i + 1, d.first_frame,
+    int number = 0;
+    for (const agent::Detection& d : im.detections) {
+      if (d.first_frame == 0) continue;  // the start: listed below, not a sub-goal
+      read << fmt::format("\n  {}. frame {}{}: {}", ++number, d.first_frame,
                           im.reading.fps > 0 ? fmt::format(" ({:.2f} s)", d.first_frame / im.reading.fps) : "",
                           CaptionText(AllCaptions()[d.caption]));
     }
