@@ -80,7 +80,7 @@ def main(out):
         ax.set_ylim(-0.02, 1.02)
         ax.set_title(TITLES.get(task, task))
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=8)
+        ax.legend(loc="best", fontsize=8)
         fig.tight_layout()
         fig.savefig(os.path.join(out, f"{task}.png"), dpi=110)
         plt.close(fig)

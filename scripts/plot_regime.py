@@ -65,6 +65,19 @@ def round0(out):
     return res
 
 
+def at_budget(rs):
+    """Final greedy success and env rewards seen per seed, e.g. '0.18, 0.09 success, 671, 516 env rewards'."""
+    return (", ".join(f"{r['final_success']:.2f}" for r in rs) + " success after "
+            + ", ".join(f"{r['env_steps']:,}" for r in rs) + " env steps with "
+            + ", ".join(f"{r['env_rewards']:,}" for r in rs) + " env rewards")
+
+
+def finished(rows, grid_dir):
+    """Split summary rows into finished runs (regime_results.sh wrote <run>.json) and runs in progress."""
+    done = lambda r: os.path.exists(os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}.json"))  # noqa: E731
+    return [r for r in rows if done(r)], [r for r in rows if not done(r)]
+
+
 def verdicts(grid):
     lines = []
     by = lambda task, m: [r for r in grid if r["task"] == task and r["rewards"] == m]  # noqa: E731
@@ -75,7 +88,9 @@ def verdicts(grid):
         o_ok = [x for x in o if x is not None]
         if len(o_ok) < len(o):
             v = "does not hold" if not o_ok else "partly"
-            why = f"ours reached 90% in {len(o_ok)} of {len(o)} seeds"
+            why = (f"ours reached 90% in {len(o_ok)} of {len(o)} seeds, the baseline in "
+                   f"{sum(x is not None for x in b)} of {len(b)}; at the budget ours {at_budget(ours)}, the baseline "
+                   f"{at_budget(base)}")
         elif all(x is None for x in b):
             v, why = "holds", f"ours reached 90% at {sum(o_ok) / len(o_ok):,.0f} steps (mean); the baseline never did within its budget"
         else:
@@ -102,7 +117,7 @@ def main(out, pointer_csv):
     grid_dir = os.path.join(out, "grid")
     if os.path.isdir(grid_dir):
         par.main(grid_dir)
-    grid = read_summary(os.path.join(grid_dir, "summary.csv"))
+    grid, running = finished(read_summary(os.path.join(grid_dir, "summary.csv")), grid_dir)
     pointer = read_summary(pointer_csv)
     r0 = round0(out)
     md = ["## Round 0: greedy success of the untrained policy", "",
@@ -125,6 +140,10 @@ def main(out, pointer_csv):
                 md.append(f"| {par.TITLES[task]} | {m} | {head} | {len(rs)} | {cell(rs, 'steps_to_50')} | "
                           f"{cell(rs, 'steps_to_90')} | {mean(rs, 'final_success'):.2f} | {mean(rs, 'env_rewards'):,.0f} | "
                           f"{mean(rs, 'wall_s'):,.0f} |")
+    if running:
+        md += ["", "Runs in progress (left out of the table and the verdicts; their curves are in the figures so far): "
+               + "; ".join(f"{par.TITLES[r['task']]} {r['rewards']} seed {r['seed']} at {r['env_steps']:,} steps, "
+                           f"success {r['final_success']:.2f}, {r['env_rewards']:,} env rewards" for r in running) + "."]
     md += ["", "## Verdicts (grid head)", ""] + (verdicts(grid) or ["- no finished runs yet"])
     with open(os.path.join(out, "regime.md"), "w") as f:
         f.write("\n".join(md) + "\n")
@@ -145,13 +164,16 @@ def main(out, pointer_csv):
             ax.plot([p[0] for p in pts], [p[1] for p in pts], ls, color=par.COLORS[m], lw=1,
                     label=f"{par.LABELS[m]}, {head} head")
             for sp, y, reached in pts:
-                ax.plot([sp], [y], MARKERS[head], color=par.COLORS[m], mfc=par.COLORS[m] if reached else "white")
+                # A lower bound where some seed ran out of budget; ours drawn larger, since on grasping the
+                # two coincide (the plan's one sub-goal is the task).
+                ax.plot([sp], [y], MARKERS[head] if reached else "^", color=par.COLORS[m],
+                        mfc=par.COLORS[m] if reached else "white", ms=9 if m == "vlm" else 6)
     ax.plot([10, 1e6], [10, 1e6], "k:", lw=0.8, label="steps = sparseness")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("sparseness (random-policy env steps per success)")
     ax.set_ylabel("env steps to 50% greedy success (mean)")
-    ax.set_title("open marker: not reached by every seed (at its budget)", fontsize=8)
+    ax.set_title("open triangle: some seed did not reach 50%; drawn at the budget, a lower bound", fontsize=8)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     fig.tight_layout()
