@@ -113,11 +113,20 @@ def verdicts(grid):
     return lines
 
 
+def last10(rs):
+    return ", ".join(f"{r['last10']:.2f}" for r in rs)
+
+
 def main(out, pointer_csv):
     grid_dir = os.path.join(out, "grid")
     if os.path.isdir(grid_dir):
         par.main(grid_dir)
     grid, running = finished(read_summary(os.path.join(grid_dir, "summary.csv")), grid_dir)
+    for r in grid:
+        # Success on 100 evaluation starts moves by ~+-0.05 from round to round; the mean of the last
+        # 10 evaluations says where a run ended more steadily than its final one.
+        rows = par.read_run(os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}", "metrics.csv"))
+        r["last10"] = sum(x[1] for x in rows[-10:]) / len(rows[-10:])
     pointer = read_summary(pointer_csv)
     r0 = round0(out)
     md = ["## Round 0: greedy success of the untrained policy", "",
@@ -129,8 +138,8 @@ def main(out, pointer_csv):
             row.append(f"{sum(v) / len(v):.3f} ({', '.join(f'{x:.3f}' for x in v)}; {len(v)} seeds)" if v else "-")
         md.append("| " + " | ".join(row) + " |")
     md += ["", "## Both heads side by side (steps to 50% / 90% greedy success; env rewards seen)", "",
-           "| task | rewards | head | seeds | steps to 50% | steps to 90% | final success | env rewards | wall s |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "| task | rewards | head | seeds | steps to 50% | steps to 90% | final success | last 10 evaluations | env rewards | wall s |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for task in TASKS:
         for m in METHODS:
             for head, rows in (("pointer", pointer), ("grid", grid)):
@@ -138,8 +147,12 @@ def main(out, pointer_csv):
                 if not rs:
                     continue
                 md.append(f"| {par.TITLES[task]} | {m} | {head} | {len(rs)} | {cell(rs, 'steps_to_50')} | "
-                          f"{cell(rs, 'steps_to_90')} | {mean(rs, 'final_success'):.2f} | {mean(rs, 'env_rewards'):,.0f} | "
+                          f"{cell(rs, 'steps_to_90')} | {mean(rs, 'final_success'):.2f} | "
+                          f"{last10(rs) if head == 'grid' else '-'} | "
+                          f"{mean(rs, 'env_rewards'):,.0f} | "
                           f"{mean(rs, 'wall_s'):,.0f} |")
+    md += ["", "Pointer-head rows: the agent issue's runs (docs/agent_summary.csv), which stopped at their target "
+           "success or a budget of ~5k-16k steps; last 10 evaluations: grid-head runs, per seed."]
     if running:
         md += ["", "Runs in progress (left out of the table and the verdicts; their curves are in the figures so far): "
                + "; ".join(f"{par.TITLES[r['task']]} {r['rewards']} seed {r['seed']} at {r['env_steps']:,} steps, "
