@@ -6,6 +6,7 @@ Reads OUT_DIR/grid/<task>/<rewards>_seed<S>/metrics.csv (grid-head runs), OUT_DI
 seed<S>/metrics.csv (round 0: the untrained policy) and the pointer head's runs' summary
 (default docs/agent_summary.csv, written by plot_agent_results.py for the agent issue). Writes
 - OUT_DIR/grid/<task>.png, summary.{csv,md}, sparseness.png (plot_agent_results.py on the grid runs)
+- OUT_DIR/grid/<task>_runs.png: per run, success and the env rewards seen against env steps
 - OUT_DIR/regime.md: round-0 greedy success per head, the two heads side by side, the verdicts
 - OUT_DIR/sparseness_heads.png: steps to 50% against random-policy sparseness, both heads, log-log
 """
@@ -108,13 +109,47 @@ def verdicts(grid):
         near_zero = max(rewards) <= 10
         v = "holds" if len(reached) == len(ours) and near_zero else ("partly" if reached or near_zero else "does not hold")
         lines.append(f"- Triple Stack, ours reaches 50% while the baseline's env rewards stay near zero: **{v}**: ours reached "
-                     f"50% in {len(reached)} of {len(ours)} seeds ({cell(ours, 'steps_to_50')}); the baseline saw "
-                     f"{', '.join(str(x) for x in rewards)} env rewards in {', '.join(str(r['env_steps']) for r in base)} steps.")
+                     f"50% in {len(reached)} of {len(ours)} seeds; at the budget ours {at_budget(ours)}, the baseline {at_budget(base)}.")
     return lines
 
 
 def last10(rs):
     return ", ".join(f"{r['last10']:.2f}" for r in rs)
+
+
+def curves(grid_dir, task, done):
+    """OUT_DIR/grid/<task>_runs.png: per run, greedy success (a 5-evaluation moving mean) and the env rewards
+    seen, against env steps; a run in progress is dashed. The env-reward panel is what the paper's Triple
+    Stack claim is about (the baseline "still has to receive a single reward")."""
+    paths = sorted(glob.glob(os.path.join(grid_dir, task, "*_seed*", "metrics.csv")))
+    if not paths:
+        return
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    labelled = set()
+    for path in paths:
+        name = os.path.basename(os.path.dirname(path))
+        rewards, seed = name.rsplit("_seed", 1)
+        rows = par.read_run(path)
+        if len(rows) < 2:
+            continue
+        xs = [r[0] for r in rows]
+        sm = [sum(r[1] for r in rows[max(0, i - 4):i + 1]) / len(rows[max(0, i - 4):i + 1]) for i in range(len(rows))]
+        ls = "-" if (task, rewards, seed) in done else "--"
+        label = None if rewards in labelled else par.LABELS.get(rewards, rewards)
+        labelled.add(rewards)
+        a1.plot(xs, sm, ls, color=par.COLORS.get(rewards), lw=1, label=label)
+        a2.plot(xs, [max(r[3], 0.8) for r in rows], ls, color=par.COLORS.get(rewards), lw=1, label=label)
+    a1.set_ylabel("greedy success (moving mean of 5)")
+    a2.set_ylabel("env rewards seen (cumulative, log;\n0 drawn at 0.8)")
+    a2.set_yscale("log")
+    for a in (a1, a2):
+        a.set_xlabel("env steps")
+        a.grid(alpha=0.3, which="both")
+        a.legend(fontsize=7, loc="best")
+    fig.suptitle(f"{par.TITLES[task]}, grid head: one line per seed (dashed: in progress)", fontsize=10)
+    fig.tight_layout(w_pad=3)
+    fig.savefig(os.path.join(grid_dir, f"{task}_runs.png"), dpi=110)
+    plt.close(fig)
 
 
 def main(out, pointer_csv):
@@ -128,6 +163,9 @@ def main(out, pointer_csv):
         rows = par.read_run(os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}", "metrics.csv"))
         r["last10"] = sum(x[1] for x in rows[-10:]) / len(rows[-10:])
     pointer = read_summary(pointer_csv)
+    done = {(r["task"], r["rewards"], r["seed"]) for r in grid}
+    for task in TASKS:
+        curves(grid_dir, task, done)
     r0 = round0(out)
     md = ["## Round 0: greedy success of the untrained policy", "",
           "| task | pointer head | grid head |", "|---|---|---|"]
