@@ -67,15 +67,20 @@ def round0(out):
 
 
 def at_budget(rs):
-    """Final greedy success and env rewards seen per seed, e.g. '0.18, 0.09 success, 671, 516 env rewards'."""
+    """Per seed, e.g. '0.18, 0.09 success after 100,898, 100,540 env steps with 671, 516 env rewards'."""
     return (", ".join(f"{r['final_success']:.2f}" for r in rs) + " success after "
             + ", ".join(f"{r['env_steps']:,}" for r in rs) + " env steps with "
             + ", ".join(f"{r['env_rewards']:,}" for r in rs) + " env rewards")
 
 
+def run_dir(grid_dir, r):
+    """The run directory of a summary row (regime_results.sh's layout)."""
+    return os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}")
+
+
 def finished(rows, grid_dir):
     """Split summary rows into finished runs (regime_results.sh wrote <run>.json) and runs in progress."""
-    done = lambda r: os.path.exists(os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}.json"))  # noqa: E731
+    done = lambda r: os.path.exists(run_dir(grid_dir, r) + ".json")  # noqa: E731
     return [r for r in rows if done(r)], [r for r in rows if not done(r)]
 
 
@@ -133,7 +138,8 @@ def curves(grid_dir, task, done):
         if len(rows) < 2:
             continue
         xs = [r[0] for r in rows]
-        sm = [sum(r[1] for r in rows[max(0, i - 4):i + 1]) / len(rows[max(0, i - 4):i + 1]) for i in range(len(rows))]
+        windows = [rows[max(0, i - 4):i + 1] for i in range(len(rows))]
+        sm = [sum(r[1] for r in w) / len(w) for w in windows]
         ls = "-" if (task, rewards, seed) in done else "--"
         label = None if rewards in labelled else par.LABELS.get(rewards, rewards)
         labelled.add(rewards)
@@ -160,7 +166,7 @@ def main(out, pointer_csv):
     for r in grid:
         # Success on 100 evaluation starts moves by ~+-0.05 from round to round; the mean of the last
         # 10 evaluations says where a run ended more steadily than its final one.
-        rows = par.read_run(os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}", "metrics.csv"))
+        rows = par.read_run(os.path.join(run_dir(grid_dir, r), "metrics.csv"))
         r["last10"] = sum(x[1] for x in rows[-10:]) / len(rows[-10:])
     pointer = read_summary(pointer_csv)
     done = {(r["task"], r["rewards"], r["seed"]) for r in grid}
