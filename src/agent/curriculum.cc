@@ -118,8 +118,7 @@ std::vector<CurriculumTaskResult> RunCurriculum(const CurriculumSpec& spec, cons
   }
   std::vector<CurriculumTaskResult> results;
   for (std::size_t i = 0; i < spec.tasks.size(); ++i) {
-    char prefix[8];
-    std::snprintf(prefix, sizeof prefix, "%02zu_", i);
+    const std::string prefix = (i < 10 ? "0" : "") + std::to_string(i) + "_";
     const std::string dir = (out / (prefix + TaskSlug(spec.tasks[i]))).string();
     std::unique_ptr<CollectInferRun> run;
     if (fs::exists(fs::path(dir) / "config.json")) {

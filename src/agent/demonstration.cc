@@ -172,7 +172,7 @@ nlohmann::json DemoResult::ToJson(const DemoSpec& spec) const {
       if (t[c]) row.push_back(c);
     frames.push_back(row);
   }
-  const std::vector<std::string> captions = CaptionTexts({AllCaptions().begin(), AllCaptions().end()});
+  const std::vector<std::string> captions = AllCaptionTexts();
   return {{"command", spec.command},
           {"task", TaskText(spec.task)},
           {"embodiment", EmbodimentOf(spec.embodiment).name},

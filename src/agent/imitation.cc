@@ -16,8 +16,6 @@
 namespace lcagent::agent {
 namespace {
 
-std::vector<std::string> AllCaptionTexts() { return CaptionTexts({AllCaptions().begin(), AllCaptions().end()}); }
-
 std::string SequenceText(const std::vector<Caption>& seq) {
   std::string s;
   for (const Caption& c : seq) s += (s.empty() ? "'" : ", '") + CaptionText(c) + "'";

@@ -51,9 +51,7 @@ std::vector<Caption> ParseSkillList(const std::string& list) {
 namespace {
 
 torch::Tensor VocabularyEmbeddings(const vlm::Detector& detector) {
-  std::vector<std::string> texts;
-  for (const Caption& c : AllCaptions()) texts.push_back(CaptionText(c));
-  return detector.Embed(texts).contiguous();
+  return detector.Embed(AllCaptionTexts()).contiguous();
 }
 
 }  // namespace

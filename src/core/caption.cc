@@ -118,4 +118,6 @@ std::vector<std::string> CaptionTexts(const std::vector<Caption>& captions) {
   return out;
 }
 
+std::vector<std::string> AllCaptionTexts() { return CaptionTexts({AllCaptions().begin(), AllCaptions().end()}); }
+
 }  // namespace lcagent

@@ -46,6 +46,9 @@ std::string CaptionText(const Caption& c);
 // CaptionText of each caption, in order.
 std::vector<std::string> CaptionTexts(const std::vector<Caption>& captions);
 
+// CaptionText of every caption, in AllCaptions() order (the VLM's vocabulary and label columns).
+std::vector<std::string> AllCaptionTexts();
+
 // Parses the exact paper wording (case-insensitive, whitespace-tolerant, optional final period);
 // returns nullopt for anything else.
 std::optional<Caption> TryParseCaption(std::string_view text);

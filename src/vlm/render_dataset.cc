@@ -20,15 +20,6 @@
 #include "vlm/vlm_dataset.h"
 
 namespace lcagent::vlm {
-namespace {
-
-std::vector<std::string> CaptionTexts() {
-  std::vector<std::string> captions;
-  for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
-  return captions;
-}
-
-}  // namespace
 
 std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec) {
   return {{"seed", spec.seed},
@@ -47,7 +38,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
   const int threads = std::max(1, spec.threads);
   StackEnv prototype(spec.env, GraspTask(Color::kRed));
   VlmDataSummary summary;
-  summary.captions = CaptionTexts();
+  summary.captions = AllCaptionTexts();
   const RenderConfig rc;
   const int views = static_cast<int>(rc.cameras.size());
   const size_t sample_bytes = static_cast<size_t>(views) * rc.height * rc.width * 3;
@@ -129,7 +120,7 @@ bool VlmDatasetMatches(const std::string& path, const VlmDataSpec& spec, std::st
     // As text, so files that hold seed, pairs and the sizes as text (before numeric attributes) still match.
     auto attr = [&](const std::string& key) { return ReadVlmAttributeText(f, key); };
     if (attr("format") != std::optional<std::string>("lcagent-vlm-data")) return fail("not an lcagent-vlm-data file");
-    if (attr("captions") != std::optional<std::string>(Join(CaptionTexts(), "\n"))) return fail("different captions");
+    if (attr("captions") != std::optional<std::string>(Join(AllCaptionTexts(), "\n"))) return fail("different captions");
     for (const auto& [key, want] : VlmDataAttributes(spec)) {
       if (key == "generator") continue;  // a description, not a parameter
       std::optional<std::string> have = attr(key);

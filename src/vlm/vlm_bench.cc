@@ -26,8 +26,7 @@ torch::Tensor RandomViews(int64_t n, const ClipConfig& c) {
 VlmBenchResult RunVlmBench(const VlmBenchConfig& cfg) {
   if (cfg.threads > 0) torch::set_num_threads(cfg.threads);
   torch::manual_seed(static_cast<uint64_t>(cfg.seed));
-  std::vector<std::string> captions;
-  for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
+  const std::vector<std::string> captions = AllCaptionTexts();
   std::shared_ptr<const Tokenizer> tok;
   ClipModel model{nullptr};
   if (!cfg.model_dir.empty()) {

@@ -211,16 +211,23 @@ TEST_F(SkillRunTest, ScheduledEpisodesKeepTheSchedulersContract) {
         ++failed;
         EXPECT_FALSE(e.FailureKind().empty());
       }
-      if (e.solved) EXPECT_EQ(e.failure, ScheduleEvent::kNone);
+      if (e.solved) {
+        EXPECT_EQ(e.failure, ScheduleEvent::kNone);
+      }
       int last = 0;
       for (const ScheduledStep& s : e.steps) {
         ASSERT_EQ(s.scores.size(), plan.size());
         ASSERT_EQ(s.truth.size(), plan.size());
-        if (!recover) EXPECT_GE(s.subgoal, last);  // open-loop never goes back
+        if (!recover) {
+          EXPECT_GE(s.subgoal, last);  // open-loop never goes back
+        }
         last = s.subgoal;
       }
-      if (recover) EXPECT_LE(e.retries, cfg.max_retries + 1);
-      if (!recover) EXPECT_EQ(e.retries, 0);
+      if (recover) {
+        EXPECT_LE(e.retries, cfg.max_retries + 1);
+      } else {
+        EXPECT_EQ(e.retries, 0);
+      }
     }
     EXPECT_EQ(static_cast<int>(run.failures().size() > 0), failed > 0 ? 1 : 0);
     // The same seed gives the same episodes.

@@ -21,6 +21,15 @@ TEST(CaptionTest, IndexMatchesVocabularyOrder) {
   for (int i = 0; i < kNumCaptions; ++i) EXPECT_EQ(CaptionIndex(AllCaptions()[i]), i);
 }
 
+// The VLM's label columns and the vocabulary embeddings are laid out in this order: a text out of
+// place would score every frame against the wrong caption.
+TEST(CaptionTest, AllTextsAreTheVocabularyInIndexOrder) {
+  const std::vector<std::string> texts = AllCaptionTexts();
+  ASSERT_EQ(texts.size(), static_cast<std::size_t>(kNumCaptions));
+  for (int i = 0; i < kNumCaptions; ++i) EXPECT_EQ(ParseCaption(texts[i]), AllCaptions()[i]) << texts[i];
+  EXPECT_EQ(texts[4], "The red object is on top of the blue object");
+}
+
 TEST(CaptionTest, ParsesExactWordingOnly) {
   EXPECT_EQ(ParseCaption("the red object is on top of the  blue object."),
             OnTopCaption(Color::kRed, Color::kBlue));
