@@ -101,8 +101,7 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Create(const AgentConfig& conf
   run->Init();  // plans, loads the VLM: fails before anything is written
   fs::create_directories(dir);
   WriteFileAtomically(fs::path(dir) / "config.json", AgentConfigToJson(run->config_).dump(2) + "\n");
-  json plan = json::array();
-  for (const auto& c : run->subgoals_.captions) plan.push_back(CaptionText(c));
+  const json plan = CaptionTexts(run->subgoals_.captions);
   WriteFileAtomically(fs::path(dir) / "plan.json",
                       json{{"task", config.task}, {"planner", config.planner.backend}, {"subgoals", plan}}.dump(2) + "\n");
   WriteFileAtomically(fs::path(dir) / "metrics.csv", MetricsCsvHeader() + "\n");
@@ -170,9 +169,7 @@ void CollectInferRun::Init() {
   }
   subgoals_.captions = plan.subgoals;
   subgoals_.gamma = detector_->gamma();
-  std::vector<std::string> texts;
-  for (const auto& c : plan.subgoals) texts.push_back(CaptionText(c));
-  const torch::Tensor text = detector_->Embed(texts).contiguous();
+  const torch::Tensor text = detector_->Embed(CaptionTexts(plan.subgoals)).contiguous();
   const int d = static_cast<int>(text.size(1));
   if (d != config_.policy.goal_dim) {
     throw Error("the VLM at " + vlm_dir + " embeds into " + std::to_string(d) + " dimensions, the policy expects " +

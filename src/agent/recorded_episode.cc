@@ -33,9 +33,7 @@ nlohmann::json ObjectsJson(const WorldState& s) {
 }
 
 nlohmann::json CaptionsJson(const WorldState& s) {
-  nlohmann::json j = nlohmann::json::array();
-  for (const Caption& c : TrueCaptions(s)) j.push_back(CaptionText(c));
-  return j;
+  return CaptionTexts(TrueCaptions(s));
 }
 
 // Creates `dir` (and parents); throws lcagent::Error when it exists as a file or cannot be made.

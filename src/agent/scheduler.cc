@@ -82,9 +82,7 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
                 "skills' VLM or train the skills again with this one");
   }
   lib.detector = std::make_shared<const vlm::Detector>(vlm::Detector::Load(lib.vlm_dir));
-  std::vector<std::string> texts;
-  for (const Caption& c : lib.skills) texts.push_back(CaptionText(c));
-  const torch::Tensor text = lib.detector->Embed(texts).contiguous();
+  const torch::Tensor text = lib.detector->Embed(CaptionTexts(lib.skills)).contiguous();
   if (text.size(1) != loaded.goal_dim) {
     throw Error("the VLM at " + lib.vlm_dir + " embeds into " + std::to_string(text.size(1)) +
                 " dimensions, the skills' policy expects " + std::to_string(loaded.goal_dim));
@@ -376,8 +374,7 @@ std::map<std::string, int> CommandRun::failures() const {
 }
 
 nlohmann::json CommandRun::ToJson(bool with_episodes) const {
-  nlohmann::json plan_j = nlohmann::json::array();
-  for (const Caption& c : plan) plan_j.push_back(CaptionText(c));
+  const nlohmann::json plan_j = CaptionTexts(plan);
   int64_t steps = 0, retries = 0;
   for (const ScheduledEpisode& e : episodes) {
     steps += static_cast<int64_t>(e.steps.size());

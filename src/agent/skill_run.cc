@@ -96,9 +96,7 @@ void SkillRun::Init() {
   }
   captions_.captions = skills_;
   captions_.gamma = detector_->gamma();
-  std::vector<std::string> texts;
-  for (const Caption& c : skills_) texts.push_back(CaptionText(c));
-  const torch::Tensor text = detector_->Embed(texts).contiguous();
+  const torch::Tensor text = detector_->Embed(CaptionTexts(skills_)).contiguous();
   const int d = static_cast<int>(text.size(1));
   if (d != a.policy.goal_dim) {
     throw Error("the VLM at " + vlm_dir + " embeds into " + std::to_string(d) + " dimensions, the policy expects " +

@@ -85,8 +85,7 @@ void PlanCache::Load() {
 void PlanCache::SaveLocked() const {
   nlohmann::json plans = nlohmann::json::array();
   for (const auto& [key, r] : plans_) {
-    nlohmann::json subgoals = nlohmann::json::array();
-    for (const Caption& c : r.subgoals) subgoals.push_back(CaptionText(c));
+    const nlohmann::json subgoals = CaptionTexts(r.subgoals);
     plans.push_back({{"backend", key.backend},
                      {"model", key.model},
                      {"instruction", key.instruction},
