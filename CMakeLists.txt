@@ -57,7 +57,7 @@ include(GoogleTest)
 
 # Where the runtime finds its assets (MJCF scene, prompt templates) when LCAGENT_ASSETS is unset.
 set(LCAGENT_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
-set(LCAGENT_FIXTURE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/fixtures")
+set(LCAGENT_FIXTURE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tests/fixtures")
 
 # lcagent_layer(NAME [TORCH] DEPS ...): one static library per folder of src/, globbing its sources.
 # A layer links only to the layers it names, so an include from a higher layer fails to build.
