@@ -166,6 +166,8 @@ lcagent_layer(agent TORCH DEPS ${lower_layers})
 target_link_libraries(lcagent_agent PUBLIC MPI::MPI_C)
 # Only the C API is used: keep OpenMPI's deprecated C++ bindings (MPI::Comm ...) out of mpi.h.
 target_compile_definitions(lcagent_agent PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+# skills: what is built on trained runs: skill runs, the scheduler, demonstrations and imitation.
+lcagent_layer(skills TORCH DEPS lcagent_agent)
 get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
@@ -178,7 +180,7 @@ lcagent_tests(io lcagent_io)
 lcagent_tests(store lcagent_store)
 # The store command's test builds its store with the library.
 lcagent_tests(cli lcagent_core lcagent_io lcagent_store nlohmann_json::nlohmann_json)
-foreach(layer nn vlm planner policy agent)
+foreach(layer nn vlm planner policy agent skills)
   if(TARGET lcagent_${layer})
     lcagent_tests(${layer} lcagent_${layer})
   endif()

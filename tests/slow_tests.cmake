@@ -8,8 +8,10 @@
 # many or uneven (more shards: ctest -j spreads them over the cores with less idle time at the end).
 
 # Collect & Infer runs that train, resume and compare curves.
-set(LCAGENT_SLOW_TESTS_agent "ImitationVideoTest.*" "CollectInferTest.*" "ThreadCollector.*" "ExtractionTest.Extracting*" "ExtractionTest.ACache*" "ExtractionTest.ACurriculum*" "ExtractionTest.AStoreOf*" "SkillRunTest.*")
+set(LCAGENT_SLOW_TESTS_agent "CollectInferTest.*" "ThreadCollector.*" "ExtractionTest.Extracting*" "ExtractionTest.ACache*" "ExtractionTest.ACurriculum*" "ExtractionTest.AStoreOf*")
 set(LCAGENT_SLOW_SHARDS_agent 3)
+# Skill runs that train and resume; imitation of a recorded video.
+set(LCAGENT_SLOW_TESTS_skills "ImitationVideoTest.*" "SkillRunTest.*")
 # Every CLI test runs the lcagent binary (libtorch start-up each time), several of them train.
 set(LCAGENT_SLOW_TESTS_cli "*")
 set(LCAGENT_SLOW_SHARDS_cli 4)

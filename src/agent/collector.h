@@ -22,8 +22,11 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <vector>
+
+#include "agent/agent_config.h"
 
 #include "agent/episode.h"
 #include "core/parallel.h"
@@ -106,5 +109,10 @@ class ThreadCollector : public EpisodeCollector {
   std::unique_ptr<WorkerThreads> threads_;
   CollectStats stats_;
 };
+
+// Builds the collector of a run; the default is a ThreadCollector with config.actors threads
+// (MpiCollectorFactory: actor ranks).
+using CollectorFactory = std::function<std::unique_ptr<EpisodeCollector>(
+    const mjModel* scene, const AgentConfig& config, std::shared_ptr<const vlm::Detector> detector)>;
 
 }  // namespace lcagent::agent

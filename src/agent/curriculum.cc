@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/text_file.h"
+#include "core/files.h"
 
 namespace lcagent::agent {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
-#include "core/text_file.h"
+#include "core/files.h"
 #include "env/annotator.h"
 #include "env/renderer.h"
 #include "env/sparseness.h"

@@ -17,7 +17,9 @@ const std::vector<CommandEntry>& AllBenchTargets() {
 }
 
 void AddBenchCommand(CLI::App& app, const GlobalOptions& global) {
-  CLI::App* bench = app.add_subcommand("bench", "Measure speed: env, planner, vlm, policy, train");
+  std::string names;
+  for (const CommandEntry& t : AllBenchTargets()) names += std::string(names.empty() ? "" : ", ") + t.name;
+  CLI::App* bench = app.add_subcommand("bench", "Measure speed: " + names);
   bench->require_subcommand(1);
   for (const CommandEntry& t : AllBenchTargets()) t.add(*bench, global);
 }

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "agent/demonstration.h"
+#include "skills/demonstration.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "planner/template_planner.h"
@@ -16,7 +16,7 @@ namespace lcagent::cli {
 void AddDemoVideoCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
     std::string command, embodiment = "hand";
-    agent::DemoSpec spec;
+    skills::DemoSpec spec;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -36,7 +36,7 @@ void AddDemoVideoCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--frames", opt->spec.frames_dir, "Also write every 5th frame as a PNG into this directory");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    agent::DemoSpec spec = opt->spec;
+    skills::DemoSpec spec = opt->spec;
     spec.command = opt->command;
     spec.embodiment = ParseEmbodiment(opt->embodiment);
     try {
@@ -44,7 +44,7 @@ void AddDemoVideoCommand(CLI::App& app, const GlobalOptions& global) {
     } catch (const Error& e) {
       throw Error("cannot demonstrate '" + opt->command + "': " + e.what());
     }
-    const agent::DemoResult r = agent::RecordDemonstration(spec);
+    const skills::DemoResult r = skills::RecordDemonstration(spec);
     nlohmann::json j = r.ToJson(spec);
     j.erase("truth");
     j["sidecar"] = r.sidecar;

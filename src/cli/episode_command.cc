@@ -8,7 +8,7 @@
 #include "cli/commands.h"
 #include "cli/env_options.h"
 #include "core/progress.h"
-#include "core/text_file.h"
+#include "core/files.h"
 #include "env/sparseness.h"
 
 namespace lcagent::cli {

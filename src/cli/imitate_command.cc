@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "agent/imitation.h"
+#include "skills/imitation.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "env/renderer.h"
@@ -24,10 +24,10 @@ namespace {
 // and as a strip of key frames.
 class ImitationPictures {
  public:
-  ImitationPictures(const agent::Imitation& im, const mjModel* model) : im_(im), renderer_(model) {}
+  ImitationPictures(const skills::Imitation& im, const mjModel* model) : im_(im), renderer_(model) {}
 
-  agent::ScheduleObserver Observer() {
-    return [this](const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
+  skills::ScheduleObserver Observer() {
+    return [this](const mjModel* m, const mjData* d, const skills::ScheduleStatus& s) {
       const int n = static_cast<int>(im_.sequence.size());
       std::string line = s.subgoal < n ? fmt::format("sub-goal {}/{}: {} (VLM {:.2f})", s.subgoal + 1, n,
                                                      CaptionText(im_.sequence[s.subgoal]), s.score)
@@ -55,7 +55,7 @@ class ImitationPictures {
   // the reproduction's start and the end of each step.
   void WriteStrip(const std::string& path) const {
     std::vector<int> demo_frames = {0};
-    for (const agent::Detection& d : im_.detections) demo_frames.push_back(d.first_frame + im_.k - 1);
+    for (const skills::Detection& d : im_.detections) demo_frames.push_back(d.first_frame + im_.k - 1);
     demo_frames.push_back(static_cast<int>(im_.reading.frames.size()) - 1);
     std::vector<RgbImage> top, bottom;
     for (int f : demo_frames) top.push_back(Demo(f, 1));
@@ -75,7 +75,7 @@ class ImitationPictures {
 
   RgbImage Demo(int f, int scale) const {
     std::string read = "read: nothing yet";
-    for (const agent::Detection& d : im_.detections) {
+    for (const skills::Detection& d : im_.detections) {
       if (d.first_frame + im_.k - 1 <= f) read = "read: " + CaptionText(AllCaptions()[d.caption]);
     }
     return Band(Upscale(im_.reading.frames[f], scale),
@@ -92,7 +92,7 @@ class ImitationPictures {
     return WithTextBand(image, lines, text_, style);
   }
 
-  const agent::Imitation& im_;
+  const skills::Imitation& im_;
   Renderer renderer_;
   TextRenderer text_;
   std::vector<RepFrame> rep_;
@@ -104,7 +104,7 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
     std::string skills, video, vlm, out_video, strip;
     bool open_loop = false, log_frames = false;
-    agent::ImitationConfig config;
+    skills::ImitationConfig config;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -130,15 +130,15 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--log-frames", opt->log_frames, "With --json: every frame's score of every caption");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    agent::ImitationConfig config = opt->config;
+    skills::ImitationConfig config = opt->config;
     config.scheduler.recover = !opt->open_loop;
-    const agent::SkillLibrary lib = agent::LoadSkillLibrary(opt->skills, opt->vlm);
-    agent::Imitation im = agent::ReadImitation(lib, opt->video, config);
+    const skills::SkillLibrary lib = skills::LoadSkillLibrary(opt->skills, opt->vlm);
+    skills::Imitation im = skills::ReadImitation(lib, opt->video, config);
     const std::string mode = config.scheduler.recover ? "closed-loop" : "open-loop";
     std::ostringstream read;
     read << fmt::format("{}: {}\nsub-goals read (gamma {:.2f}, k {}):", opt->video, im.reading.Describe(), im.gamma, im.k);
     int number = 0;
-    for (const agent::Detection& d : im.detections) {
+    for (const skills::Detection& d : im.detections) {
       if (d.first_frame == 0) continue;  // the start: listed below, not a sub-goal
       read << fmt::format("\n  {}. frame {}{}: {}", ++number, d.first_frame,
                           im.reading.fps > 0 ? fmt::format(" ({:.2f} s)", d.first_frame / im.reading.fps) : "",
@@ -150,11 +150,11 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
     read << "\nthe demonstration ends with:" << (final_text.empty() ? " no object on another" : final_text);
     spdlog::info("{}", read.str());
 
-    agent::Scheduler scheduler(lib, config.scheduler);
+    skills::Scheduler scheduler(lib, config.scheduler);
     std::unique_ptr<ImitationPictures> pictures;
     if (!opt->out_video.empty() || !opt->strip.empty())
       pictures = std::make_unique<ImitationPictures>(im, scheduler.model());
-    agent::Reproduce(scheduler, im, config, [&](int k) -> agent::ScheduleObserver {
+    skills::Reproduce(scheduler, im, config, [&](int k) -> skills::ScheduleObserver {
       return k == 0 && pictures ? pictures->Observer() : nullptr;
     });
     if (pictures && !opt->out_video.empty()) pictures->WriteVideo(opt->out_video);
@@ -172,11 +172,11 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
                          im.sequence.size(), mode, lib.dir, config.episodes, config.episodes > 1 ? "s" : "",
                          static_cast<int>(im.matched() * im.reproductions.size() + 0.5), im.reproductions.size());
     for (size_t k = 0; k < im.reproductions.size() && k < 5; ++k) {
-      const agent::Reproduction& r = im.reproductions[k];
+      const skills::Reproduction& r = im.reproductions[k];
       std::string fin;
       for (const Caption& c : r.final_on_top) fin += (fin.empty() ? "" : "; ") + CaptionText(c);
       human << fmt::format("\n  start {}: {} after {} steps ({}); ends with: {}", k, r.matches ? "matches" : "differs",
-                           r.episode.steps.size(), agent::ScheduleEndName(r.episode.end),
+                           r.episode.steps.size(), skills::ScheduleEndName(r.episode.end),
                            fin.empty() ? "no object on another" : fin);
     }
     if (!opt->out_video.empty()) human << "\nvideo: " << opt->out_video;

@@ -1,6 +1,8 @@
 // lcagent: the command-line entry point. Parses the subcommand, runs it, and turns every failure
 // into one line "lcagent <cmd>: error: ..." and a non-zero exit.
+#include <algorithm>
 #include <cstdio>
+#include <string>
 #include <exception>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -13,6 +15,7 @@
 #include "cli/command.h"
 #include "cli/commands.h"
 #include "cli/logging.h"
+#include "core/text.h"
 
 namespace {
 
@@ -54,6 +57,17 @@ int main(int argc, char** argv) {
     logging = true;
   });
 
+  // A first word that names no command: CLI11 would say only that a subcommand is required.
+  for (int i = 1; i < argc && argv[i][0] != '\0'; ++i) {
+    if (argv[i][0] == '-') continue;
+    std::vector<std::string> names;
+    for (const CommandEntry& entry : AllCommands()) names.emplace_back(entry.name);
+    if (std::find(names.begin(), names.end(), argv[i]) != names.end()) break;
+    const std::string near = lcagent::ClosestName(argv[i], names);
+    std::cerr << "lcagent: error: unknown command '" << argv[i] << "'"
+              << (near.empty() ? "" : "; did you mean '" + near + "'?") << " (lcagent --help lists the commands)\n";
+    return 1;
+  }
   try {
     app.parse(argc, argv);
     return 0;

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "agent/scheduler.h"
+#include "skills/scheduler.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
 #include "core/error.h"
@@ -39,8 +39,8 @@ class ScheduleVideo {
     writer_ = std::make_unique<VideoWriter>(path, probe.width, probe.height, 30);
   }
 
-  agent::ScheduleObserver For(int episode) {
-    return [this, episode](const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
+  skills::ScheduleObserver For(int episode) {
+    return [this, episode](const mjModel* m, const mjData* d, const skills::ScheduleStatus& s) {
       episode_ = episode;
       const RgbImage frame = Frame(m, d, s);
       if (!frames_dir_.empty() && (s.step_end || s.step == 0 || s.done) && !(s.step == 0 && started_)) {
@@ -56,7 +56,7 @@ class ScheduleVideo {
   const std::string& path() const { return writer_->path(); }
 
  private:
-  RgbImage Frame(const mjModel* m, const mjData* d, const agent::ScheduleStatus& s) {
+  RgbImage Frame(const mjModel* m, const mjData* d, const skills::ScheduleStatus& s) {
     RgbImage scene(512, 256);
     if (d) scene = Upscale(TileHorizontally(renderer_.Render(m, d)), 2);
     const int n = static_cast<int>(plan_.size());
@@ -93,7 +93,7 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
     int episodes = 1, first_episode = 0;
     int video_episodes = 5;
     bool log_episodes = false;
-    agent::SchedulerConfig scheduler;
+    skills::SchedulerConfig scheduler;
     PlannerOptions planner;
   };
   auto opt = std::make_shared<Options>();
@@ -122,7 +122,7 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--log-episodes", opt->log_episodes, "With --json: every episode's steps (skill, VLM scores, annotator, events)");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    const agent::SkillLibrary lib = agent::LoadSkillLibrary(opt->skills, opt->vlm);
+    const skills::SkillLibrary lib = skills::LoadSkillLibrary(opt->skills, opt->vlm);
     PlanResult plan;
     try {
       plan = MakePlanner(opt->planner)->Plan(opt->command);
@@ -136,7 +136,7 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
     } catch (const Error& e) {
       throw Error("cannot tell when '" + opt->command + "' is solved: " + e.what());
     }
-    agent::Scheduler scheduler(lib, opt->scheduler);
+    skills::Scheduler scheduler(lib, opt->scheduler);
     scheduler.CheckPlan(plan.subgoals);  // names a skill never learned before anything acts
     std::string plan_text;
     for (const Caption& c : plan.subgoals) plan_text += "\n  - " + CaptionText(c);
@@ -149,11 +149,11 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
                                               scheduler.gamma(), mode, opt->frames);
     }
     ProgressLine progress("run", !global.quiet);
-    auto observer = [&](int k) -> agent::ScheduleObserver {
+    auto observer = [&](int k) -> skills::ScheduleObserver {
       if (!video || k >= opt->first_episode + opt->video_episodes) return nullptr;
       return video->For(k);
     };
-    const agent::CommandRun result = agent::ScheduleCommand(
+    const skills::CommandRun result = skills::ScheduleCommand(
         scheduler, opt->command, task, plan.subgoals, opt->seed, opt->first_episode, opt->episodes, observer,
         [&](int done) { progress.Update(fmt::format("{}/{} episodes", done, opt->episodes)); });
     if (video) video->Close();
@@ -173,15 +173,15 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
     for (const auto& [kind, n] : result.failures()) human << fmt::format("; {} {}", n, kind);
     human << "\n";
     if (opt->episodes == 1) {
-      const agent::ScheduledEpisode& e = result.episodes.front();
+      const skills::ScheduledEpisode& e = result.episodes.front();
       for (size_t t = 0; t < e.steps.size(); ++t) {
-        const agent::ScheduledStep& s = e.steps[t];
+        const skills::ScheduledStep& s = e.steps[t];
         std::string events;
-        for (auto ev : s.events) events += " " + agent::ScheduleEventName(ev);
+        for (auto ev : s.events) events += " " + skills::ScheduleEventName(ev);
         human << fmt::format("  step {}: {} (VLM {:.2f}){}\n", t + 1, CaptionText(plan.subgoals[s.subgoal]),
                              s.scores[s.subgoal], events);
       }
-      human << "  ended: " << agent::ScheduleEndName(e.end) << "\n";
+      human << "  ended: " << skills::ScheduleEndName(e.end) << "\n";
     }
     if (video) human << "video: " << video->path() << "\n";
     PrintResult(global, j, human.str());

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "agent/skill_run.h"
+#include "skills/skill_run.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
 #include "cli/logging.h"
@@ -29,17 +29,17 @@ std::string TableHeader(const std::vector<Caption>& skills) {
   return h + fmt::format(" {:>6} {:>6}", "mean", "min");
 }
 
-std::string TableRow(const agent::SkillRoundMetrics& m) {
+std::string TableRow(const agent::RoundMetrics& m) {
   std::string r = fmt::format("{:>5} {:>8}", m.round, m.env_steps);
   for (double v : m.success) r += fmt::format(" {:>7}", Percent(v));
-  return r + fmt::format(" {:>6} {:>6}", Percent(m.mean_success), Percent(m.min_success));
+  return r + fmt::format(" {:>6} {:>6}", Percent(m.eval_success), Percent(m.min_success));
 }
 
 }  // namespace
 
 void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
-    agent::SkillsConfig config = agent::DefaultSkillsConfig();
+    skills::SkillsConfig config = skills::DefaultSkillsConfig();
     std::string rewards = "vlm";
     std::string out, resume;
     int64_t steps = 0;
@@ -72,13 +72,13 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
     if (opt->out.empty() == opt->resume.empty()) {
       throw Error("give exactly one of --out SKILLS (new skills) or --resume SKILLS (continue them)");
     }
-    std::unique_ptr<agent::SkillRun> run;
+    std::unique_ptr<skills::SkillRun> run;
     if (!opt->resume.empty()) {
-      run = agent::SkillRun::Resume(opt->resume, opt->steps);
+      run = skills::SkillRun::Resume(opt->resume, opt->steps);
     } else {
       opt->config.agent.rewards = agent::ParseRewardSource(opt->rewards);
       if (opt->steps > 0) opt->config.agent.max_env_steps = opt->steps;
-      run = agent::SkillRun::Create(opt->config, opt->out);
+      run = skills::SkillRun::Create(opt->config, opt->out);
     }
     const agent::AgentConfig& cfg = run->config().agent;
     LogToRunDirectory(run->dir());
@@ -89,7 +89,7 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
     if (!global.quiet) spdlog::info("greedy success per skill ({} episodes each):\n{}", cfg.eval_episodes, TableHeader(run->skills()));
     ProgressLine progress("train-skills", !global.quiet);
     while (!run->Finished()) {
-      const agent::SkillRoundMetrics m = run->Step();
+      const agent::RoundMetrics m = run->Step();
       if (m.round == 0 && run->extraction().shards > 0) {
         const agent::ExtractionStats& x = run->extraction();
         spdlog::info("extracted from the store: {} episodes in {} shards: {} prefixes, {} samples, {:.1f} s",
@@ -99,13 +99,13 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
       progress.Update(fmt::format("round {} | {} env steps | buffer {} | relabeled rewards {} (precision {}) | "
                                   "mean success {} (min {}) | {:.0f} steps/s",
                                   m.round, m.env_steps, m.buffer_samples, m.subgoal_rewards,
-                                  Percent(m.reward_precision), Percent(m.mean_success), Percent(m.min_success),
+                                  Percent(m.reward_precision), Percent(m.eval_success), Percent(m.min_success),
                                   m.steps_per_s),
                       true);
     }
-    const agent::SkillRoundMetrics& last = run->history().back();
+    const agent::RoundMetrics& last = run->history().back();
     progress.Finish(fmt::format("done: round {}, {} env steps, mean success {} (min {})", last.round, last.env_steps,
-                                Percent(last.mean_success), Percent(last.min_success)));
+                                Percent(last.eval_success), Percent(last.min_success)));
     nlohmann::json per = nlohmann::json::object();
     for (size_t g = 0; g < run->skills().size(); ++g) {
       // env steps at which the skill first reached 90% greedy success (-1: not yet)
@@ -113,12 +113,12 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
       for (const auto& m : run->history()) {
         if (at90 < 0 && m.success[g] >= 0.9) at90 = m.env_steps;
       }
-      per[agent::SkillSlug(run->skills()[g])] = {{"caption", CaptionText(run->skills()[g])},
+      per[skills::SkillSlug(run->skills()[g])] = {{"caption", CaptionText(run->skills()[g])},
                                                  {"success", last.success[g]}, {"steps_to_90", at90}};
     }
     const nlohmann::json j = {{"skills_dir", run->dir()}, {"rewards", agent::RewardSourceName(cfg.rewards)},
                               {"seed", cfg.seed}, {"round", last.round}, {"env_steps", last.env_steps},
-                              {"mean_success", last.mean_success}, {"min_success", last.min_success},
+                              {"mean_success", last.eval_success}, {"min_success", last.min_success},
                               {"eval_episodes_per_skill", cfg.eval_episodes}, {"wall_s", last.wall_s},
                               {"session_seconds", run->session_seconds()}, {"skills", per}};
     std::ostringstream human;

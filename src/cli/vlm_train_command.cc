@@ -12,7 +12,7 @@
 #include "cli/logging.h"
 #include "cli/vlm_model_options.h"
 #include "core/error.h"
-#include "core/text_file.h"
+#include "core/files.h"
 #include "vlm/detector.h"
 #include "vlm/trainer.h"
 #include "vlm/vlm_dataset.h"

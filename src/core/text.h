@@ -19,4 +19,10 @@ std::vector<std::string> SplitWords(std::string_view s);
 // Joins with a separator.
 std::string Join(const std::vector<std::string>& parts, std::string_view sep);
 
+// Levenshtein distance (insertions, deletions, substitutions of bytes).
+int EditDistance(std::string_view a, std::string_view b);
+// The candidate nearest `word` by EditDistance when it is within max(2, |word| / 3) edits (a typo,
+// not another word), else "". Ties go to the first candidate.
+std::string ClosestName(std::string_view word, const std::vector<std::string>& candidates);
+
 }  // namespace lcagent

@@ -167,7 +167,7 @@ void StackEnv::CheckAction(const Action& a) const {
   char range[64];
   std::snprintf(range, sizeof(range), "[-%.3f, %.3f]", config_.workspace_half, config_.workspace_half);
   throw Error("action " + FormatAction(a) + " is outside the workspace " + range + " x " + range +
-              " m (basket centre at 0, 0); clamp actions or widen workspace_half");
+              " m (basket centre at 0, 0); clamp actions or widen the workspace (--workspace HALF_WIDTH)");
 }
 
 const WorldState& StackEnv::Reset(uint64_t seed) {

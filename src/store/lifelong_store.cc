@@ -12,9 +12,9 @@
 #include <utility>
 
 #include "core/error.h"
-#include "core/text_file.h"
+#include "core/files.h"
 #include "io/hdf5_file.h"
-#include "store/durable_file.h"
+#include "core/files.h"
 #include "store/shard_layout.h"
 #include "store/store_lock.h"
 

@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/text_file.h"
+#include "core/files.h"
 #include "nn/state_dict_loader.h"
 
 namespace lcagent::vlm {

@@ -11,7 +11,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/text_file.h"
+#include "core/files.h"
 #include "vlm/detector.h"
 #include "vlm/render_dataset.h"
 #include "vlm/trainer.h"

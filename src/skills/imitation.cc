@@ -1,4 +1,4 @@
-#include "agent/imitation.h"
+#include "skills/imitation.h"
 
 #include <algorithm>
 #include <cstring>
@@ -13,7 +13,9 @@
 #include "io/video_reader.h"
 #include "vlm/detector.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
+
+using namespace lcagent::agent;  // the layer below: configs, episodes, collectors, rewards
 namespace {
 
 std::string SequenceText(const std::vector<Caption>& seq) {
@@ -217,4 +219,4 @@ void Reproduce(Scheduler& scheduler, Imitation& im, const ImitationConfig& confi
   }
 }
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

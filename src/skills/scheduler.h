@@ -24,7 +24,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "agent/skills.h"
+#include "skills/skills.h"
 #include "core/caption.h"
 #include "core/image.h"
 #include "core/task.h"
@@ -42,7 +42,7 @@ namespace lcagent {
 class Renderer;
 }
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 
 // A trained SKILLS/ directory, loaded and checked.
 struct SkillLibrary {
@@ -161,9 +161,9 @@ class Scheduler {
   policy::ActionGrid grid_;
 };
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 
 // A command run by the scheduler over seeded starts: episode k resets with DeriveSeed(seed, k).
 struct CommandRun {
@@ -185,4 +185,4 @@ CommandRun ScheduleCommand(Scheduler& scheduler, const std::string& command, con
                            const std::function<ScheduleObserver(int k)>& observer = nullptr,
                            const std::function<void(int done)>& progress = nullptr);
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

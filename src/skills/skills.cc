@@ -1,4 +1,4 @@
-#include "agent/skills.h"
+#include "skills/skills.h"
 
 #include <cmath>
 
@@ -10,7 +10,9 @@
 #include "core/text.h"
 #include "vlm/detector.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
+
+using namespace lcagent::agent;  // the layer below: configs, episodes, collectors, rewards
 
 Task SkillTask(const Caption& skill) {
   switch (skill.kind) {
@@ -96,4 +98,4 @@ SkillsConfig SkillsConfigFromJson(const nlohmann::json& j, const std::string& so
   return c;
 }
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

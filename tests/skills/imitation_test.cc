@@ -1,6 +1,6 @@
 // Reading a demonstration: the temporal filter and the order of first detections (pure), the task
 // a sequence ends in, and a recorded tool demonstration read back by the embedded VLM.
-#include "agent/imitation.h"
+#include "skills/imitation.h"
 
 #include <unistd.h>
 
@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "agent/demonstration.h"
+#include "skills/demonstration.h"
 #include "core/assets.h"
 #include "error_of.h"
 #include "io/image_ops.h"
@@ -19,8 +19,10 @@
 #include "io/video_writer.h"
 #include "vlm/detector.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 namespace {
+
+using namespace lcagent::agent;  // the layer below
 
 using ::testing::HasSubstr;
 using lcagent::testing::ErrorOf;
@@ -148,4 +150,4 @@ TEST_F(ImitationVideoTest, AVideoWithoutFramesOrWithoutCaptionsReadsNothing) {
 }
 
 }  // namespace
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

@@ -18,7 +18,9 @@ namespace lcagent::vlm {
 class Detector;
 }
 
-namespace lcagent::agent {
+namespace lcagent::skills {
+
+using agent::AgentConfig;
 
 // The policy's goal for each of `skills`: the VLM's text embedding of its caption minus the mean
 // embedding of the whole 9-caption vocabulary, L2-normalised: what all captions share is dropped
@@ -75,4 +77,4 @@ SkillsConfig DefaultSkillsConfig();
 nlohmann::json SkillsConfigToJson(const SkillsConfig& c);
 SkillsConfig SkillsConfigFromJson(const nlohmann::json& j, const std::string& source);
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

@@ -1,4 +1,4 @@
-#include "agent/demonstration.h"
+#include "skills/demonstration.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agent/run_files.h"
+#include "core/files.h"
 #include "core/error.h"
 #include "env/annotator.h"
 #include "env/expert.h"
@@ -15,7 +15,7 @@
 #include "io/png.h"
 #include "io/video_writer.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 namespace {
 
 // Writes the frames of one demonstration as the env's physics observer sees them.
@@ -226,4 +226,4 @@ DemoResult RecordDemonstration(const DemoSpec& spec) {
   return result;
 }
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

@@ -1,4 +1,4 @@
-#include "agent/scheduler.h"
+#include "skills/scheduler.h"
 
 #include <filesystem>
 #include <random>
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "agent/run_files.h"
+#include "core/files.h"
 #include "agent/subgoal_rewards.h"
 #include "core/rng.h"
 #include "core/error.h"
@@ -18,7 +18,9 @@
 #include "policy/policy_actor.h"
 #include "vlm/detector.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
+
+using namespace lcagent::agent;  // the layer below: configs, episodes, collectors, rewards
 namespace {
 
 namespace fs = std::filesystem;
@@ -92,7 +94,7 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
     lib.text.emplace_back(row, row + text.size(1));
   }
   lib.goals = SkillGoals(*lib.detector, lib.skills);
-  std::stringstream lines(ReadWholeFile((root / "metrics.csv").string()));
+  std::stringstream lines(ReadTextFile((root / "metrics.csv").string()));
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty() && std::isdigit(static_cast<unsigned char>(line[0]))) lib.round = std::stoi(line);
   }
@@ -354,9 +356,9 @@ ScheduledEpisode Scheduler::Run(const Task& task, const std::vector<Caption>& pl
   return ep;
 }
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 
 double CommandRun::success() const {
   if (episodes.empty()) return 0;
@@ -410,4 +412,4 @@ CommandRun ScheduleCommand(Scheduler& scheduler, const std::string& command, con
   return run;
 }
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

@@ -1,6 +1,6 @@
 // The skill table, hindsight relabeling of every reward, the scheduler's resume point, and skill
 // runs end to end (small budgets): hindsight, resume, and scheduled episodes' invariants.
-#include "agent/skills.h"
+#include "skills/skills.h"
 
 #include <filesystem>
 #include <fstream>
@@ -11,14 +11,16 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/infer_rewards.h"
-#include "agent/scheduler.h"
-#include "agent/skill_run.h"
+#include "skills/scheduler.h"
+#include "skills/skill_run.h"
 #include "core/error.h"
 #include "env/annotator.h"
 #include "error_of.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 namespace {
+
+using namespace lcagent::agent;  // the layer below
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -155,7 +157,7 @@ TEST_F(SkillRunTest, HindsightRelabelsCaptionsOtherThanTheEpisodesOwnSkill) {
   auto all = SkillRun::Create(Small(RewardSource::kOracle), (root_ / "oracle").string());
   own->Step();
   all->Step();
-  const SkillRoundMetrics a = own->Step(), b = all->Step();
+  const RoundMetrics a = own->Step(), b = all->Step();
   EXPECT_EQ(a.env_steps, b.env_steps);
   EXPECT_EQ(a.env_rewards, b.env_rewards);
   EXPECT_EQ(a.buffer_prefixes, a.env_rewards);  // env rewards only: one prefix per solved episode
@@ -252,4 +254,4 @@ TEST_F(SkillRunTest, TheSchedulerNamesSkillsNeverLearnedBeforeActing) {
 }
 
 }  // namespace
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

@@ -23,7 +23,7 @@
 #include "env/embodiment.h"
 #include "env/stack_env.h"
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 
 struct DemoSpec {
   std::string command;              // the command's words (recorded; `task` is what is carried out)
@@ -63,4 +63,4 @@ DemoResult RecordDemonstration(const DemoSpec& spec);
 // The sidecar path of a demonstration video: the extension replaced by .json.
 std::string DemoSidecarPath(const std::string& video);
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

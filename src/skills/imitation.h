@@ -21,7 +21,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "agent/scheduler.h"
+#include "skills/scheduler.h"
 #include "core/caption.h"
 #include "core/image.h"
 #include "core/task.h"
@@ -30,7 +30,7 @@ namespace lcagent::vlm {
 class Detector;
 }
 
-namespace lcagent::agent {
+namespace lcagent::skills {
 
 // Per frame, the VLM's cosine with each caption in AllCaptions() order.
 using CaptionScores = std::array<float, kNumCaptions>;
@@ -124,4 +124,4 @@ Imitation ReadImitation(const SkillLibrary& library, const std::string& video, c
 void Reproduce(Scheduler& scheduler, Imitation& imitation, const ImitationConfig& config,
                const std::function<ScheduleObserver(int k)>& observer = nullptr);
 
-}  // namespace lcagent::agent
+}  // namespace lcagent::skills

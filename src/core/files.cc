@@ -1,0 +1,92 @@
+#include "core/files.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace lcagent {
+namespace {
+
+void SyncPath(const std::string& path, int flags, const char* what) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) throw Error(std::string("cannot open ") + what + " '" + path + "' to fsync it: " + std::strerror(errno));
+  if (::fsync(fd) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw Error(std::string("fsync of ") + what + " '" + path + "' failed: " + std::strerror(err));
+  }
+  ::close(fd);
+}
+
+}  // namespace
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot read '" + path + "': " + std::strerror(errno));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  if (f.bad()) throw Error("cannot read '" + path + "': " + std::strerror(errno));
+  return ss.str();
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  const std::string text = ReadTextFile(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + " is not valid JSON (" + e.what() + "); the file is corrupt");
+  }
+}
+
+void WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error("cannot open '" + path + "' for writing: " + std::strerror(errno));
+  out << text;
+  out.flush();
+  if (!out) throw Error("cannot write '" + path + "' (" + std::to_string(text.size()) + " bytes): " + std::strerror(errno));
+  out.close();
+  if (out.fail()) throw Error("cannot close '" + path + "': " + std::strerror(errno));
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text, Durability durability) {
+  const std::string tmp = path + ".tmp";
+  WriteTextFile(tmp, text);
+  if (durability == Durability::kFsync) {
+    PublishFile(tmp, path);
+    return;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw Error("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(errno));
+  }
+}
+
+void AppendLine(const std::string& path, const std::string& line) {
+  std::ofstream f(path, std::ios::app);
+  f << line << "\n";
+  f.flush();
+  if (!f) throw Error("cannot append to '" + path + "': " + std::strerror(errno));
+}
+
+void SyncFile(const std::string& path) { SyncPath(path, O_RDONLY, "file"); }
+
+void SyncDirectory(const std::string& dir) { SyncPath(dir.empty() ? "." : dir, O_RDONLY | O_DIRECTORY, "directory"); }
+
+void PublishFile(const std::string& tmp, const std::string& final_path) {
+  SyncFile(tmp);
+  if (std::rename(tmp.c_str(), final_path.c_str()) != 0) {
+    throw Error("cannot rename '" + tmp + "' to '" + final_path + "': " + std::strerror(errno));
+  }
+  SyncDirectory(std::filesystem::path(final_path).parent_path().string());
+}
+
+}  // namespace lcagent

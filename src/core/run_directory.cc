@@ -1,0 +1,152 @@
+#include "core/run_directory.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/files.h"
+#include "core/text.h"
+
+namespace lcagent {
+
+namespace fs = std::filesystem;
+
+RunDirectory::RunDirectory(std::string dir, RunKind kind) : dir_(std::move(dir)), kind_(std::move(kind)) {}
+
+void RunDirectory::CheckNew() const {
+  if (fs::exists(dir_) && !(fs::is_directory(dir_) && fs::is_empty(dir_))) {
+    throw Error(kind_.noun + " " + dir_ + " already exists; continue it with --resume " + dir_ +
+                " or choose another --out (nothing was overwritten)");
+  }
+}
+
+void RunDirectory::Create() const { fs::create_directories(dir_); }
+
+void RunDirectory::CheckExisting(const std::vector<std::string>& required) const {
+  const std::vector<std::string> files = required.empty() ? std::vector<std::string>{run_file::kConfig} : required;
+  for (const std::string& f : files) {
+    if (!Has(f)) {
+      throw Error(dir_ + " is not a " + kind_.noun + " (no " + f + "); start one with " + kind_.start_command +
+                  " --out " + dir_);
+    }
+  }
+}
+
+std::string RunDirectory::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+
+bool RunDirectory::Has(const std::string& name) const { return fs::exists(path(name)); }
+
+void RunDirectory::WriteJson(const std::string& name, const nlohmann::json& j) const { WriteText(name, j.dump(2) + "\n"); }
+
+void RunDirectory::WriteText(const std::string& name, const std::string& text) const {
+  WriteFileAtomically(path(name), text);
+}
+
+nlohmann::json RunDirectory::ReadJson(const std::string& name) const { return ReadJsonFile(path(name)); }
+
+std::string RunDirectory::ReadRunId() const { return Has(run_file::kRunId) ? Trim(ReadTextFile(path(run_file::kRunId))) : ""; }
+
+std::string RunDirectory::NewRunId() const {
+  std::random_device device;
+  char suffix[17];
+  std::snprintf(suffix, sizeof suffix, "%08x%08x", device(), device());
+  return fs::path(dir_).filename().string() + "-" + suffix;
+}
+
+void RunDirectory::StartMetrics(const std::string& header) const { WriteText(run_file::kMetrics, header + "\n"); }
+
+void RunDirectory::AppendMetricsRow(const std::string& row) const { AppendLine(path(run_file::kMetrics), row); }
+
+std::vector<std::string> RunDirectory::MetricsUpTo(int round, const std::string& header,
+                                                   const std::function<int(const std::string&)>& round_of,
+                                                   bool read_only) const {
+  const std::string file = path(run_file::kMetrics);
+  std::stringstream lines(Has(run_file::kMetrics) ? ReadTextFile(file) : "");
+  std::string line;
+  std::getline(lines, line);
+  if (line != header) {
+    throw Error(file + " has another header than this run's (" + (line.empty() ? "none" : "'" + line + "'") +
+                "); the " + kind_.noun + " is corrupt");
+  }
+  std::vector<std::string> kept;
+  bool has_round = false;
+  while (std::getline(lines, line)) {
+    if (line.empty()) continue;
+    int r = 0;
+    try {
+      r = round_of(line);
+    } catch (const Error&) {
+      break;  // a row cut short by the kill
+    }
+    if (r > round) break;
+    kept.push_back(line);
+    has_round = r == round;
+  }
+  if (!has_round) {
+    throw Error(file + " lacks the row of round " + std::to_string(round) + " that the checkpoint " +
+                LatestCheckpoint() + " holds; the " + kind_.noun + " is corrupt");
+  }
+  if (!read_only) {
+    std::string text = header + "\n";
+    for (const std::string& k : kept) text += k + "\n";
+    WriteText(run_file::kMetrics, text);
+  }
+  return kept;
+}
+
+void RunDirectory::CommitCheckpoint(int round, const std::function<void(const std::string&)>& fill) const {
+  const fs::path ckpts = fs::path(dir_) / run_file::kCheckpoints;
+  const std::string name = CheckpointName(round);
+  const fs::path tmp = ckpts / (name + ".tmp");
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  fill(tmp.string());
+  fs::remove_all(ckpts / name);
+  fs::rename(tmp, ckpts / name);
+  const fs::path latest = ckpts / run_file::kLatest;
+  const std::string previous = fs::exists(latest) ? ReadTextFile(latest.string()) : "";
+  WriteFileAtomically(latest.string(), name);
+  if (!previous.empty() && previous != name) fs::remove_all(ckpts / previous);
+}
+
+std::string RunDirectory::LatestCheckpoint() const {
+  const fs::path ckpts = fs::path(dir_) / run_file::kCheckpoints;
+  const fs::path latest = ckpts / run_file::kLatest;
+  if (!fs::exists(latest)) return "";
+  return (ckpts / ReadTextFile(latest.string())).string();
+}
+
+void RunDirectory::Publish(const std::string& name, const std::function<void(const std::string&)>& write) const {
+  const std::string final_path = path(name), tmp = final_path + ".tmp";
+  write(tmp);
+  fs::rename(tmp, final_path);
+}
+
+std::string CheckpointName(int round) {
+  std::ostringstream s;
+  s << "round_" << std::setw(6) << std::setfill('0') << round;
+  return s.str();
+}
+
+std::string CsvNumber(double v) {
+  if (std::isnan(v)) return "nan";
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+}  // namespace lcagent
