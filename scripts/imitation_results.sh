@@ -4,28 +4,21 @@
 # read by the VLM and reproduced by the skills from a new start; then the tables.
 #   usage: scripts/imitation_results.sh OUT_DIR SKILLS_DIR LABEL [N]
 #   e.g.   scripts/imitation_results.sh out/imitation out/skills/skills/seed0 embedded 50
-# The first call copies build/lcagent and assets/ into OUT_DIR/bin and records the commit; demos
-# and readings that exist are kept, so the script picks up where it stopped. LABEL names one
-# skills directory's readings (e.g. one per VLM), so several can be compared in one OUT_DIR.
+# The first call copies the binary (LCAGENT_BIN, default build/lcagent) and assets/ into OUT_DIR/bin
+# and records the commit (lcagent_pin, scripts/lib.sh); demos and readings that exist are kept, so
+# the script picks up where it stopped. LABEL names one skills directory's readings (e.g. one per
+# VLM), so several can be compared in one OUT_DIR.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 OUT=${1:?usage: imitation_results.sh OUT_DIR SKILLS_DIR LABEL [N]}
 SKILLS=${2:?skills directory}
 LABEL=${3:?label}
 N=${4:-50}
-PY=/usr/bin/python3
-mkdir -p "$OUT/bin"
-if [[ ! -x $OUT/bin/lcagent ]]; then
-  [[ -x build/lcagent ]] || { echo "imitation_results: build/lcagent is missing; build first (README)" >&2; exit 1; }
-  cp build/lcagent "$OUT/bin/lcagent"
-  cp -r assets "$OUT/bin/assets"
-  { git rev-parse HEAD; git status --short | sed 's/^/dirty: /'; } > "$OUT/bin/COMMIT"
-fi
-BIN="$PWD/$OUT/bin/lcagent"
-export LCAGENT_ASSETS="$PWD/$OUT/bin/assets"
+lcagent_pin "$OUT"
 
 # Demonstration i: command and start drawn from i alone (Python's random, seed 17 + i).
-mapfile -t CMDS < <($PY - "$N" <<'PYEOF'
+mapfile -t CMDS < <("$PY" - "$N" <<'PYEOF'
 import random, sys
 commands = ["Stack the red object on the green object", "Stack the red object on the blue object",
             "Stack the green object on the red object", "Stack the green object on the blue object",
@@ -42,19 +35,19 @@ for emb in hand tool; do
   for ((i = 0; i < N; i++)); do
     demo="$OUT/demos/$emb/demo$(printf %02d "$i").mp4"
     if [[ ! -f ${demo%.mp4}.json ]]; then
-      "$BIN" demo-video --command "${CMDS[$i]}" --embodiment "$emb" --seed $((6000000 + i)) --out "$demo" --quiet \
+      "$LCAGENT_BIN" demo-video --command "${CMDS[$i]}" --embodiment "$emb" --seed $((6000000 + i)) --out "$demo" --quiet \
         > /dev/null || echo "$demo: the expert failed (kept, solved false)" >&2
     fi
     read_json="$OUT/read/$LABEL/$emb/demo$(printf %02d "$i").json"
     [[ -f $read_json ]] && continue
     # A refusal (no caption read, a sequence that cannot be executed) is a result too: kept as {"error": ...}.
-    if ! "$BIN" imitate --skills "$SKILLS" --video "$demo" --seed $((9000000 + i)) --json --log-frames --quiet \
+    if ! "$LCAGENT_BIN" imitate --skills "$SKILLS" --video "$demo" --seed $((9000000 + i)) --json --log-frames --quiet \
         > "$read_json.tmp" 2> "$read_json.err"; then
-      $PY -c 'import json,sys; print(json.dumps({"error": open(sys.argv[1]).read().strip()}))' "$read_json.err" > "$read_json.tmp"
+      "$PY" -c 'import json,sys; print(json.dumps({"error": open(sys.argv[1]).read().strip()}))' "$read_json.err" > "$read_json.tmp"
     fi
     rm -f "$read_json.err"
     mv "$read_json.tmp" "$read_json"
-    echo "$emb $i: $($PY -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j.get("error") or (j["sequence"], j["matched"]))' "$read_json")"
+    echo "$emb $i: $("$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j.get("error") or (j["sequence"], j["matched"]))' "$read_json")"
   done
 done
-$PY scripts/imitation_report.py "$OUT" "$LABEL"
+"$PY" scripts/imitation_report.py "$OUT" "$LABEL"

@@ -9,13 +9,15 @@ OUT_DIR/sparseness.png (the paper's figure: sparseness against env steps to 50% 
 A run that stopped at its target success keeps its last value to the right (it is solved).
 """
 import csv
-import glob
 import os
 import sys
 
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import runs  # noqa: E402
 
 # Sparseness of the tasks (env steps of a uniform random policy per success), measured with
 # `lcagent sparseness` (README, Environment section).
@@ -27,24 +29,25 @@ COLORS = {"vlm": "tab:blue", "env": "tab:red", "oracle": "tab:green"}
 
 
 def read_run(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return [(int(r["env_steps"]), float(r["eval_success"]), float(r["wall_s"]), int(r["env_rewards"]),
-             int(r["subgoal_rewards"]), r["reward_precision"]) for r in rows]
+    """A run's metrics.csv rows (runs.read_metrics), with eval_success and wall_s as float."""
+    rows = runs.read_metrics(path)
+    for r in rows:
+        r["eval_success"], r["wall_s"] = float(r["eval_success"]), float(r["wall_s"])
+    return rows
 
 
 def steps_to(rows, level):
-    for steps, success, *_ in rows:
-        if success >= level:
-            return steps
+    for r in rows:
+        if r["eval_success"] >= level:
+            return r["env_steps"]
     return None
 
 
 def at(rows, x):
-    value = rows[0][1]
-    for steps, success, *_ in rows:
-        if steps <= x:
-            value = success
+    value = rows[0]["eval_success"]
+    for r in rows:
+        if r["env_steps"] <= x:
+            value = r["eval_success"]
     return value
 
 
@@ -52,25 +55,24 @@ def main(out):
     summary = []
     tasks = sorted(d for d in os.listdir(out) if os.path.isdir(os.path.join(out, d)))
     for task in tasks:
-        runs = {}
-        for path in sorted(glob.glob(os.path.join(out, task, "*_seed*", "metrics.csv"))):
-            name = os.path.basename(os.path.dirname(path))
-            rewards, seed = name.rsplit("_seed", 1)
+        by_rewards = {}
+        for rewards, seed, path in runs.seed_runs(os.path.join(out, task)):
             rows = read_run(path)
             if len(rows) < 2:
                 continue
-            runs.setdefault(rewards, {})[seed] = rows
+            by_rewards.setdefault(rewards, {})[seed] = rows
             last = rows[-1]
-            summary.append({"task": task, "rewards": rewards, "seed": seed, "env_steps": last[0],
-                            "final_success": last[1], "steps_to_50": steps_to(rows, 0.5),
-                            "steps_to_90": steps_to(rows, 0.9), "env_rewards": last[3],
-                            "subgoal_rewards": last[4], "reward_precision": last[5], "wall_s": round(last[2], 1)})
-        if not runs:
+            summary.append({"task": task, "rewards": rewards, "seed": seed, "env_steps": last["env_steps"],
+                            "final_success": last["eval_success"], "steps_to_50": steps_to(rows, 0.5),
+                            "steps_to_90": steps_to(rows, 0.9), "env_rewards": last["env_rewards"],
+                            "subgoal_rewards": last["subgoal_rewards"], "reward_precision": last["reward_precision"],
+                            "wall_s": round(last["wall_s"], 1)})
+        if not by_rewards:
             continue
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
-        for rewards, by_seed in sorted(runs.items()):
-            xmax = max(r[-1][0] for r in by_seed.values())
-            xs = sorted({s for r in by_seed.values() for s, *_ in r if s <= xmax})
+        for rewards, by_seed in sorted(by_rewards.items()):
+            xmax = max(r[-1]["env_steps"] for r in by_seed.values())
+            xs = sorted({row["env_steps"] for r in by_seed.values() for row in r if row["env_steps"] <= xmax})
             ys = [[at(r, x) for r in by_seed.values()] for x in xs]
             mean = [sum(v) / len(v) for v in ys]
             ax.plot(xs, mean, color=COLORS.get(rewards), label=f"{LABELS.get(rewards, rewards)}, {len(by_seed)} seeds")

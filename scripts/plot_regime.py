@@ -17,6 +17,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_agent_results as par  # noqa: E402
+import runs  # noqa: E402
 
 plt = par.plt
 TASKS = ["grasp_red", "stack_red_on_blue", "triple_stack"]
@@ -60,9 +61,10 @@ def round0(out):
     res = {}
     for path in sorted(glob.glob(os.path.join(out, "round0", "*", "*", "seed*", "metrics.csv"))):
         head, task = path.split(os.sep)[-4], path.split(os.sep)[-3]
-        with open(path) as f:
-            first = next(csv.DictReader(f))
-        res.setdefault((head, task), []).append(float(first["eval_success"]))
+        rows = runs.read_metrics(path)
+        if not rows:
+            raise ValueError(f"{path}: no round yet")
+        res.setdefault((head, task), []).append(float(rows[0]["eval_success"]))
     return res
 
 
@@ -75,7 +77,7 @@ def at_budget(rs):
 
 def run_dir(grid_dir, r):
     """The run directory of a summary row (regime_results.sh's layout)."""
-    return os.path.join(grid_dir, r["task"], f"{r['rewards']}_seed{r['seed']}")
+    return runs.run_dir(os.path.join(grid_dir, r["task"]), r["rewards"], r["seed"])
 
 
 def finished(rows, grid_dir):
@@ -126,25 +128,23 @@ def curves(grid_dir, task, done):
     """OUT_DIR/grid/<task>_runs.png: per run, greedy success (a 5-evaluation moving mean) and the env rewards
     seen, against env steps; a run in progress is dashed. The env-reward panel is what the paper's Triple
     Stack claim is about (the baseline "still has to receive a single reward")."""
-    paths = sorted(glob.glob(os.path.join(grid_dir, task, "*_seed*", "metrics.csv")))
+    paths = runs.seed_runs(os.path.join(grid_dir, task))
     if not paths:
         return
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
     labelled = set()
-    for path in paths:
-        name = os.path.basename(os.path.dirname(path))
-        rewards, seed = name.rsplit("_seed", 1)
+    for rewards, seed, path in paths:
         rows = par.read_run(path)
         if len(rows) < 2:
             continue
-        xs = [r[0] for r in rows]
+        xs = [r["env_steps"] for r in rows]
         windows = [rows[max(0, i - 4):i + 1] for i in range(len(rows))]
-        sm = [sum(r[1] for r in w) / len(w) for w in windows]
+        sm = [sum(r["eval_success"] for r in w) / len(w) for w in windows]
         ls = "-" if (task, rewards, seed) in done else "--"
         label = None if rewards in labelled else par.LABELS.get(rewards, rewards)
         labelled.add(rewards)
         a1.plot(xs, sm, ls, color=par.COLORS.get(rewards), lw=1, label=label)
-        a2.plot(xs, [max(r[3], 0.8) for r in rows], ls, color=par.COLORS.get(rewards), lw=1, label=label)
+        a2.plot(xs, [max(r["env_rewards"], 0.8) for r in rows], ls, color=par.COLORS.get(rewards), lw=1, label=label)
     a1.set_ylabel("greedy success (moving mean of 5)")
     a2.set_ylabel("env rewards seen (cumulative, log;\n0 drawn at 0.8)")
     a2.set_yscale("log")
@@ -167,7 +167,7 @@ def main(out, pointer_csv):
         # Success on 100 evaluation starts moves by ~+-0.05 from round to round; the mean of the last
         # 10 evaluations says where a run ended more steadily than its final one.
         rows = par.read_run(os.path.join(run_dir(grid_dir, r), "metrics.csv"))
-        r["last10"] = sum(x[1] for x in rows[-10:]) / len(rows[-10:])
+        r["last10"] = sum(x["eval_success"] for x in rows[-10:]) / len(rows[-10:])
     pointer = read_summary(pointer_csv)
     done = {(r["task"], r["rewards"], r["seed"]) for r in grid}
     for task in TASKS:

@@ -9,7 +9,6 @@ level counts at its budget, marked) and OUT_DIR/reuse.md (the table, the greedy 
 reused task before its first new env step, and the targets' verdicts). Only finished curricula
 count (RUN/summary.json exists).
 """
-import csv
 import glob
 import json
 import os
@@ -19,19 +18,25 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import runs  # noqa: E402
+
 LABELS = {"reuse": "with reuse (lifelong store)", "scratch": "from scratch"}
 COLORS = {"reuse": "tab:blue", "scratch": "tab:gray"}
-SHORT = {"stack_red_on_blue": "T_RB", "stack_blue_on_green": "T_BG", "stack_green_on_red": "T_GR"}
+# A curriculum's task directory is NN_<slug of the task> (RunCurriculum); reuse_results.sh's tasks.
+SHORT = {runs.slug("Stack the red object on the blue object"): "T_RB",
+         runs.slug("Stack the blue object on the green object"): "T_BG",
+         runs.slug("Stack the green object on the red object"): "T_GR"}
 
 
 def read(run):
-    with open(os.path.join(run, "metrics.csv")) as f:
-        rows = [(int(r["env_steps"]), float(r["eval_success"]), float(r["wall_s"])) for r in csv.DictReader(f)]
+    rows = runs.read_metrics(os.path.join(run, "metrics.csv"))
     ex = os.path.join(run, "extraction.json")
     extraction = json.load(open(ex)) if os.path.exists(ex) else None
-    first = lambda lvl: next((s for s, v, _ in rows if v >= lvl), None)  # noqa: E731
-    return {"steps_to_50": first(0.5), "steps_to_90": first(0.9), "budget": rows[-1][0], "before": rows[0][1],
-            "final": rows[-1][1], "wall": rows[-1][2], "extraction": extraction}
+    first = lambda lvl: next((r["env_steps"] for r in rows if r["eval_success"] >= lvl), None)  # noqa: E731
+    return {"steps_to_50": first(0.5), "steps_to_90": first(0.9), "budget": rows[-1]["env_steps"],
+            "before": float(rows[0]["eval_success"]), "final": float(rows[-1]["eval_success"]),
+            "wall": float(rows[-1]["wall_s"]), "extraction": extraction}
 
 
 def fmt(v):

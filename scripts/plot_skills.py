@@ -2,8 +2,9 @@
 """Tables of the skills and scheduler results (issue 16) from scripts/skills_results.sh's OUT dir.
 
 Writes OUT/skills.md (per-skill success, the scheduler per command and mode with the reference,
-failure kinds) and OUT/skills_curves.png (mean and min per-skill greedy success per seed)."""
-import csv
+failure kinds) and OUT/skills_curves.png (mean and min per-skill greedy success per seed).
+A command's scheduler results are found by the command they record, not by their file names
+(skills_results.sh names them by a slug, which changed once: scripts/lib.sh)."""
 import glob
 import json
 import os
@@ -13,15 +14,23 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import runs  # noqa: E402
+from runs import slug  # noqa: E402
+
 
 def load(path):
     with open(path) as f:
         return json.load(f)
 
 
-def slug(text):
-    import re
-    return re.sub(r"[^a-z]+", "_", text.lower()).strip("_")
+def scheduled(run_dir):
+    """{(command, mode): path} of the `lcagent run` results in RUN_DIR (<name>_open.json, <name>_closed.json)."""
+    found = {}
+    for mode in ("open", "closed"):
+        for f in sorted(glob.glob(os.path.join(run_dir, f"*_{mode}.json"))):
+            found[(load(f)["command"], mode)] = f
+    return found
 
 
 def main(out):
@@ -36,7 +45,7 @@ def main(out):
         lines.append("|" + "---|" * (len(names) + 6))
         for p in seeds:
             j = load(p)
-            rows = list(csv.DictReader(open(os.path.join(p[:-5], "metrics.csv"))))
+            rows = runs.read_metrics(os.path.join(p[:-5], "metrics.csv"))
             first = next((r for r in rows if float(r["min_success"]) >= 0.9), None)
             at90 = f"{first['env_steps']}, {float(first['wall_s']):.0f}" if first else "never"
             cells = [f"{j['skills'][n]['success']:.2f}" for n in names]
@@ -46,7 +55,7 @@ def main(out):
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for p in seeds:
             d = p[:-5]
-            rows = list(csv.DictReader(open(os.path.join(d, "metrics.csv"))))
+            rows = runs.read_metrics(os.path.join(d, "metrics.csv"))
             x = [int(r["env_steps"]) for r in rows]
             seed = os.path.basename(d)
             line, = ax.plot(x, [float(r["mean_success"]) for r in rows], label=f"{seed} mean")
@@ -58,22 +67,23 @@ def main(out):
         ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(os.path.join(out, "skills_curves.png"), dpi=120)
-    runs = sorted(glob.glob(os.path.join(out, "run", "seed*")))
-    if runs:
+    run_dirs = sorted(glob.glob(os.path.join(out, "run", "seed*")))
+    if run_dirs:
         lines.append("### The scheduler: success over 100 seeded starts (commands never trained as tasks)\n")
-        header = "| command | " + " | ".join(f"{os.path.basename(r)} open | {os.path.basename(r)} closed" for r in runs)
+        header = "| command | " + " | ".join(f"{os.path.basename(r)} open | {os.path.basename(r)} closed" for r in run_dirs)
         lines.append(header + " | reference open | reference closed |")
-        lines.append("|" + "---|" * (2 * len(runs) + 3))
+        lines.append("|" + "---|" * (2 * len(run_dirs) + 3))
+        results = {r: scheduled(r) for r in run_dirs}
         commands = []
-        for f in sorted(glob.glob(os.path.join(runs[0], "*_open.json"))):
+        for f in sorted(glob.glob(os.path.join(run_dirs[0], "*_open.json"))):
             commands.append(load(f)["command"])
         failures = {}
         for c in commands:
             cells = []
-            for r in runs:
+            for r in run_dirs:
                 for mode in ("open", "closed"):
-                    f = os.path.join(r, f"{slug(c)}_{mode}.json")
-                    if os.path.exists(f):
+                    f = results[r].get((c, mode))
+                    if f:
                         j = load(f)
                         cells.append(f"{j['success']:.2f}")
                         for k, n in j["failures"].items():
@@ -88,7 +98,7 @@ def main(out):
                 val = "-"
                 for m in matches:
                     j = load(m)
-                    if slug(j["task"]) == task or _same_task(out, j["task"], c):
+                    if slug(j["task"]) == task or _same_task(results, out, j["task"], c):
                         val = f"{j['success']:.2f}"
                 ref.append(val)
             lines.append(f"| {c} | " + " | ".join(cells) + " | " + " | ".join(ref) + " |")
@@ -105,10 +115,10 @@ def main(out):
     print("\n".join(lines))
 
 
-def _same_task(out, task, command):
+def _same_task(results, out, task, command):
     """A paraphrase's reference is the run of the task it means (the plan file records the task)."""
-    f = os.path.join(out, "run", "seed0", f"{slug(command)}_open.json")
-    return os.path.exists(f) and load(f)["task"] == task
+    f = results.get(os.path.join(out, "run", "seed0"), {}).get((command, "open"))
+    return f is not None and load(f)["task"] == task
 
 
 if __name__ == "__main__":

@@ -4,12 +4,13 @@
 # the untrained greedy success of both heads at round 0; then the figures and tables.
 #   usage: scripts/regime_results.sh [OUT_DIR] [SEEDS]
 #   e.g.   scripts/regime_results.sh out/regime "0 1 2"
-# Runs go two at a time (JOBS). The first call copies build/lcagent and assets/ into OUT_DIR/bin
-# and records the commit, so every run of the grid uses one binary however the tree changes
-# later; an existing run is resumed and a finished one skipped, so the script picks up where the
-# last session stopped. Budgets: env vars below (the issue's: stack 1e5, Triple Stack >= 3e5).
+# Runs go two at a time (JOBS). The first call copies the binary (LCAGENT_BIN, default build/lcagent)
+# and assets/ into OUT_DIR/bin and records the commit (lcagent_pin, scripts/lib.sh), so every run of
+# the grid uses one binary however the tree changes later; an existing run is resumed and a finished
+# one skipped, so the script picks up where the last session stopped. Budgets: env vars below (the issue's: stack 1e5, Triple Stack >= 3e5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 OUT=${1:-out/regime}
 SEEDS=${2:-"0 1 2"}
 JOBS=${JOBS:-2}
@@ -19,14 +20,8 @@ TRIPLE_STEPS=${TRIPLE_STEPS:-300000}
 ROUND0_EPISODES=${ROUND0_EPISODES:-1000}
 ONLY=${ONLY:-all}  # all, round0, grasp, stack, triple
 
-mkdir -p "$OUT/bin"
-if [[ ! -x $OUT/bin/lcagent ]]; then
-  [[ -x build/lcagent ]] || { echo "regime_results: build/lcagent is missing; build first (README)" >&2; exit 1; }
-  cp build/lcagent "$OUT/bin/lcagent"
-  cp -r assets "$OUT/bin/assets"
-  { git rev-parse HEAD; git status --short | sed 's/^/dirty: /'; } > "$OUT/bin/COMMIT"
-fi
-export LCAGENT_BIN="$PWD/$OUT/bin/lcagent" LCAGENT_ASSETS="$PWD/$OUT/bin/assets" OUT ROUND0_EPISODES
+lcagent_pin "$OUT"
+export OUT ROUND0_EPISODES
 
 # One training run: TASK_DIR HEAD REWARDS SEED STEPS TARGET TASK. Resumes or skips what exists.
 run_one() {
@@ -47,7 +42,7 @@ run_one() {
     [[ $attempt == 3 ]] && return 1
   done
   mv "$dir.json.tmp" "$dir.json"
-  echo "$dir: $(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); f=j["final"]; print(f["env_steps"], "steps, success", f["eval_success"], ", env rewards", f["env_rewards"])' "$dir.json")"
+  echo "$dir: $("$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); f=j["final"]; print(f["env_steps"], "steps, success", f["eval_success"], ", env rewards", f["env_rewards"])' "$dir.json")"
 }
 
 # The untrained policy's greedy success (round 0 of a run, evaluated on ROUND0_EPISODES seeds):
@@ -91,4 +86,4 @@ done
 echo "regime_results: $(wc -l < "$jobs_file") jobs, $JOBS at a time, binary of $(head -1 "$OUT/bin/COMMIT")"
 # -d '\n': one job a line, the %q quoting left to bash.
 xargs -d '\n' -P "$JOBS" -I{} bash -c '{}' < "$jobs_file"
-/usr/bin/python3 scripts/plot_regime.py "$OUT"
+"$PY" scripts/plot_regime.py "$OUT"

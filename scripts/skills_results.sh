@@ -4,11 +4,13 @@
 # of `lcagent train` on the same commands and starts as the reference; then the tables.
 #   usage: scripts/skills_results.sh [OUT_DIR] [SEEDS]
 #   e.g.   scripts/skills_results.sh out/skills "0 1 2"
-# The first call copies build/lcagent and assets/ into OUT_DIR/bin and records the commit, so every
-# result comes from one binary; what exists is skipped and a killed training resumes, so the script
-# picks up where the last session stopped. Jobs run one at a time (each uses both cores).
+# The first call copies the binary (LCAGENT_BIN, default build/lcagent) and assets/ into OUT_DIR/bin
+# and records the commit (lcagent_pin, scripts/lib.sh), so every result comes from one binary; what
+# exists is skipped and a killed training resumes, so the script picks up where the last session
+# stopped. Jobs run one at a time (each uses both cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 OUT=${1:-out/skills}
 SEEDS=${2:-"0 1 2"}
 SKILL_STEPS=${SKILL_STEPS:-20000}
@@ -18,17 +20,7 @@ STACK_STEPS=${STACK_STEPS:-6000}  # reference task runs (stop at 95% greedy succ
 LONG_STEPS=${LONG_STEPS:-12000}    # reference runs of Triple Stack and the compositions (stop at 90%)
 ONLY=${ONLY:-all}                  # all, skills, run, reference
 
-mkdir -p "$OUT/bin"
-if [[ ! -x $OUT/bin/lcagent ]]; then
-  [[ -x build/lcagent ]] || { echo "skills_results: build/lcagent is missing; build first (README)" >&2; exit 1; }
-  cp build/lcagent "$OUT/bin/lcagent"
-  cp -r assets "$OUT/bin/assets"
-  { git rev-parse HEAD; git status --short | sed 's/^/dirty: /'; } > "$OUT/bin/COMMIT"
-fi
-BIN="$PWD/$OUT/bin/lcagent"
-# Debian's python3 has matplotlib (install-deps.sh); a pyenv or venv python3 first on PATH may not.
-PY=python3; [[ -x /usr/bin/python3 ]] && PY=/usr/bin/python3
-export LCAGENT_ASSETS="$PWD/$OUT/bin/assets"
+lcagent_pin "$OUT"
 
 COMMANDS=("Stack the red object on the green object" "Stack the red object on the blue object"
           "Stack the green object on the red object" "Stack the green object on the blue object"
@@ -37,18 +29,27 @@ COMMANDS=("Stack the red object on the green object" "Stack the red object on th
           "Stack the red object on the blue object and then the green object on the red object"
           "Stack the blue object on the green object and then the red object on the blue object"
           "Put the green block onto the blue block" "Build a tower of all three blocks")
-slug() { echo "$1" | tr 'A-Z' 'a-z' | sed 's/[^a-z]\+/_/g; s/^_//; s/_$//'; }
+# A command's files are OUT/run/seed<S>/<slug>_{open,closed}.json and OUT/reference/<slug>_seed<S>*,
+# <slug> the C++ code's (lcagent_slug: TaskSlug, e.g. stack_red_on_green). An OUT_DIR begun before
+# scripts/lib.sh named them with this script's own slug of then (lower case, each run of non-letters
+# one '_': stack_the_red_object_on_the_green_object) and keeps those names, so that it resumes
+# instead of starting over (plot_skills.py reads either: it finds a command's file by its content).
+if compgen -G "$OUT/run/seed*/*_the_*.json" > /dev/null || compgen -G "$OUT/reference/*_the_*" > /dev/null; then
+  slug() { echo "$1" | tr 'A-Z' 'a-z' | sed 's/[^a-z]\+/_/g; s/^_//; s/_$//'; }
+else
+  slug() { lcagent_slug "$1"; }
+fi
 # The scheduler's step budget for a command (plan length x 5, + 3 x 5 closed-loop), for the reference.
-budget() { local n; n=$("$BIN" plan "$1" --json 2>/dev/null | "$PY" -c 'import json,sys; print(len(json.load(sys.stdin)["subgoals"]))'); echo $((n * 5 + $2 * 15)); }
+budget() { local n; n=$("$LCAGENT_BIN" plan "$1" --json 2>/dev/null | "$PY" -c 'import json,sys; print(len(json.load(sys.stdin)["subgoals"]))'); echo $((n * 5 + $2 * 15)); }
 
 train_skills() {
   local seed=$1 dir="$OUT/skills/seed$1"
   [[ -f $dir.json ]] && return 0
   mkdir -p "$OUT/skills"
   if [[ -f $dir/config.json ]]; then
-    "$BIN" train-skills --resume "$dir" --steps "$SKILL_STEPS" --quiet --json > "$dir.json.tmp"
+    "$LCAGENT_BIN" train-skills --resume "$dir" --steps "$SKILL_STEPS" --quiet --json > "$dir.json.tmp"
   else
-    "$BIN" train-skills --out "$dir" --seed "$seed" --steps "$SKILL_STEPS" --quiet --json > "$dir.json.tmp"
+    "$LCAGENT_BIN" train-skills --out "$dir" --seed "$seed" --steps "$SKILL_STEPS" --quiet --json > "$dir.json.tmp"
   fi
   mv "$dir.json.tmp" "$dir.json"
   echo "skills seed $seed: $("$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["env_steps"], "steps, mean", j["mean_success"], "min", j["min_success"])' "$dir.json")"
@@ -62,7 +63,7 @@ schedule() {
       f="$dir/$(slug "$c")_$mode.json"
       [[ -f $f ]] && continue
       flag=(); [[ $mode == closed ]] && flag=(--recover)
-      "$BIN" run --skills "$OUT/skills/seed$seed" "$c" --episodes "$EPISODES" --seed "$RUN_SEED" "${flag[@]}" \
+      "$LCAGENT_BIN" run --skills "$OUT/skills/seed$seed" "$c" --episodes "$EPISODES" --seed "$RUN_SEED" "${flag[@]}" \
         --quiet --json > "$f.tmp"
       mv "$f.tmp" "$f"
       echo "run seed $seed $mode: $c: $("$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j["success"], j["failures"])' "$f")"
@@ -79,16 +80,16 @@ reference() {
       steps=$STACK_STEPS; target=0.95
       [[ $c == *three* || $c == *"and then"* ]] && { steps=$LONG_STEPS; target=0.9; }
       if [[ -f $dir/config.json ]]; then
-        "$BIN" train --resume "$dir" --steps "$steps" --quiet --json > "$dir.json.tmp"
+        "$LCAGENT_BIN" train --resume "$dir" --steps "$steps" --quiet --json > "$dir.json.tmp"
       else
-        "$BIN" train --task "$c" --seed "$seed" --steps "$steps" --target-success "$target" --out "$dir" --quiet --json > "$dir.json.tmp"
+        "$LCAGENT_BIN" train --task "$c" --seed "$seed" --steps "$steps" --target-success "$target" --out "$dir" --quiet --json > "$dir.json.tmp"
       fi
       mv "$dir.json.tmp" "$dir.json"
     fi
     for mode in open closed; do
       f="$dir.eval_$mode.json"
       [[ -f $f ]] && continue
-      "$BIN" eval "$dir" --episodes "$EPISODES" --seed "$RUN_SEED" --horizon "$(budget "$c" $([[ $mode == closed ]] && echo 1 || echo 0))" \
+      "$LCAGENT_BIN" eval "$dir" --episodes "$EPISODES" --seed "$RUN_SEED" --horizon "$(budget "$c" $([[ $mode == closed ]] && echo 1 || echo 0))" \
         --json > "$f.tmp" 2>/dev/null
       mv "$f.tmp" "$f"
     done

@@ -6,6 +6,9 @@ cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 BUILD=${LCAGENT_BUILD_DIR:-build}
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build "$BUILD" -j"$(nproc)"
+# The core count is read without OMP_NUM_THREADS (exported below): GNU nproc honours that
+# variable, and with it set to 1 the suite ran on one core.
+JOBS=$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
+cmake --build "$BUILD" -j"$JOBS"
 export EGL_PLATFORM=surfaceless OMP_NUM_THREADS=1
-ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" --timeout 600
+ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 600
