@@ -130,7 +130,14 @@ function(lcagent_tests name)
     foreach(i RANGE ${last})
       set(t ${name}.slow.${i})
       add_test(NAME ${t} COMMAND ${run_in_env} $<TARGET_FILE:test_${name}> --gtest_filter=${slow})
-      set_tests_properties(${t} PROPERTIES LABELS slow ENVIRONMENT "GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${i}")
+      # COST: ctest -j starts the costliest entries first (a fresh build has no timings of its own
+      # yet), so a long shard does not start last and leave a core idle at the end.
+      set(cost 5)
+      if(DEFINED LCAGENT_SLOW_COST_${name})
+        set(cost ${LCAGENT_SLOW_COST_${name}})
+      endif()
+      set_tests_properties(${t} PROPERTIES LABELS slow COST ${cost}
+          ENVIRONMENT "GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${i}")
     endforeach()
   endif()
 endfunction()

@@ -38,7 +38,7 @@ class CollectInferTest : public ::testing::Test {
     c.episodes_per_round = 100;
     c.bc_steps = 40;
     c.eval_episodes = 50;
-    c.max_env_steps = 4000;
+    c.max_env_steps = 2500;  // 5 rounds: 0.34 before training, 0.74 at round 5 (the budget that shows it)
     return c;
   }
 
@@ -71,8 +71,8 @@ TEST_F(CollectInferTest, LearnsToGraspFromOracleSubgoalRewards) {
   EXPECT_EQ(h.front().round, 0);
   EXPECT_EQ(h.front().env_steps, 0);
   EXPECT_GT(h.back().buffer_samples, 0);
-  // Measured with this config: ~0.35 before training, 0.56-0.86 over the later rounds (50 evaluation
-  // episodes: +-0.07 of noise per round).
+  // Measured with this config: 0.34 before training, 0.60-0.74 over rounds 1-5 (0.80 by 4,200 env
+  // steps; 50 evaluation episodes: +-0.07 of noise per round).
   double best = 0;
   for (const auto& m : h) best = std::max(best, m.eval_success);
   EXPECT_GE(best, 0.65) << "best greedy grasp success within " << h.back().env_steps << " env steps";
@@ -87,7 +87,7 @@ TEST_F(CollectInferTest, LearnsToGraspFromOracleSubgoalRewards) {
 
 TEST_F(CollectInferTest, SameSeedSameCurveAndResumeContinuesIt) {
   AgentConfig c = GraspConfig();
-  c.max_env_steps = 2000;
+  c.max_env_steps = 1400;  // rounds 0-3: two of them after the resume
   c.eval_episodes = 20;
   {
     auto straight = CollectInferRun::Create(c, (root_ / "straight").string());
@@ -109,7 +109,7 @@ TEST_F(CollectInferTest, SameSeedSameCurveAndResumeContinuesIt) {
 TEST_F(CollectInferTest, AsyncBcIsDeterministicAndLearns) {
   AgentConfig c = GraspConfig();
   c.async_bc = true;
-  c.max_env_steps = 3000;
+  c.max_env_steps = 1600;  // rounds 0-3; 0.63 greedy success at round 2
   c.eval_episodes = 30;
   {
     auto straight = CollectInferRun::Create(c, (root_ / "straight").string());

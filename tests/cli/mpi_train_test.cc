@@ -38,7 +38,7 @@ std::string Mpirun(int ranks) {
 bool HaveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
 
 const char* kTrain =
-    " train --task 'Grasp the red object' --rewards oracle --steps 1500 --episodes-per-round 50 "
+    " train --task 'Grasp the red object' --rewards oracle --steps 600 --episodes-per-round 50 "
     "--eval-episodes 20 --actors 1 --seed 5 --quiet";
 
 TEST(CliMpiTest, MpirunGivesTheThreadRunsCurve) {

@@ -188,10 +188,7 @@ TEST_F(SkillsCli, ImitationRefusesWhatItCannotReadOrDo) {
   const fs::path only = root_ / "grasp_only";
   const Result t = RunLcagent(std::string(kSmall) + " --skills 'The robot is grasping the red object' --out " + only.string());
   ASSERT_EQ(t.exit_code, 0) << t.out;
-  const fs::path demo = root_ / "demo_blue.mp4";
-  ASSERT_EQ(RunLcagent("demo-video --command 'Stack the red object on the blue object' --embodiment tool --seed 4 --quiet "
-                       "--out " + demo.string()).exit_code, 0);
-  out = imitate(demo, only.string());
+  out = imitate(start, only.string());  // the stack demonstration recorded above
   EXPECT_NE(out.find("never learned: 'The red object is on top of the blue object'"), std::string::npos) << out;
 
   // demo-video's own bad input.

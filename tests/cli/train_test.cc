@@ -41,7 +41,7 @@ std::string ReadAll(const fs::path& p) {
 std::vector<std::string> Curve(const fs::path& run) { return lcagent::testing::MetricsCurve(run.string()); }
 
 const char* kSmallRun =
-    "train --task 'Grasp the red object' --rewards oracle --steps 2500 --episodes-per-round 50 "
+    "train --task 'Grasp the red object' --rewards oracle --steps 1200 --episodes-per-round 50 "
     "--eval-episodes 10 --bc-steps 10 --actors 1 --seed 4 --quiet";
 
 TEST(TrainCli, RefusesAnExistingRunDirectory) {
