@@ -80,6 +80,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
     if (mpi.size() > 1) spdlog::info("MPI: {} actor ranks x {} actor threads", mpi.size() - 1, cfg.actors);
     if (!cfg.store.empty()) spdlog::info("store {} (reuse {})", cfg.store, cfg.reuse ? "on" : "off");
     ProgressLine progress("train", !global.quiet);
+    // The ETA counts this session's env steps only (a resumed run's earlier ones took no time here).
+    const int64_t steps_before = run->history().empty() ? 0 : run->history().back().env_steps;
     while (!run->Finished()) {
       const agent::RoundMetrics m = run->Step();
       if (m.round == 0 && run->extraction().unreadable_shards > 0) {
@@ -94,9 +96,12 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                      x.episodes, x.observations, x.shards, x.prefixes, x.samples, x.env_rewards, x.subgoal_rewards,
                      x.from_cache, x.re_embedded, x.re_rendered, x.total_s, cfg.reuse_bc_steps, Percent(m.eval_success));
       }
-      const std::string status = fmt::format("round {} | {} env steps | buffer {} | env rewards {} | sub-goal rewards {} "
-                                             "(precision {}) | success {} | {:.0f} steps/s",
-                                             m.round, m.env_steps, m.buffer_samples, m.env_rewards, m.subgoal_rewards,
+      const std::string status = fmt::format("round {} | {}/{} env steps{} | buffer {} | env rewards {} | sub-goal "
+                                             "rewards {} (precision {}) | success {} | {:.0f} steps/s",
+                                             m.round, m.env_steps, cfg.max_env_steps,
+                                             EtaSuffix(double(m.env_steps - steps_before),
+                                                     double(cfg.max_env_steps - steps_before), progress.Elapsed()),
+                                             m.buffer_samples, m.env_rewards, m.subgoal_rewards,
                                              Percent(m.reward_precision), Percent(m.eval_success), m.steps_per_s);
       spdlog::debug("{}", status);  // the run's log file keeps every round
       progress.Update(status, true);

@@ -88,6 +88,7 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
                  run->mean_caption_cosine());
     if (!global.quiet) spdlog::info("greedy success per skill ({} episodes each):\n{}", cfg.eval_episodes, TableHeader(run->skills()));
     ProgressLine progress("train-skills", !global.quiet);
+    const int64_t steps_before = run->history().empty() ? 0 : run->history().back().env_steps;
     while (!run->Finished()) {
       const agent::RoundMetrics m = run->Step();
       if (m.round == 0 && run->extraction().shards > 0) {
@@ -96,9 +97,12 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
                      x.episodes, x.shards, x.prefixes, x.samples, x.total_s);
       }
       if (!global.quiet) spdlog::info("{}", TableRow(m));
-      progress.Update(fmt::format("round {} | {} env steps | buffer {} | relabeled rewards {} (precision {}) | "
+      progress.Update(fmt::format("round {} | {}/{} env steps{} | buffer {} | relabeled rewards {} (precision {}) | "
                                   "mean success {} (min {}) | {:.0f} steps/s",
-                                  m.round, m.env_steps, m.buffer_samples, m.subgoal_rewards,
+                                  m.round, m.env_steps, cfg.max_env_steps,
+                                  EtaSuffix(double(m.env_steps - steps_before), double(cfg.max_env_steps - steps_before),
+                                          progress.Elapsed()),
+                                  m.buffer_samples, m.subgoal_rewards,
                                   Percent(m.reward_precision), Percent(m.eval_success), Percent(m.min_success),
                                   m.steps_per_s),
                       true);

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace lcagent {
@@ -42,6 +44,29 @@ void ProgressLine::Finish(const std::string& status) {
 
 double ProgressLine::Elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+std::string DurationText(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char buf[32];
+  if (s < 60) {
+    std::snprintf(buf, sizeof buf, "%lds", s);
+  } else if (s < 3600) {
+    std::snprintf(buf, sizeof buf, "%ldm %02lds", s / 60, s % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ldh %02ldm", s / 3600, (s % 3600) / 60);
+  }
+  return buf;
+}
+
+std::string EtaText(double done, double total, double elapsed_s) {
+  if (!(done > 0) || !(total > done) || !(elapsed_s >= 0)) return "";
+  return "ETA " + DurationText(elapsed_s * (total - done) / done);
+}
+
+std::string EtaSuffix(double done, double total, double elapsed_s) {
+  const std::string eta = EtaText(done, total, elapsed_s);
+  return eta.empty() ? "" : " (" + eta + ")";
 }
 
 }  // namespace lcagent

@@ -28,4 +28,13 @@ class ProgressLine {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+// "ETA 3m 12s": the time left when `done` of `total` units took `elapsed_s` at a steady rate;
+// "" until some work is done or when it is complete. A resumed run counts only this session's
+// units in `done` (and their time).
+std::string EtaText(double done, double total, double elapsed_s);
+// " (ETA 3m 12s)", or "" when EtaText is: for "745/2,000 env steps (ETA 12s)".
+std::string EtaSuffix(double done, double total, double elapsed_s);
+// "45s", "3m 12s", "2h 05m".
+std::string DurationText(double seconds);
+
 }  // namespace lcagent
