@@ -9,6 +9,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "env/annotator.h"
@@ -19,7 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
 // torch::set_num_threads also resizes libtorch's shared pthreadpool, which is not safe to do from
 // two threads at once (a VLM run crashed with SIGSEGV after 9 rounds); actors take turns.
@@ -115,7 +115,7 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
       const auto t0 = Clock::now();
       rendered = w.renderer->Render(env.model(), env.data());
       for (const RgbImage& im : rendered) e.images.insert(e.images.end(), im.pixels.begin(), im.pixels.end());
-      stats.render_s += Seconds(t0);
+      stats.render_s += SecondsSince(t0);
     }
     if (!request.embed) return;
     if (e.states.size() == 1) {
@@ -135,21 +135,21 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
     const auto t0 = Clock::now();
     const auto images = rendered.empty() ? w.renderer->Render(env.model(), env.data()) : rendered;
     for (const RgbImage& im : images) w.views.insert(w.views.end(), im.pixels.begin(), im.pixels.end());
-    stats.render_s += Seconds(t0);
+    stats.render_s += SecondsSince(t0);
     frame.push_back(frames++);
   };
   auto t0 = Clock::now();
   env.Reset(e.reset_seed);
-  stats.env_s += Seconds(t0);
+  stats.env_s += SecondsSince(t0);
   observe(false);
   while (!env.done()) {
     t0 = Clock::now();
     const int cell = actor.Act(goal, e.states.back(), request.act, rng);
-    stats.policy_s += Seconds(t0);
+    stats.policy_s += SecondsSince(t0);
     const auto xy = grid_.CenterOf(cell);
     t0 = Clock::now();
     const StepResult r = env.Step(Action{xy[0], xy[1]});
-    stats.env_s += Seconds(t0);
+    stats.env_s += SecondsSince(t0);
     ++stats.env_steps;
     e.cells.push_back(cell);
     if (r.solved && e.reward_step == 0) e.reward_step = env.steps();
@@ -171,7 +171,7 @@ Episode ThreadCollector::RunEpisode(Worker& w, const policy::PolicyActor& actor,
         if (frame[t] != kNoFrame) std::memcpy(&e.embeddings[t * d], rows + frame[t] * d, sizeof(float) * d);
       }
     }
-    stats.embed_s += Seconds(t0);
+    stats.embed_s += SecondsSince(t0);
     stats.frames_embedded += frames;
   }
   return e;
@@ -199,7 +199,7 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
   });
   stats_ = CollectStats{};
   for (const auto& s : per_actor) stats_ += s;
-  stats_.wall_s = Seconds(start);
+  stats_.wall_s = SecondsSince(start);
   return episodes;
 }
 

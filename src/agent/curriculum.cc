@@ -7,18 +7,12 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/text.h"
 
 namespace lcagent::agent {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
 
 nlohmann::json SpecJson(const CurriculumSpec& spec) {
   AgentConfig base = spec.base;
@@ -26,17 +20,6 @@ nlohmann::json SpecJson(const CurriculumSpec& spec) {
   base.store.clear();
   return {{"tasks", spec.tasks}, {"store", fs::absolute(spec.store).lexically_normal().string()},
           {"reuse", spec.reuse}, {"base", AgentConfigToJson(base)}};
-}
-
-nlohmann::json ReadJsonFile(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  try {
-    return nlohmann::json::parse(ss.str());
-  } catch (const std::exception& e) {
-    throw Error(p.string() + " is not valid JSON (" + e.what() + ")");
-  }
 }
 
 CurriculumTaskResult Summarize(const std::string& task, const std::string& dir, const CollectInferRun& run) {
@@ -52,7 +35,7 @@ CurriculumTaskResult Summarize(const std::string& task, const std::string& dir, 
     if (r.steps_to_90 < 0 && m.eval_success >= 0.9) r.steps_to_90 = m.env_steps;
   }
   const fs::path ex = fs::path(dir) / "extraction.json";
-  if (fs::exists(ex)) r.extraction = ReadJsonFile(ex);
+  if (fs::exists(ex)) r.extraction = ReadJsonFile(ex.string());
   return r;
 }
 
@@ -100,7 +83,7 @@ std::vector<CurriculumTaskResult> RunCurriculum(const CurriculumSpec& spec, cons
   const fs::path spec_path = out / "curriculum.json";
   const nlohmann::json want = SpecJson(spec);
   if (fs::exists(spec_path)) {
-    const nlohmann::json have = ReadJsonFile(spec_path);
+    const nlohmann::json have = ReadJsonFile(spec_path.string());
     if (have != want) {
       throw Error(spec.out + " holds another curriculum (its curriculum.json differs in " +
                   std::string(have.value("tasks", nlohmann::json()) != want["tasks"] ? "the tasks"

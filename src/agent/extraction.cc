@@ -10,6 +10,7 @@
 #include "agent/subgoal_rewards.h"
 #include "core/config_json.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/task.h"
 #include "env/annotator.h"
 #include "vlm/detector.h"
@@ -18,7 +19,6 @@ namespace lcagent::agent {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Embeds `views` (uint8 [N, cameras, H, W, 3]) into rows [N, dim].
 std::vector<float> EmbedViews(const vlm::Detector& detector, std::vector<uint8_t>& views, int64_t n, const RenderConfig& r) {
@@ -144,7 +144,7 @@ ExtractionStats ExtractFromStore(store::LifelongStore& store, const Task& task, 
     std::vector<Episode> episodes;
     episodes.reserve(stored.size());
     for (const auto& s : stored) episodes.push_back(FromStoredEpisode(s, ctx.grid));
-    st.read_s += Seconds(t0);
+    st.read_s += SecondsSince(t0);
     if (vlm) {
       t0 = Clock::now();
       const int dim = ctx.detector->config().embed_dim;
@@ -186,11 +186,11 @@ ExtractionStats ExtractFromStore(store::LifelongStore& store, const Task& task, 
         fresh.offsets.push_back(fresh.offsets.back() + obs);
       }
       if (!cached && ctx.write_cache) store.WriteEmbeddings(shard, fresh);
-      st.embed_s += Seconds(t0);
+      st.embed_s += SecondsSince(t0);
     }
     t0 = Clock::now();
     for (Episode& e : episodes) e.reward_step = SolvedStep(e, task, *ctx.env);
-    st.predicate_s += Seconds(t0);
+    st.predicate_s += SecondsSince(t0);
     t0 = Clock::now();
     const InferOutcome outcome = InferRewards(episodes, subgoals, settings);
     st.episodes += outcome.episodes;
@@ -200,10 +200,10 @@ ExtractionStats ExtractFromStore(store::LifelongStore& store, const Task& task, 
     st.prefixes += int64_t(outcome.prefixes.size());
     for (const PrefixToAdd& p : outcome.prefixes) st.samples += p.length;
     on_shard(episodes, outcome);
-    st.relabel_s += Seconds(t0);
+    st.relabel_s += SecondsSince(t0);
   }
   if (renderer) renderer->Release();
-  st.total_s = Seconds(start);
+  st.total_s = SecondsSince(start);
   return st;
 }
 

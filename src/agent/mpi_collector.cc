@@ -14,6 +14,7 @@
 
 #include "core/byte_stream.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "io/safetensors.h"
 #include "nn/state_dict_loader.h"
 #include "nn/tensor_file.h"
@@ -31,7 +32,6 @@ constexpr uint8_t kReplyOk = 0, kReplyError = 1;
 constexpr uint32_t kRequestMagic = 0x4c435251;  // "LCRQ"
 constexpr uint32_t kStatsMagic = 0x4c435354;    // "LCST"
 
-double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
 int WorldRank() {
   int r = 0;
@@ -420,7 +420,7 @@ std::vector<Episode> MpiCollector::Collect(const policy::PolicyActor& actor, con
   }
   last_weights_ = std::move(weights);
   stats_ = sum;
-  stats_.wall_s = Seconds(start);
+  stats_.wall_s = SecondsSince(start);
   return episodes;
 }
 

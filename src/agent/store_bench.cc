@@ -12,6 +12,7 @@
 #include "agent/extraction.h"
 #include "agent/subgoal_rewards.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/rng.h"
 #include "core/task.h"
 #include "io/sha256.h"
@@ -24,7 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 constexpr const char* kTask = "Stack all three objects";
 
@@ -112,7 +112,7 @@ struct Bench {
       detected += vlm::Detector::Scores(e, text).gt(detector->gamma()).sum().item<int64_t>();
       rows += e.size(0);
     }
-    const double s = Seconds(t0);
+    const double s = SecondsSince(t0);
     return {{"observations", rows}, {"seconds", s}, {"observations_per_s", rows / s}, {"detections", detected}};
   }
 };

@@ -1,6 +1,7 @@
 // Small string helpers shared by the parsers.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -18,6 +19,9 @@ std::vector<std::string> SplitWords(std::string_view s);
 
 // Joins with a separator.
 std::string Join(const std::vector<std::string>& parts, std::string_view sep);
+
+// "[2, 3, 32, 32]": a tensor or dataset shape in error messages.
+std::string ShapeText(const std::vector<int64_t>& shape);
 
 // Levenshtein distance (insertions, deletions, substitutions of bytes).
 int EditDistance(std::string_view a, std::string_view b);

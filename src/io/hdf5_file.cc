@@ -10,6 +10,7 @@
 #include <hdf5.h>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace lcagent {
 namespace {
@@ -118,12 +119,6 @@ hid_t MemoryType(H5Type t) {
 }
 
 size_t TypeSize(H5Type t) { return t == H5Type::kUInt8 ? 1 : t == H5Type::kFloat32 ? 4 : 8; }  // int64, float64: 8
-
-std::string ShapeText(const std::vector<std::int64_t>& shape) {
-  std::string s = "[";
-  for (size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
-  return s + "]";
-}
 
 // Whether every prefix of `name` ("a", "a/b", ...) exists, so H5Lexists is only asked about the last link.
 bool LinkExists(hid_t file, const std::string& name) {

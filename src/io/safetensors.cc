@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace lcagent {
 namespace {
@@ -73,16 +74,10 @@ TensorDtype ParseDtype(std::string_view name, std::string_view context) {
 std::uint64_t ShapeNumel(const std::vector<std::int64_t>& shape) {
   std::uint64_t n = 1;
   for (std::int64_t d : shape) {
-    if (d < 0) throw Error("tensor shape " + ShapeString(shape) + " has a negative dimension");
-    n = CheckedMul(n, static_cast<std::uint64_t>(d), "tensor shape " + ShapeString(shape));
+    if (d < 0) throw Error("tensor shape " + ShapeText(shape) + " has a negative dimension");
+    n = CheckedMul(n, static_cast<std::uint64_t>(d), "tensor shape " + ShapeText(shape));
   }
   return n;
-}
-
-std::string ShapeString(const std::vector<std::int64_t>& shape) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
-  return s + "]";
 }
 
 const SafetensorsTensor* SafetensorsFile::Find(std::string_view name) const {
@@ -170,9 +165,9 @@ SafetensorsFile ParseSafetensors(const std::uint8_t* bytes, std::size_t size, co
     if (t.end < t.begin) {
       throw Error(tp + "data_offsets [" + std::to_string(t.begin) + ", " + std::to_string(t.end) + "] end before begin");
     }
-    const std::uint64_t expect = CheckedMul(numel, DtypeSize(t.dtype), tp + "shape " + ShapeString(t.shape));
+    const std::uint64_t expect = CheckedMul(numel, DtypeSize(t.dtype), tp + "shape " + ShapeText(t.shape));
     if (t.nbytes() != expect) {
-      throw Error(tp + "shape " + ShapeString(t.shape) + " x " + std::string(DtypeName(t.dtype)) + " needs " +
+      throw Error(tp + "shape " + ShapeText(t.shape) + " x " + std::string(DtypeName(t.dtype)) + " needs " +
                   std::to_string(expect) + " bytes but data_offsets [" + std::to_string(t.begin) + ", " +
                   std::to_string(t.end) + "] span " + std::to_string(t.nbytes()));
     }
@@ -236,7 +231,7 @@ std::vector<std::uint8_t> SerializeSafetensors(const std::vector<TensorToWrite>&
     if (header.contains(t.name)) throw Error(tp + "duplicate name");
     const std::uint64_t expect = CheckedMul(ShapeNumel(t.shape), DtypeSize(t.dtype), tp + "shape");
     if (t.nbytes != expect) {
-      throw Error(tp + "shape " + ShapeString(t.shape) + " x " + std::string(DtypeName(t.dtype)) + " needs " +
+      throw Error(tp + "shape " + ShapeText(t.shape) + " x " + std::string(DtypeName(t.dtype)) + " needs " +
                   std::to_string(expect) + " bytes, got " + std::to_string(t.nbytes));
     }
     if (t.nbytes > 0 && !t.data) throw Error(tp + "null data pointer");

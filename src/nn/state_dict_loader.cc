@@ -3,12 +3,13 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace lcagent {
 namespace {
 
 std::string SizesString(torch::IntArrayRef sizes) {
-  return ShapeString(std::vector<std::int64_t>(sizes.begin(), sizes.end()));
+  return ShapeText(std::vector<std::int64_t>(sizes.begin(), sizes.end()));
 }
 
 std::string DtypeString(torch::ScalarType t) { return c10::toString(t); }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace lcagent::store {
 namespace {
@@ -17,12 +18,6 @@ constexpr int kGzipLevel = 4;
 static_assert(sizeof(std::array<float, 2>) == 2 * sizeof(float), "actions are stored as a flat [T, 2] array");
 static_assert(sizeof(std::array<float, kObsStateSize>) == kObsStateSize * sizeof(float), "flat [T + 1, 15] states");
 static_assert(sizeof(std::array<uint8_t, kNumCaptions>) == kNumCaptions, "flat [T + 1, 9] captions");
-
-std::string ShapeText(const std::vector<int64_t>& shape) {
-  std::string s = "[";
-  for (size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
-  return s + "]";
-}
 
 std::string ImageKey(const std::string& camera) { return camera + "_image"; }
 

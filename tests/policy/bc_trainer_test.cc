@@ -120,7 +120,9 @@ TEST(BcTrainerTest, ShardedStepsMatchOneShardAndRepeat) {
       for (const auto& p : a.net()->named_parameters()) {
         const torch::Tensor g = b.net()->named_parameters()[p.key()].grad();
         ASSERT_EQ(g.defined(), p.value().grad().defined()) << p.key();  // unused ones (cell_bias) have none
-        if (g.defined()) EXPECT_TRUE(torch::allclose(p.value().grad(), g, 1e-3, 1e-6)) << p.key();
+        if (g.defined()) {
+          EXPECT_TRUE(torch::allclose(p.value().grad(), g, 1e-3, 1e-6)) << p.key();
+        }
       }
     }
   }
