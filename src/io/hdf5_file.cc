@@ -596,6 +596,20 @@ Hid OpenAttribute(hid_t obj, const std::string& what, const std::string& key) {
   return attr;
 }
 
+// What every attribute reader starts with: HDF5's own error printing off, the object and the
+// attribute open, their type and space, and the text that names the attribute in errors.
+struct AttributeRead {
+  AttributeRead(hid_t file, const std::string& path, const std::string& object, const std::string& key)
+      : what(AttrWhat(path, object, key)),
+        obj(OpenObject(file, "H5File '" + path + "': ", object)),
+        attr(OpenAttribute(obj.get(), what, key)),
+        type(H5Aget_type(attr.get()), H5Tclose),
+        space(H5Aget_space(attr.get()), H5Sclose) {}
+  QuietHdf5 quiet;  // first: constructed before, destroyed after every HDF5 call below
+  std::string what;
+  Hid obj, attr, type, space;
+};
+
 }  // namespace
 
 void H5File::SetStringAttribute(const std::string& object, const std::string& key, const std::string& value) {
@@ -647,12 +661,9 @@ void H5File::SetDoublesAttribute(const std::string& object, const std::string& k
 
 std::string H5File::GetStringAttribute(const std::string& object, const std::string& key) const {
   RequireOpen();
-  QuietHdf5 quiet;
-  const std::string what = AttrWhat(path_, object, key);
-  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
-  Hid attr = OpenAttribute(obj.get(), what, key);
-  Hid type(H5Aget_type(attr.get()), H5Tclose);
-  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  const AttributeRead a(id_, path_, object, key);
+  const std::string& what = a.what;
+  const Hid &attr = a.attr, &type = a.type, &space = a.space;
   if (H5Tget_class(type.get()) != H5T_STRING) throw Error(what + " is " + DescribeFileType(type.get()) + ", not a string");
   if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single string");
   if (H5Tis_variable_str(type.get()) > 0) {
@@ -670,12 +681,9 @@ std::string H5File::GetStringAttribute(const std::string& object, const std::str
 
 std::int64_t H5File::GetIntAttribute(const std::string& object, const std::string& key) const {
   RequireOpen();
-  QuietHdf5 quiet;
-  const std::string what = AttrWhat(path_, object, key);
-  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
-  Hid attr = OpenAttribute(obj.get(), what, key);
-  Hid type(H5Aget_type(attr.get()), H5Tclose);
-  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  const AttributeRead a(id_, path_, object, key);
+  const std::string& what = a.what;
+  const Hid &attr = a.attr, &type = a.type, &space = a.space;
   if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
   if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
   if (H5Tget_sign(type.get()) == H5T_SGN_NONE) {
@@ -694,12 +702,9 @@ std::int64_t H5File::GetIntAttribute(const std::string& object, const std::strin
 
 std::uint64_t H5File::GetUIntAttribute(const std::string& object, const std::string& key) const {
   RequireOpen();
-  QuietHdf5 quiet;
-  const std::string what = AttrWhat(path_, object, key);
-  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
-  Hid attr = OpenAttribute(obj.get(), what, key);
-  Hid type(H5Aget_type(attr.get()), H5Tclose);
-  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  const AttributeRead a(id_, path_, object, key);
+  const std::string& what = a.what;
+  const Hid &attr = a.attr, &type = a.type, &space = a.space;
   if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
   if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
   if (H5Tget_sign(type.get()) != H5T_SGN_NONE) {
@@ -715,12 +720,9 @@ std::uint64_t H5File::GetUIntAttribute(const std::string& object, const std::str
 
 std::vector<double> H5File::GetDoublesAttribute(const std::string& object, const std::string& key) const {
   RequireOpen();
-  QuietHdf5 quiet;
-  const std::string what = AttrWhat(path_, object, key);
-  Hid obj = OpenObject(id_, "H5File '" + path_ + "': ", object);
-  Hid attr = OpenAttribute(obj.get(), what, key);
-  Hid type(H5Aget_type(attr.get()), H5Tclose);
-  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  const AttributeRead a(id_, path_, object, key);
+  const std::string& what = a.what;
+  const Hid &attr = a.attr, &type = a.type, &space = a.space;
   const H5T_class_t cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw Error(what + " is " + DescribeFileType(type.get()) + ", not numeric");
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
