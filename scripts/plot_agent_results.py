@@ -3,10 +3,12 @@
 
 usage: plot_agent_results.py OUT_DIR
 Reads OUT_DIR/<task>/<rewards>_seed<S>/metrics.csv (written by `lcagent train`), writes
-OUT_DIR/<task>.png (greedy success against env steps: mean over seeds, band = min..max),
+OUT_DIR/<task>.png (greedy success against env steps: one thin line per seed, ending at that run's
+last row, where it stopped at its target success or its budget; the mean over seeds and a min..max
+band, drawn only over the env steps where every seed still has data),
 OUT_DIR/summary.csv and OUT_DIR/summary.md (steps to 50% / 90% per run, mean, wall-clock), and
 OUT_DIR/sparseness.png (the paper's figure: sparseness against env steps to 50% success, log-log).
-A run that stopped at its target success keeps its last value to the right (it is solved).
+No run's last value is carried to the right of its last row.
 """
 import csv
 import os
@@ -44,6 +46,9 @@ def steps_to(rows, level):
 
 
 def at(rows, x):
+    """The run's greedy success at env step X: that of its last row at or before X (X must not be past
+    the run's last row: a stopped run has no value there)."""
+    assert x <= rows[-1]["env_steps"], (x, rows[-1]["env_steps"])
     value = rows[0]["eval_success"]
     for r in rows:
         if r["env_steps"] <= x:
@@ -69,20 +74,34 @@ def main(out):
                             "wall_s": round(last["wall_s"], 1)})
         if not by_rewards:
             continue
-        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        fig, ax = plt.subplots(figsize=(7.2, 4.8))
         for rewards, by_seed in sorted(by_rewards.items()):
-            xmax = max(r[-1]["env_steps"] for r in by_seed.values())
-            xs = sorted({row["env_steps"] for r in by_seed.values() for row in r if row["env_steps"] <= xmax})
+            color = COLORS.get(rewards)
+            # One thin line per seed, ending at its last row (a dot): a run that stopped at its
+            # target success (or its budget) has no value to the right of it.
+            for rows in by_seed.values():
+                ax.plot([r["env_steps"] for r in rows], [r["eval_success"] for r in rows], "-", color=color,
+                        lw=0.7, alpha=0.45)
+                ax.plot([rows[-1]["env_steps"]], [rows[-1]["eval_success"]], "o", color=color, ms=3.5, alpha=0.7)
+            # Mean and min..max band only where every seed still has data (up to the first seed to stop).
+            common = min(r[-1]["env_steps"] for r in by_seed.values())
+            xs = sorted({row["env_steps"] for r in by_seed.values() for row in r if row["env_steps"] <= common})
             ys = [[at(r, x) for r in by_seed.values()] for x in xs]
             mean = [sum(v) / len(v) for v in ys]
-            ax.plot(xs, mean, color=COLORS.get(rewards), label=f"{LABELS.get(rewards, rewards)}, {len(by_seed)} seeds")
-            ax.fill_between(xs, [min(v) for v in ys], [max(v) for v in ys], color=COLORS.get(rewards), alpha=0.2)
-        ax.set_xlabel("env steps")
-        ax.set_ylabel("greedy success rate")
+            ax.plot(xs, mean, color=color, lw=2,
+                    label=f"{LABELS.get(rewards, rewards)}: mean of {len(by_seed)} seeds")
+            ax.fill_between(xs, [min(v) for v in ys], [max(v) for v in ys], color=color, alpha=0.15)
+        ax.plot([], [], "-", color="gray", lw=0.7, alpha=0.6, marker="o", ms=3.5,
+                label="one seed; its line ends (dot) where the run stopped")
+        ax.fill_between([], [], [], color="gray", alpha=0.2, label="band: min..max over the seeds")
+        ax.set_xlabel("env steps (environment interactions)")
+        ax.set_ylabel("greedy success rate (fraction of evaluation starts solved)")
         ax.set_ylim(-0.02, 1.02)
-        ax.set_title(TITLES.get(task, task))
+        ax.set_title(f"{TITLES.get(task, task)}: greedy success against env steps\n"
+                     "thick line and band: mean and min..max over seeds, drawn while every seed still runs",
+                     fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="best", fontsize=7)
         fig.tight_layout()
         fig.savefig(os.path.join(out, f"{task}.png"), dpi=110)
         plt.close(fig)
@@ -110,7 +129,7 @@ def main(out):
                     f"{mean_of('steps_to_90')} | {sum(r['final_success'] for r in rs) / len(rs):.2f} | "
                     f"{sum(r['env_rewards'] for r in rs) / len(rs):.0f} | {sum(r['wall_s'] for r in rs) / len(rs):.0f} |\n")
     # The paper's sparseness figure.
-    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    fig, ax = plt.subplots(figsize=(6.2, 4.6))
     for rewards in ("vlm", "env"):
         pts = []
         for task, sp in SPARSENESS.items():
@@ -125,10 +144,13 @@ def main(out):
     ax.plot([lo, hi], [lo, hi], "k:", lw=0.8, label="steps = sparseness")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("sparseness (random-policy env steps per success)")
+    ax.set_xlabel("task sparseness (env steps per success of a random policy)")
     ax.set_ylabel("env steps to 50% greedy success")
+    ax.set_title("Env steps to learn a task (50% greedy success) against how sparse its reward is\n"
+                 "points: mean over seeds, error bars: min..max over seeds\n"
+                 "(a task where some seed never reached 50% is left out)", fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "sparseness.png"), dpi=110)
     plt.close(fig)

@@ -6,7 +6,8 @@ Reads OUT_DIR/grid/<task>/<rewards>_seed<S>/metrics.csv (grid-head runs), OUT_DI
 seed<S>/metrics.csv (round 0: the untrained policy) and the pointer head's runs' summary
 (default docs/agent_summary.csv, written by plot_agent_results.py for the agent issue). Writes
 - OUT_DIR/grid/<task>.png, summary.{csv,md}, sparseness.png (plot_agent_results.py on the grid runs)
-- OUT_DIR/grid/<task>_runs.png: per run, success and the env rewards seen against env steps
+- OUT_DIR/grid/<task>_runs.png: per run, success and the env rewards seen against env steps (each line ends
+  where its run stopped; dashed, and said in the title, only where some run is still in progress)
 - OUT_DIR/regime.md: round-0 greedy success per head, the two heads side by side, the verdicts
 - OUT_DIR/sparseness_heads.png: steps to 50% against random-policy sparseness, both heads, log-log
 """
@@ -126,13 +127,19 @@ def last10(rs):
 
 def curves(grid_dir, task, done):
     """OUT_DIR/grid/<task>_runs.png: per run, greedy success (a 5-evaluation moving mean) and the env rewards
-    seen, against env steps; a run in progress is dashed. The env-reward panel is what the paper's Triple
-    Stack claim is about (the baseline "still has to receive a single reward")."""
+    seen, against env steps; each run's line ends at its last row (where it stopped, at its target success
+    or its budget, or where it is now); a run in progress is dashed, and the title says so only when one is
+    drawn. The env-reward panel is what the paper's Triple Stack claim is about (the baseline "still has to
+    receive a single reward"); it is on a log axis, where 0 has no place: while a run has seen no env reward
+    its line runs along the panel's bottom edge, dotted, and a run that never saw one ends there in a
+    triangle."""
     paths = runs.seed_runs(os.path.join(grid_dir, task))
     if not paths:
         return
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
-    labelled = set()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.4))
+    edge = a2.get_xaxis_transform()  # x in env steps, y in axes fractions: 0 is the bottom edge
+    labelled = []
+    any_running = any_none = False
     for rewards, seed, path in paths:
         rows = par.read_run(path)
         if len(rows) < 2:
@@ -140,19 +147,43 @@ def curves(grid_dir, task, done):
         xs = [r["env_steps"] for r in rows]
         windows = [rows[max(0, i - 4):i + 1] for i in range(len(rows))]
         sm = [sum(r["eval_success"] for r in w) / len(w) for w in windows]
-        ls = "-" if (task, rewards, seed) in done else "--"
+        running = (task, rewards, seed) not in done
+        any_running |= running
+        ls = "--" if running else "-"
+        color = par.COLORS.get(rewards)
         label = None if rewards in labelled else par.LABELS.get(rewards, rewards)
-        labelled.add(rewards)
-        a1.plot(xs, sm, ls, color=par.COLORS.get(rewards), lw=1, label=label)
-        a2.plot(xs, [max(r["env_rewards"], 0.8) for r in rows], ls, color=par.COLORS.get(rewards), lw=1, label=label)
-    a1.set_ylabel("greedy success (moving mean of 5)")
-    a2.set_ylabel("env rewards seen (cumulative, log;\n0 drawn at 0.8)")
+        if label:
+            labelled.append(rewards)
+        a1.plot(xs, sm, ls, color=color, lw=1, label=label)
+        env = [r["env_rewards"] for r in rows]
+        first = next((i for i, v in enumerate(env) if v > 0), None)
+        zeros = xs[:first + 1] if first is not None else xs  # up to the round that saw the first reward
+        a2.plot(zeros, [0.012] * len(zeros), ":", color=color, lw=1.2, transform=edge, clip_on=False)
+        if first is None:
+            any_none = True
+            a2.plot([xs[-1]], [0.012], "v", color=color, ms=7, transform=edge, clip_on=False)
+        else:
+            a2.plot(xs[first:], env[first:], ls, color=color, lw=1)
+    a1.set_ylabel("greedy success rate, moving mean of 5 evaluations\n(fraction of 100 evaluation starts solved)")
+    a1.set_title("greedy success of the policy", fontsize=9)
+    a2.set_ylabel("env rewards seen so far (cumulative count, log scale)")
+    a2.set_title("env rewards received in training (episodes that solved the task)", fontsize=9)
     a2.set_yscale("log")
+    a2.set_ylim(bottom=0.4)
+    a2.text(-0.012, 0.012, "0", transform=a2.transAxes, ha="right", va="center", fontsize=9)
+    for rewards in labelled:
+        a2.plot([], [], "-", color=par.COLORS.get(rewards), lw=1, label=par.LABELS.get(rewards, rewards))
+    a2.plot([], [], ":", color="gray", lw=1.2, label="no env reward yet (0: drawn on the bottom edge)")
+    if any_none:
+        a2.plot([], [], "v", color="gray", ms=7, ls="none", label="run that never saw an env reward (its end)")
     for a in (a1, a2):
-        a.set_xlabel("env steps")
+        a.set_xlabel("env steps (environment interactions)")
         a.grid(alpha=0.3, which="both")
-        a.legend(fontsize=7, loc="best")
-    fig.suptitle(f"{par.TITLES[task]}, grid head: one line per seed (dashed: in progress)", fontsize=10)
+        if any_running:
+            a.plot([], [], "--", color="gray", lw=1, label="run still in progress")
+        a.legend(fontsize=7, loc="upper left")
+    fig.suptitle(f"{par.TITLES[task]}, grid policy head: one line per run (seed), ending where the run stopped"
+                 + ("; dashed: still in progress" if any_running else ""), fontsize=10)
     fig.tight_layout(w_pad=3)
     fig.savefig(os.path.join(grid_dir, f"{task}_runs.png"), dpi=110)
     plt.close(fig)
@@ -205,7 +236,7 @@ def main(out, pointer_csv):
     with open(os.path.join(out, "regime.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     # Sparseness figure with both heads: open markers where a seed did not reach 50% (plotted at its budget).
-    fig, ax = plt.subplots(figsize=(5.6, 4.4))
+    fig, ax = plt.subplots(figsize=(6.4, 5.2))
     for head, rows in (("pointer", pointer), ("grid", grid)):
         for m in ("vlm", "env"):
             pts = []
@@ -228,11 +259,15 @@ def main(out, pointer_csv):
     ax.plot([10, 1e6], [10, 1e6], "k:", lw=0.8, label="steps = sparseness")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("sparseness (random-policy env steps per success)")
-    ax.set_ylabel("env steps to 50% greedy success (mean)")
-    ax.set_title("open triangle: some seed did not reach 50%; drawn at the budget, a lower bound", fontsize=8)
+    ax.plot([], [], "o", color="gray", ls="none", label="filled: every seed reached 50% (pointer head: circle, grid: square)")
+    ax.plot([], [], "^", color="gray", mfc="white", ls="none", label="open triangle: some seed never reached 50%")
+    ax.set_xlabel("task sparseness (env steps per success of a random policy)")
+    ax.set_ylabel("env steps to 50% greedy success (mean over seeds)")
+    ax.set_title("Env steps to learn a task (50% greedy success) against how sparse its reward is,\n"
+                 "two policy heads (finished runs). A seed that never reached 50% counts at its\n"
+                 "budget, so an open triangle is a lower bound; larger markers: ours", fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6.5, loc="upper left")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "sparseness_heads.png"), dpi=110)
     plt.close(fig)
