@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace lcagent::agent {
 namespace {
@@ -20,15 +21,6 @@ using lcagent::testing::ErrorOf;
 
 class CollectInferTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("lcagent_agent_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-
   static AgentConfig GraspConfig() {
     AgentConfig c;
     c.task = "Grasp the red object";
@@ -60,7 +52,8 @@ class CollectInferTest : public ::testing::Test {
     return rows;
   }
 
-  fs::path root_;
+  const lcagent::testing::TempDir tmp_;
+  const fs::path root_ = tmp_.path();
 };
 
 TEST_F(CollectInferTest, LearnsToGraspFromOracleSubgoalRewards) {

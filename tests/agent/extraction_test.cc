@@ -11,6 +11,7 @@
 #include "agent/curriculum.h"
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 #include "vlm/detector.h"
 
 namespace lcagent::agent {
@@ -22,15 +23,6 @@ using lcagent::testing::ErrorOf;
 
 class ExtractionTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("lcagent_extraction_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-
   // A scripted episode (pick `a`, place it on `b`, then pick `c` from the floor) with physics states.
   static Episode Scripted(StackEnv& env, uint64_t seed, Color a, Color b, Color c, const policy::ActionGrid& grid) {
     Episode e;
@@ -56,7 +48,8 @@ class ExtractionTest : public ::testing::Test {
     return e;
   }
 
-  fs::path root_;
+  const lcagent::testing::TempDir tmp_;
+  const fs::path root_ = tmp_.path();
 };
 
 TEST_F(ExtractionTest, StoredEpisodesConvertBothWaysOnTheGrid) {

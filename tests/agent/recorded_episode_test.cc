@@ -1,7 +1,5 @@
 #include "agent/recorded_episode.h"
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 
@@ -10,26 +8,29 @@
 
 #include "core/task.h"
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace lcagent::agent {
 namespace {
 
 using ::testing::HasSubstr;
 using lcagent::testing::ErrorOf;
+using lcagent::testing::TempDir;
 
-RecordingSpec TwoRandomSteps(const std::string& name) {
+// Two random steps recorded into `out_dir` (a path that does not exist yet).
+RecordingSpec TwoRandomSteps(const std::string& out_dir) {
   RecordingSpec spec;
   spec.task = ParseTask("Grasp the red object");
   spec.seed = 3;
   spec.random_steps = 2;
   spec.video = false;
-  spec.out_dir = (std::filesystem::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()))).string();
-  std::filesystem::remove_all(spec.out_dir);
+  spec.out_dir = out_dir;
   return spec;
 }
 
 TEST(RecordedEpisodeTest, WritesFramesAndTheEpisodeJson) {
-  RecordingSpec spec = TwoRandomSteps("recorded");
+  const TempDir tmp;
+  RecordingSpec spec = TwoRandomSteps(tmp / "recorded");
   const nlohmann::json j = RecordEpisode(spec);
   const int steps = static_cast<int>(j.at("steps").size());
   ASSERT_GE(steps, 2);  // the reset state and at least one step (a grasp may end it early)
@@ -47,7 +48,8 @@ TEST(RecordedEpisodeTest, WritesFramesAndTheEpisodeJson) {
 }
 
 TEST(RecordedEpisodeTest, WritesTheVideoWhenAsked) {
-  RecordingSpec spec = TwoRandomSteps("recorded_video");
+  const TempDir tmp;
+  RecordingSpec spec = TwoRandomSteps(tmp / "recorded_video");
   spec.random_steps = 1;
   spec.video = true;
   spec.video_scale = 1;
@@ -58,20 +60,23 @@ TEST(RecordedEpisodeTest, WritesTheVideoWhenAsked) {
 }
 
 TEST(RecordedEpisodeTest, AnOutputThatIsAFileIsRefused) {
-  RecordingSpec spec = TwoRandomSteps("recorded_file");
+  const TempDir tmp;
+  RecordingSpec spec = TwoRandomSteps(tmp / "recorded_file");
   std::ofstream(spec.out_dir) << "x";
   EXPECT_THAT(ErrorOf([&] { RecordEpisode(spec); }), HasSubstr("'" + spec.out_dir + "' exists and is not a directory"));
 }
 
 // The last write (episode.json) is checked like the frames: a failure names the file.
 TEST(RecordedEpisodeTest, AFailedFinalWriteNamesThePath) {
-  RecordingSpec spec = TwoRandomSteps("recorded_final");
+  const TempDir tmp;
+  RecordingSpec spec = TwoRandomSteps(tmp / "recorded_final");
   std::filesystem::create_directories(spec.out_dir + "/episode.json");  // a directory where the file goes
   EXPECT_THAT(ErrorOf([&] { RecordEpisode(spec); }), HasSubstr("'" + spec.out_dir + "/episode.json'"));
 }
 
 TEST(RecordedEpisodeTest, ActionsOutsideTheWorkspaceFailBeforeAnyFile) {
-  RecordingSpec spec = TwoRandomSteps("recorded_bad_action");
+  const TempDir tmp;
+  RecordingSpec spec = TwoRandomSteps(tmp / "recorded_bad_action");
   spec.actions = {{0.0, 0.0}, {5.0, 0.0}};
   EXPECT_NE(ErrorOf([&] { RecordEpisode(spec); }), "");
   EXPECT_FALSE(std::filesystem::exists(spec.out_dir + "/step_00_front_left.png"));

@@ -7,9 +7,12 @@
 
 #include "core/error.h"
 #include "nn/tensor_file.h"
+#include "temp_dir.h"
 
 namespace lcagent::agent {
 namespace {
+
+using lcagent::testing::TempDir;
 
 Episode ThreeSteps() {
   Episode e;
@@ -39,7 +42,8 @@ TEST(TaskBuffer, PrefixesSamplingAndRoundTrip) {
     EXPECT_EQ(batch.states[i][0].item<float>(), static_cast<float>(cell - 10));  // state and action stay paired
     EXPECT_FLOAT_EQ(batch.goals[i][1].item<float>(), 0.8f);
   }
-  const auto path = std::filesystem::temp_directory_path() / ("buffer_" + std::to_string(::getpid()) + ".safetensors");
+  const TempDir tmp;
+  const std::filesystem::path path = tmp / "buffer.safetensors";
   b.Save(path.string());
   const TaskBuffer back = TaskBuffer::Load(path.string());
   EXPECT_EQ(back.size(), 5);
@@ -55,7 +59,6 @@ TEST(TaskBuffer, PrefixesSamplingAndRoundTrip) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
   }
-  std::filesystem::remove(path);
 }
 
 // With decay d, sample t of a prefix of length L is drawn with weight d^(L-1-t): for one prefix of
@@ -71,12 +74,12 @@ TEST(TaskBuffer, DecayedPrefixesFavourTheRewardedAction) {
   EXPECT_NEAR(n[0], 1000, 100);
   EXPECT_NEAR(n[1], 2000, 130);
   EXPECT_NEAR(n[2], 4000, 130);
-  const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_decay.safetensors").string();
+  const TempDir tmp;
+  const std::string path = tmp / "decay.safetensors";
   b.Save(path);
   const TaskBuffer back = TaskBuffer::Load(path);
   std::mt19937_64 r1(9), r2(9);
   EXPECT_TRUE(torch::equal(b.Sample(64, r1).cells, back.Sample(64, r2).cells));
-  std::filesystem::remove(path);
   EXPECT_THROW(b.AddPrefix(ThreeSteps(), 3, g, 0.0), Error);
   EXPECT_THROW(b.AddPrefix(ThreeSteps(), 3, g, 1.5), Error);
 }
@@ -98,10 +101,10 @@ TEST(TaskBuffer, BalancedSamplingGivesEachRewardSourceAnEqualShare) {
   };
   EXPECT_NEAR(share_of_source0(b, false), 0.1, 0.02);
   EXPECT_NEAR(share_of_source0(b, true), 0.5, 0.03);
-  const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_sources.safetensors").string();
+  const TempDir tmp;
+  const std::string path = tmp / "sources.safetensors";
   b.Save(path);
   EXPECT_NEAR(share_of_source0(TaskBuffer::Load(path), true), 0.5, 0.03);
-  std::filesystem::remove(path);
 }
 
 // With a share for source 0 (the env reward), it gets that share and the sub-goals split the rest.
@@ -134,7 +137,8 @@ TEST(TaskBuffer, Source0ShareSetsTheEnvRewardsShare) {
 TEST(TaskBuffer, LoadRejectsMissingSourcesAndBadWeights) {
   TaskBuffer b(2);
   b.AddPrefix(ThreeSteps(), 3, b.AddGoal({0.6f, 0.8f}), 0.5, 1);
-  const std::string path = (std::filesystem::temp_directory_path() / "lcagent_task_buffer_bad.safetensors").string();
+  const TempDir tmp;
+  const std::string path = tmp / "bad.safetensors";
   b.Save(path);
   std::map<std::string, std::string> meta;
   TensorMap t = LoadTensorFile(path, &meta);
@@ -158,7 +162,6 @@ TEST(TaskBuffer, LoadRejectsMissingSourcesAndBadWeights) {
   t["weights"] = torch::tensor({0.25f, 0.0f, 1.0f});
   write_without("", t);
   EXPECT_NE(load_error().find("invalid weight"), std::string::npos) << load_error();
-  std::filesystem::remove(path);
 }
 
 TEST(TaskBuffer, RejectsBadInput) {

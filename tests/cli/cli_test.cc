@@ -11,17 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/run_lcagent.h"
+#include "temp_dir.h"
 
 namespace {
 
 using lcagent::testing::RunLcagent;
 using lcagent::testing::RunResult;
-
-std::string TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("lcagent_cli_test_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+using lcagent::testing::TempDir;
 
 TEST(CliTest, HelpListsTheSubcommands) {
   const RunResult r = RunLcagent("--help");
@@ -56,7 +52,8 @@ TEST(CliTest, MalformedTaskIsAnError) {
 }
 
 TEST(CliTest, ActionOutsideWorkspaceFailsBeforeWritingFrames) {
-  const std::string dir = TempDir("outside");
+  const TempDir tmp;
+  const std::string dir = tmp / "outside";
   const RunResult r = RunLcagent("render --actions '0.01,0.02;0.5,0' --out " + dir);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("outside the workspace"), std::string::npos) << r.out;
@@ -64,14 +61,16 @@ TEST(CliTest, ActionOutsideWorkspaceFailsBeforeWritingFrames) {
 }
 
 TEST(CliTest, MalformedActionsAreAnError) {
-  const RunResult r = RunLcagent("render --actions '0.01;abc' --out " + TempDir("badactions"));
+  const TempDir tmp;
+  const RunResult r = RunLcagent("render --actions '0.01;abc' --out " + (tmp / "badactions"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("cannot read action"), std::string::npos) << r.out;
 }
 
 TEST(CliTest, MissingEglDriverIsAClearError) {
   // With no EGL vendor library glvnd finds no driver, as on a machine without Mesa's EGL.
-  const RunResult r = RunLcagent("render --random 1 --no-video --out " + TempDir("noegl"),
+  const TempDir tmp;
+  const RunResult r = RunLcagent("render --random 1 --no-video --out " + (tmp / "noegl"),
                           "env -u EGL_PLATFORM __EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("lcagent render: error: rendering:"), std::string::npos) << r.out;
@@ -79,7 +78,8 @@ TEST(CliTest, MissingEglDriverIsAClearError) {
 }
 
 TEST(CliTest, RenderWritesFramesVideoAndJson) {
-  const std::string dir = TempDir("render");
+  const TempDir tmp;
+  const std::string dir = tmp / "render";
   const RunResult r = RunLcagent("render --task 'Grasp the red object' --random 2 --seed 4 --json --out " + dir, "", false);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -105,7 +105,8 @@ TEST(CliTest, SparsenessJsonIsMachineReadable) {
 namespace {
 
 TEST(CliVlmTest, UnknownSceneKindIsAnError) {
-  const RunResult r = RunLcagent("vlm-data --pairs 2 --kind towers --out " + TempDir("kind") + ".h5");
+  const TempDir tmp;
+  const RunResult r = RunLcagent("vlm-data --pairs 2 --kind towers --out " + (tmp / "kind.h5"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("unknown scene kind 'towers'"), std::string::npos) << r.out;
 }
@@ -113,7 +114,8 @@ TEST(CliVlmTest, UnknownSceneKindIsAnError) {
 // Data -> train -> eval end to end on a tiny set: the confusion counts cover every (image, caption)
 // pair and agree with the labels' positives.
 TEST(CliVlmTest, DataTrainEvalRoundTrip) {
-  const std::string dir = TempDir("vlm");
+  const TempDir tmp;
+  const std::string dir = tmp / "vlm";
   std::filesystem::create_directories(dir);
   ASSERT_EQ(RunLcagent("vlm-data --pairs 24 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
   ASSERT_EQ(RunLcagent("vlm-data --pairs 12 --seed 4 --kind random_policy --threads 1 --out " + dir + "/rp.h5").exit_code, 0);
@@ -144,7 +146,8 @@ std::string ReadFile(const std::string& path) {
 
 // vlm-train --stop-after + --resume gives the same weights file as one uninterrupted run.
 TEST(CliVlmTest, TrainResumesFromItsCheckpoint) {
-  const std::string dir = TempDir("vlm_resume");
+  const TempDir tmp;
+  const std::string dir = tmp / "vlm_resume";
   std::filesystem::create_directories(dir);
   ASSERT_EQ(RunLcagent("vlm-data --pairs 24 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
   const std::string train = "vlm-train --data " + dir + "/d.h5 --epochs 2 --threads 1 ";
@@ -171,7 +174,8 @@ TEST(CliVlmTest, TrainResumesFromItsCheckpoint) {
 // shallower model loads back for vlm-eval); an inconsistent size names the field and the flag;
 // with --init the architecture is the OpenAI config's, so the flags are refused.
 TEST(CliVlmTest, TrainSizesTheImageTower) {
-  const std::string dir = TempDir("vlm_arch");
+  const TempDir tmp;
+  const std::string dir = tmp / "vlm_arch";
   std::filesystem::create_directories(dir);
   ASSERT_EQ(RunLcagent("vlm-data --pairs 8 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
   const std::string train = "vlm-train --data " + dir + "/d.h5 --epochs 1 --threads 1 ";
@@ -202,7 +206,8 @@ TEST(CliVlmTest, TrainSizesTheImageTower) {
 // vlm-data writes the scenes' states, so vlm-train's auxiliary state loss runs on its files and
 // reports the loss in metrics.json.
 TEST(CliVlmTest, TrainWithTheStateLoss) {
-  const std::string dir = TempDir("vlm_state_loss");
+  const TempDir tmp;
+  const std::string dir = tmp / "vlm_state_loss";
   std::filesystem::create_directories(dir);
   ASSERT_EQ(RunLcagent("vlm-data --pairs 8 --seed 3 --threads 1 --out " + dir + "/d.h5").exit_code, 0);
   const RunResult r = RunLcagent("vlm-train --data " + dir + "/d.h5 --epochs 2 --threads 1 --state-loss 0.1 --out " +
@@ -221,7 +226,8 @@ TEST(CliVlmTest, TrainWithTheStateLoss) {
 // A tiny data-size study: CSV columns, one row per size, per-caption rows, the plot command, the models,
 // and a --resume that reuses the data and reads the finished sizes back.
 TEST(CliVlmTest, StudyWritesCsvPlotCommandAndModels) {
-  const std::string dir = TempDir("vlm_study");
+  const TempDir tmp;
+  const std::string dir = tmp / "vlm_study";
   const std::string args = "vlm-study --sizes 40,20 --heldout 40 --min-epochs 1 --min-samples 200 --evals 1 --threads 1 "
                            "--out " + dir;
   const RunResult r = RunLcagent(args + " --json", "", false);
@@ -274,7 +280,8 @@ TEST(CliVlmTest, StudyWritesCsvPlotCommandAndModels) {
 
 TEST(CliVlmTest, StudyRejectsBadSizes) {
   for (const char* sizes : {"20,abc", "0", "20,,40", "20,-5", "1e3"}) {
-    const RunResult r = RunLcagent(std::string("vlm-study --sizes ") + sizes + " --out " + TempDir("vlm_study_bad"));
+    const TempDir tmp;
+    const RunResult r = RunLcagent(std::string("vlm-study --sizes ") + sizes + " --out " + (tmp / "vlm_study_bad"));
     EXPECT_EQ(r.exit_code, 1) << sizes;
     EXPECT_EQ(r.out.rfind("lcagent vlm-study: error: --sizes: '", 0), 0u) << r.out;
     EXPECT_NE(r.out.find("is not a positive integer"), std::string::npos) << r.out;

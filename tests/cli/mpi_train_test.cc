@@ -16,17 +16,13 @@
 #include <gtest/gtest.h>
 
 #include "cli/run_lcagent.h"
+#include "temp_dir.h"
 
 namespace {
 
 using lcagent::testing::RunShell;
+using lcagent::testing::TempDir;
 using Result = lcagent::testing::RunResult;
-
-std::string TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("lcagent_mpi_test_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
 
 // The mpirun prefix that works here: as root OpenMPI needs --allow-run-as-root; --oversubscribe
 // lets 3 ranks share fewer cores.
@@ -43,7 +39,8 @@ const char* kTrain =
 
 TEST(CliMpiTest, MpirunGivesTheThreadRunsCurve) {
   if (!HaveMpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin, scripts/install-deps.sh)";
-  const std::string mpi_dir = TempDir("mpi"), thread_dir = TempDir("threads");
+  const TempDir tmp;
+  const std::string mpi_dir = tmp / "mpi", thread_dir = tmp / "threads";
   const Result mpi = RunShell("timeout 600 " + Mpirun(3) + LCAGENT_BINARY + kTrain + " --out " + mpi_dir);
   ASSERT_EQ(mpi.exit_code, 0) << mpi.out;
   // --quiet keeps notices off stderr; the run's log file has them.
@@ -61,16 +58,15 @@ TEST(CliMpiTest, MpirunGivesTheThreadRunsCurve) {
   const auto a = lcagent::testing::MetricsCurve(mpi_dir), b = lcagent::testing::MetricsCurve(thread_dir);
   ASSERT_GE(a.size(), 3u) << "header, round 0 and at least one training round";
   EXPECT_EQ(a, b);
-  std::filesystem::remove_all(mpi_dir);
-  std::filesystem::remove_all(thread_dir);
 }
 
 TEST(CliMpiTest, ErrorOnRankZeroEndsTheJob) {
   if (!HaveMpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin, scripts/install-deps.sh)";
   // The planner refuses the task on rank 0 before any message is sent: the actor ranks, waiting
   // for the run config, must be aborted rather than left hanging.
+  const TempDir tmp;
   const Result r = RunShell("timeout 120 " + Mpirun(3) + LCAGENT_BINARY +
-                       " train --task 'Grasp the purple object' --rewards oracle --out " + TempDir("refused"));
+                       " train --task 'Grasp the purple object' --rewards oracle --out " + (tmp / "refused"));
   EXPECT_NE(r.exit_code, 0) << r.out;
   EXPECT_NE(r.exit_code, 124) << "the job hung: " << r.out;
   EXPECT_NE(r.out.find("lcagent train: error: "), std::string::npos) << r.out;
@@ -82,7 +78,8 @@ TEST(CliMpiTest, ErrorOnAnActorRankNamesTheRank) {
   // A relative --vlm path that exists in rank 0's working directory only (OpenMPI's MPMD syntax
   // gives the ranks different directories): the actor ranks cannot load the VLM, report it, and
   // rank 0 fails naming the rank instead of hanging.
-  const std::string root = TempDir("actor_error"), learner = root + "/learner", actors = root + "/actors";
+  const TempDir tmp;
+  const std::string root = tmp / "actor_error", learner = root + "/learner", actors = root + "/actors";
   std::filesystem::create_directories(learner);
   std::filesystem::create_directories(actors);
   std::filesystem::create_directory_symlink(std::string(LCAGENT_ASSET_DIR) + "/models/vlm", learner + "/vlm");
@@ -95,7 +92,6 @@ TEST(CliMpiTest, ErrorOnAnActorRankNamesTheRank) {
   EXPECT_NE(r.exit_code, 124) << "the job hung: " << r.out;
   EXPECT_NE(r.out.find("lcagent train: error: MPI actor rank 1: cannot load the VLM from vlm"), std::string::npos)
       << r.out;
-  std::filesystem::remove_all(root);
 }
 
 }  // namespace

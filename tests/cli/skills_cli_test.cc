@@ -2,6 +2,7 @@
 // and every bad input of the issue refused with a message naming the problem.
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "core/image.h"
 #include "io/video_reader.h"
 #include "io/video_writer.h"
+#include "temp_dir.h"
 
 namespace {
 
@@ -25,13 +27,12 @@ const char* kSmall = "train-skills --rewards oracle --steps 100 --episodes-per-r
 class SkillsCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("lcagent_skills_cli_" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
+    tmp_ = std::make_unique<lcagent::testing::TempDir>("SkillsCli");
+    root_ = tmp_->path();
     const Result r = RunLcagent(std::string(kSmall) + " --out " + (root_ / "skills").string());
     ASSERT_EQ(r.exit_code, 0) << r.out;
   }
-  static void TearDownTestSuite() { fs::remove_all(root_); }
+  static void TearDownTestSuite() { tmp_.reset(); }
 
   // A copy of the trained skills to damage.
   static fs::path Copy(const std::string& name) {
@@ -46,8 +47,10 @@ class SkillsCli : public ::testing::Test {
     return r.out;
   }
 
+  static std::unique_ptr<lcagent::testing::TempDir> tmp_;
   static fs::path root_;
 };
+std::unique_ptr<lcagent::testing::TempDir> SkillsCli::tmp_;
 fs::path SkillsCli::root_;
 
 TEST_F(SkillsCli, RunsACommandWithItsLogAndVideo) {

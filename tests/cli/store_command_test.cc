@@ -1,6 +1,4 @@
 // `lcagent store info|verify|export` on a store built here with the library.
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -14,6 +12,7 @@
 #include "io/hdf5_file.h"
 #include "store/lifelong_store.h"
 #include "store/store_data.h"
+#include "temp_dir.h"
 
 namespace {
 
@@ -23,8 +22,8 @@ using lcagent::testing::RunResult;
 using ::testing::HasSubstr;
 
 TEST(StoreCommandTest, InfoVerifyAndExport) {
-  const fs::path root = fs::temp_directory_path() / ("lcagent_cli_store_" + std::to_string(::getpid()));
-  fs::remove_all(root);
+  const lcagent::testing::TempDir tmp;
+  const fs::path root = tmp.path();
   const std::string dir = (root / "store").string();
   const lcagent::store::StoreMeta meta = lcagent::testing::TestMeta(/*images=*/true);
   int64_t samples = 0, grasp = 0, grasp_solved = 0;
@@ -94,7 +93,6 @@ TEST(StoreCommandTest, InfoVerifyAndExport) {
   r = RunLcagent("store info " + (root / "absent").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.out, HasSubstr("does not exist"));
-  fs::remove_all(root);
 }
 
 }  // namespace

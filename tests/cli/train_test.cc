@@ -15,21 +15,17 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/run_lcagent.h"
+#include "temp_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
 using Result = lcagent::testing::RunResult;
+using lcagent::testing::TempDir;
 
 // lcagent with `args`, stdout and stderr merged.
 Result RunTrain(const std::string& args) { return lcagent::testing::RunLcagent(args); }
-
-fs::path Fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lcagent_train_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
 
 std::string ReadAll(const fs::path& p) {
   std::ifstream f(p);
@@ -45,18 +41,19 @@ const char* kSmallRun =
     "--eval-episodes 10 --bc-steps 10 --actors 1 --seed 4 --quiet";
 
 TEST(TrainCli, RefusesAnExistingRunDirectory) {
-  const fs::path d = Fresh("exists");
+  const TempDir tmp;
+  const fs::path d = tmp / "exists";
   fs::create_directories(d);
   std::ofstream(d / "keep.txt") << "data";
   const Result r = RunTrain(std::string(kSmallRun) + " --out " + d.string());
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("--resume"), std::string::npos) << r.out;
   EXPECT_EQ(ReadAll(d / "keep.txt"), "data");
-  fs::remove_all(d);
 }
 
 TEST(TrainCli, RefusedTaskAndBadRewardsAreOneLineErrors) {
-  const fs::path d = Fresh("refused");
+  const TempDir tmp;
+  const fs::path d = tmp / "refused";
   Result r = RunTrain("train --task 'Juggle the red object' --steps 10 --out " + d.string());
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("lcagent train: error:"), std::string::npos) << r.out;
@@ -69,7 +66,8 @@ TEST(TrainCli, RefusedTaskAndBadRewardsAreOneLineErrors) {
 
 // Out-of-range values of today's options are refused by name before a run directory exists.
 TEST(TrainCli, OutOfRangeEnvShareAndShardsAreRefused) {
-  const fs::path d = Fresh("ranges");
+  const TempDir tmp;
+  const fs::path d = tmp / "ranges";
   for (const char* bad : {"--env-share 1", "--env-share -0.1", "--bc-shards 0", "--bc-shards 65"}) {
     const Result r = RunTrain(std::string(kSmallRun) + " " + bad + " --out " + d.string());
     EXPECT_NE(r.exit_code, 0) << bad << ": " << r.out;  // a CLI11 usage error (105)
@@ -83,7 +81,8 @@ TEST(TrainCli, OutOfRangeEnvShareAndShardsAreRefused) {
 }
 
 TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
-  const fs::path straight = Fresh("straight"), killed = Fresh("killed");
+  const TempDir tmp;
+  const fs::path straight = tmp / "straight", killed = tmp / "killed";
   const Result first = RunTrain(std::string(kSmallRun) + " --out " + straight.string());
   ASSERT_EQ(first.exit_code, 0) << first.out;
   EXPECT_EQ(first.out.find("train: round"), std::string::npos) << "--quiet shows no progress line: " << first.out;
@@ -126,8 +125,6 @@ TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
   EXPECT_GE(picks, 10);  // every episode starts with a pick attempt
   EXPECT_EQ(ReadAll(killed / "metrics.csv"), metrics);
   EXPECT_NE(RunTrain("eval " + straight.string() + "_missing").out.find("not a run directory"), std::string::npos);
-  fs::remove_all(straight);
-  fs::remove_all(killed);
 }
 
 }  // namespace

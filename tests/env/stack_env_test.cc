@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -163,7 +164,8 @@ namespace {
 // The scene is plain MJCF: Debian's stock MuJoCo tools must load it too.
 TEST(SceneFileTest, LoadsInStockMujocoCompile) {
   if (std::system("command -v mujoco-compile > /dev/null 2>&1") != 0) GTEST_SKIP() << "mujoco-compile not installed";
-  const std::string out = ::testing::TempDir() + "/stack_scene.mjb";
+  const testing::TempDir tmp;
+  const std::string out = tmp / "stack_scene.mjb";
   const std::string cmd = "mujoco-compile '" + std::string(LCAGENT_ASSET_DIR) + "/stack_scene.xml' '" + out + "' > /dev/null 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   mjModel* m = mj_loadModel(out.c_str(), nullptr);

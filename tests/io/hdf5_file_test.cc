@@ -20,6 +20,7 @@
 
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -29,16 +30,9 @@ using ::testing::HasSubstr;
 
 class H5FileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("lcagent_h5_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
+  const lcagent::testing::TempDir tmp_;
+  const std::filesystem::path dir_ = tmp_.path();
 };
 
 using lcagent::testing::ErrorOf;

@@ -1,7 +1,5 @@
 #include "io/png.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +14,7 @@
 
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 #include "io/image_ops.h"
 
 namespace lcagent {
@@ -26,16 +25,9 @@ using ::testing::HasSubstr;
 // A fresh directory under the test temp dir, removed at the end of the test.
 class PngTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("lcagent_png_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
+  const lcagent::testing::TempDir tmp_;
+  const std::filesystem::path dir_ = tmp_.path();
 };
 
 // A deterministic image where every pixel and channel differs from its neighbours.

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -77,7 +78,8 @@ TEST(SafetensorsTest, RoundTripKeepsNamesDtypesShapesBytesAndMetadata) {
 }
 
 TEST(SafetensorsTest, FileRoundTripAndMissingFile) {
-  const std::string path = ::testing::TempDir() + "/rt.safetensors";
+  const testing::TempDir tmp;
+  const std::string path = tmp / "rt.safetensors";
   const std::vector<double> d = {1.0, 2.0};
   WriteSafetensors(path, {{"d", TensorDtype::kF64, {2}, d.data(), 16}});
   const SafetensorsFile f = ReadSafetensors(path);

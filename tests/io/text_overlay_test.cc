@@ -1,7 +1,5 @@
 #include "io/text_overlay.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <climits>
@@ -17,6 +15,7 @@
 
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -246,16 +245,9 @@ TEST(TextOverlay, NonAsciiAndInvalidUtf8DrawAsSomething) {
 
 class TextOverlayFontFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("lcagent_text_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
+  const lcagent::testing::TempDir tmp_;
+  const std::filesystem::path dir_ = tmp_.path();
 };
 
 TEST_F(TextOverlayFontFile, MissingFontNamesThePath) {

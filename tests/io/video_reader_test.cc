@@ -2,8 +2,6 @@
 // frames are resized on request, and what is not a video is refused with a message naming it.
 #include "io/video_reader.h"
 
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "error_of.h"
+#include "temp_dir.h"
 #include "io/video_writer.h"
 
 namespace lcagent {
@@ -23,12 +22,6 @@ using testing::ErrorOf;
 
 class VideoReaderTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) / ("lcagent_reader_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   // A video whose frame i is a flat colour: left half red-ish, right half (i * 20) blue.
   std::string Write(const std::string& name, int w, int h, int fps, int frames) {
     const std::string path = (dir_ / name).string();
@@ -49,7 +42,8 @@ class VideoReaderTest : public ::testing::Test {
     return f;
   }
 
-  std::filesystem::path dir_;
+  const lcagent::testing::TempDir tmp_;
+  const std::filesystem::path dir_ = tmp_.path();
 };
 
 TEST_F(VideoReaderTest, ReadsBackEveryFrameWithItsSizeRateAndColours) {

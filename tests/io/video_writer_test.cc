@@ -1,7 +1,5 @@
 #include "io/video_writer.h"
 
-#include <unistd.h>
-
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +20,7 @@ extern "C" {
 
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -110,13 +109,9 @@ using lcagent::testing::ErrorOf;
 
 class VideoWriterTest : public ::testing::TestWithParam<VideoCodec> {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) / ("lcagent_video_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
+  const lcagent::testing::TempDir tmp_;
+  const std::filesystem::path dir_ = tmp_.path();
 };
 
 constexpr int kTolerance = 6;  // measured <= 2 levels off for both encoders (yuv420p rounding + coding)
@@ -167,7 +162,8 @@ INSTANTIATE_TEST_SUITE_P(Codecs, VideoWriterTest, ::testing::Values(VideoCodec::
                          [](const auto& info) { return info.param == VideoCodec::kAuto ? "Auto" : "Mpeg4"; });
 
 TEST(VideoWriterErrorsTest, OddSizeIsRejectedWithFix) {
-  const std::string msg = ErrorOf([] { VideoWriter w(::testing::TempDir() + "/odd.mp4", 127, 128, 10); });
+  const lcagent::testing::TempDir tmp;
+  const std::string msg = ErrorOf([&] { VideoWriter w(tmp / "odd.mp4", 127, 128, 10); });
   EXPECT_THAT(msg, HasSubstr("127x128"));
   EXPECT_THAT(msg, HasSubstr("even"));
 }
@@ -180,7 +176,8 @@ TEST(VideoWriterErrorsTest, UnwritablePathNamesPathAndDirectory) {
 }
 
 TEST(VideoWriterErrorsTest, WrongFrameSizeAndUseAfterCloseAreErrors) {
-  const std::string path = ::testing::TempDir() + "/lcagent_sizes_" + std::to_string(::getpid()) + ".mp4";
+  const lcagent::testing::TempDir tmp;
+  const std::string path = tmp / "sizes.mp4";
   VideoWriter w(path, 64, 64, 10);
   EXPECT_THAT(ErrorOf([&] { w.AddFrame(Solid(32, 64, 1, 2, 3)); }), HasSubstr("is 32x64, the video is 64x64"));
   w.AddFrame(Solid(64, 64, 1, 2, 3));  // a rejected frame does not poison the writer
@@ -188,7 +185,6 @@ TEST(VideoWriterErrorsTest, WrongFrameSizeAndUseAfterCloseAreErrors) {
   w.Close();  // idempotent
   EXPECT_THAT(ErrorOf([&] { w.AddFrame(Solid(64, 64, 1, 2, 3)); }), HasSubstr("after Close"));
   EXPECT_EQ(Decode(path).centres.size(), 1u);
-  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include "nn/state_dict_loader.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,6 +8,7 @@
 
 #include "core/error.h"
 #include "nn/tensor_file.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -47,7 +47,8 @@ std::string LoadError(const TensorMap& t, const StateDictLoadOptions& o = {}) {
 }
 
 TEST(TensorFileTest, RoundTripAllDtypesAndScalars) {
-  const std::string path = ::testing::TempDir() + "/tf.safetensors";
+  const testing::TempDir dir;
+  const std::string path = dir / "tf.safetensors";
   const std::vector<std::pair<std::string, torch::Tensor>> in = {
       {"f32", torch::randn({2, 3})},
       {"f64", torch::randn({4}, torch::kFloat64)},
@@ -62,7 +63,6 @@ TEST(TensorFileTest, RoundTripAllDtypesAndScalars) {
   SaveTensorFile(path, in, {{"note", "x"}});
   std::map<std::string, std::string> meta;
   const TensorMap out = LoadTensorFile(path, &meta);
-  std::remove(path.c_str());
   EXPECT_EQ(meta.at("note"), "x");
   ASSERT_EQ(out.size(), in.size());
   for (const auto& [name, t] : in) {
@@ -84,13 +84,13 @@ TEST(StateDictLoaderTest, LoadsEveryParameterAndBuffer) {
 }
 
 TEST(StateDictLoaderTest, SaveThenLoadRestoresTheModule) {
-  const std::string path = ::testing::TempDir() + "/tiny.safetensors";
+  const testing::TempDir dir;
+  const std::string path = dir / "tiny.safetensors";
   Tiny a, b;
   SaveStateDict(*a, path, {}, [](const std::string& n) { return "model." + n; });
   StateDictLoadOptions o;
   o.map_name = [](const std::string& n) { return "model." + n; };
   LoadStateDictFile(*b, path, o);
-  std::remove(path.c_str());
   EXPECT_TRUE(torch::equal(a->fc->weight, b->fc->weight));
   EXPECT_TRUE(torch::equal(a->fc->bias, b->fc->bias));
 }

@@ -11,6 +11,7 @@
 #include "error_of.h"
 #include "planner/planner_registry.h"
 #include "planner/template_planner.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -37,13 +38,6 @@ class CountingPlanner : public Planner {
  private:
   int* calls_;
 };
-
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lcagent_planner_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 TEST(PlanCacheTest, AsksTheBackendOncePerInstruction) {
   int calls = 0;
@@ -81,7 +75,8 @@ TEST(PlanCacheTest, FailuresAreNotCached) {
 }
 
 TEST(PlanCacheTest, PersistsToJsonAcrossInstances) {
-  const fs::path dir = TempDir("cache");
+  const testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "plans.json").string();
   int calls = 0;
   {
@@ -96,11 +91,11 @@ TEST(PlanCacheTest, PersistsToJsonAcrossInstances) {
   EXPECT_EQ(calls, 1);
   EXPECT_EQ(r.subgoals, DecomposeTask(TripleStackTask()));
   EXPECT_EQ(r.raw_text, TemplatePlanner().Plan("Stack all three objects").raw_text);
-  fs::remove_all(dir);
 }
 
 TEST(PlanCacheTest, CorruptFileIsAClearError) {
-  const fs::path dir = TempDir("corrupt");
+  const testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "plans.json").string();
   std::ofstream(path) << "{not json";
   try {
@@ -114,7 +109,6 @@ TEST(PlanCacheTest, CorruptFileIsAClearError) {
       << R"({"format":"lcagent-plan-cache","version":1,"plans":[{"backend":"t","model":"m",)"
          R"("instruction":"i","subgoals":["The robot is dancing"],"raw_text":"","unmapped":[]}]})";
   EXPECT_THROW(PlanCache c(path), Error);
-  fs::remove_all(dir);
 }
 
 TEST(PlannerRegistryTest, MakesBackendsByNameAndListsThemWhenUnknown) {
@@ -144,7 +138,8 @@ TEST(PlannerRegistryTest, CachedPlannersShareOneCache) {
 }
 
 TEST(PlannerRegistryTest, ReadsThePlannerTableOfAConfig) {
-  const fs::path dir = TempDir("config");
+  const testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "c.toml").string();
   std::ofstream(path) << "[planner]\nbackend = \"http\"\nurl = \"http://127.0.0.1:9/v1\"\ntimeout_s = 2.5\nretries = 0\n";
   PlannerOptions o;
@@ -157,11 +152,11 @@ TEST(PlannerRegistryTest, ReadsThePlannerTableOfAConfig) {
   EXPECT_THROW(ApplyPlannerConfig(path, &o), Error);
   std::ofstream(path, std::ios::trunc) << "[planner]\nretries = \"two\"\n";
   EXPECT_THROW(ApplyPlannerConfig(path, &o), Error);
-  fs::remove_all(dir);
 }
 
 TEST(PlannerRegistryTest, ThePlannerTableUsesTheFieldListsKeys) {
-  const fs::path dir = TempDir("config_keys");
+  const testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "c.toml").string();
   std::ofstream(path) << "[planner]\nmodel = \"/m\"\nprompt = \"/p.txt\"\ncache = \"/c.json\"\nmax_new_tokens = 7\n"
                          "api_model = \"x\"\napi_key_env = \"K\"\ntimeout_s = 3\n";
@@ -184,7 +179,6 @@ TEST(PlannerRegistryTest, ThePlannerTableUsesTheFieldListsKeys) {
   std::ofstream(path, std::ios::trunc) << "[planner]\nretries = \"two\"\n";
   EXPECT_THAT(ErrorOf([&] { ApplyPlannerConfig(path, &o); }),
               AllOf(HasSubstr(path), HasSubstr("planner.retries must be an integer")));
-  fs::remove_all(dir);
 }
 
 }  // namespace

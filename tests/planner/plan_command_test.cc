@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "temp_dir.h"
+
 namespace lcagent {
 namespace {
 
@@ -60,8 +62,8 @@ TEST_F(PlanCommandTest, BadInputIsOneErrorLine) {
 }
 
 TEST_F(PlanCommandTest, ConfigFileSetsDefaultsAndFlagsWin) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lcagent_plan_command_config";
-  std::filesystem::create_directories(dir);
+  const testing::TempDir tmp;
+  const std::filesystem::path dir = tmp.path();
   const std::string config = (dir / "run.toml").string(), prompt = (dir / "prompt.txt").string();
   std::ofstream(prompt) << "Custom prompt. Task: {instruction}\n";
   std::ofstream(config) << "[planner]\nbackend = \"t5\"\nmodel = \"/nonexistent/from-config\"\nprompt = \"" << prompt
@@ -82,7 +84,6 @@ TEST_F(PlanCommandTest, ConfigFileSetsDefaultsAndFlagsWin) {
   out = RunCli("plan --config '" + config + "' 'Grasp the red object'", &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("unknown key planner.modle"), std::string::npos) << out;
-  std::filesystem::remove_all(dir);
 }
 
 TEST_F(PlanCommandTest, EveryPlannerOptionHasItsFlag) {

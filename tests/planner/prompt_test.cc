@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "planner/plan_parser.h"
 #include "planner/template_planner.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -53,8 +54,8 @@ TEST(PromptTest, RenderFillsTheTaskOnOneLine) {
 }
 
 TEST(PromptTest, BadTemplatesAreClearErrors) {
-  const fs::path dir = fs::temp_directory_path() / ("lcagent_prompt_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "p.txt").string();
   std::ofstream(path) << "no placeholder here";
   try {
@@ -67,7 +68,6 @@ TEST(PromptTest, BadTemplatesAreClearErrors) {
   std::ofstream(path, std::ios::trunc) << "{instruction} {instruction}";
   EXPECT_THROW(LoadPromptTemplate(path), Error);
   EXPECT_THROW(LoadPromptTemplate((dir / "missing.txt").string()), Error);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "nn/tensor_file.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -107,8 +108,8 @@ TEST_F(T5FixtureTest, WrongConfigIsNamedByTheLoader) {
 }
 
 TEST(T5ConfigTest, MissingKeysAndUnsupportedActivationsAreErrors) {
-  const fs::path dir = fs::temp_directory_path() / ("lcagent_t5cfg_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const testing::TempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "config.json").string();
   std::ofstream(path) << R"({"vocab_size": 10, "d_model": 8})";
   try {
@@ -120,7 +121,6 @@ TEST(T5ConfigTest, MissingKeysAndUnsupportedActivationsAreErrors) {
   std::ofstream(path, std::ios::trunc) << R"({"vocab_size": 10, "d_model": 8, "d_kv": 2, "d_ff": 8,
       "num_layers": 1, "num_heads": 4, "feed_forward_proj": "swiglu"})";
   EXPECT_THROW(ReadT5Config(path), Error);
-  fs::remove_all(dir);
 }
 
 TEST(T5ConfigTest, FlopsModelOfFlanT5Base) {

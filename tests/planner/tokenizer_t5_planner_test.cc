@@ -4,11 +4,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "core/error.h"
 #include "planner/planner_registry.h"
 #include "planner/sentencepiece_tokenizer.h"
 #include "planner/t5_planner.h"
+#include "temp_dir.h"
 
 namespace lcagent {
 namespace {
@@ -19,9 +21,9 @@ namespace fs = std::filesystem;
 class TinySpm : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("lcagent_spm_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-    std::ofstream corpus(*dir_ / "corpus.txt");
+    tmp_ = std::make_unique<testing::TempDir>("TinySpm");
+    dir_ = tmp_->path();
+    std::ofstream corpus(dir_ / "corpus.txt");
     const char* colours[] = {"red", "green", "blue"};
     for (int rep = 0; rep < 20; ++rep) {
       for (const char* x : colours) {
@@ -32,22 +34,21 @@ class TinySpm : public ::testing::Test {
       }
     }
     corpus.close();
-    const std::string cmd = "spm_train --input=" + (*dir_ / "corpus.txt").string() + " --model_prefix=" +
-                            (*dir_ / "spiece").string() +
+    const std::string cmd = "spm_train --input=" + (dir_ / "corpus.txt").string() + " --model_prefix=" +
+                            (dir_ / "spiece").string() +
                             " --vocab_size=48 --hard_vocab_limit=false --model_type=unigram --pad_id=0 --eos_id=1 --unk_id=2 --bos_id=-1"
-                            " --minloglevel=2 > " + (*dir_ / "spm_train.log").string() + " 2>&1";
+                            " --minloglevel=2 > " + (dir_ / "spm_train.log").string() + " 2>&1";
     status_ = std::system(cmd.c_str());
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  void SetUp() override { ASSERT_EQ(status_, 0) << "spm_train failed, see " << (*dir_ / "spm_train.log"); }
-  static std::string Model() { return (*dir_ / "spiece.model").string(); }
-  static fs::path* dir_;
+  static void TearDownTestSuite() { tmp_.reset(); }
+  void SetUp() override { ASSERT_EQ(status_, 0) << "spm_train failed, see " << (dir_ / "spm_train.log"); }
+  static std::string Model() { return (dir_ / "spiece.model").string(); }
+  static std::unique_ptr<testing::TempDir> tmp_;
+  static fs::path dir_;
   static int status_;
 };
-fs::path* TinySpm::dir_ = nullptr;
+std::unique_ptr<testing::TempDir> TinySpm::tmp_;
+fs::path TinySpm::dir_;
 int TinySpm::status_ = -1;
 
 TEST_F(TinySpm, EncodesWithEosAndDecodesBack) {
@@ -73,13 +74,13 @@ TEST_F(TinySpm, EncodesWithEosAndDecodesBack) {
 
 TEST_F(TinySpm, MissingOrBrokenModelFileIsNamed) {
   try {
-    SentencePieceTokenizer tok((*dir_ / "nope.model").string());
+    SentencePieceTokenizer tok((dir_ / "nope.model").string());
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("nope.model"), std::string::npos) << e.what();
   }
-  std::ofstream(*dir_ / "broken.model") << "not a protobuf";
-  EXPECT_THROW(SentencePieceTokenizer((*dir_ / "broken.model").string()), Error);
+  std::ofstream(dir_ / "broken.model") << "not a protobuf";
+  EXPECT_THROW(SentencePieceTokenizer((dir_ / "broken.model").string()), Error);
 }
 
 // A model directory from the T5 fixture (random weights, vocabulary 64) and the tiny tokenizer.
@@ -102,7 +103,7 @@ TEST_F(TinySpm, T5BackendNamesMissingModelFiles) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--model"), std::string::npos) << e.what();
   }
-  const fs::path d = *dir_ / "partial";
+  const fs::path d = dir_ / "partial";
   fs::create_directories(d);
   std::ofstream(d / "config.json") << "{}";
   o.model_dir = d.string();
@@ -113,7 +114,7 @@ TEST_F(TinySpm, T5BackendNamesMissingModelFiles) {
     // Names exactly the two missing files, not the present config.json.
     EXPECT_NE(std::string(e.what()).find("lacks model.safetensors, spiece.model ("), std::string::npos) << e.what();
   }
-  o.model_dir = (*dir_ / "absent").string();
+  o.model_dir = (dir_ / "absent").string();
   EXPECT_THROW(MakePlanner(o), Error);
 }
 
@@ -121,7 +122,7 @@ TEST_F(TinySpm, T5BackendRunsEndToEndAndRejectsGarbageOutput) {
   if (!fs::exists(std::string(LCAGENT_FIXTURE_DIR) + "/t5/model.safetensors")) GTEST_SKIP() << "no T5 fixture";
   PlannerOptions o;
   o.backend = "t5";
-  o.model_dir = MakeModelDir(*dir_, Model()).string();
+  o.model_dir = MakeModelDir(dir_, Model()).string();
   o.max_new_tokens = 12;
   auto planner = MakePlanner(o);
   EXPECT_EQ(planner->Backend(), "t5");
@@ -145,9 +146,9 @@ TEST_F(TinySpm, T5BackendRunsEndToEndAndRejectsGarbageOutput) {
 
 TEST_F(TinySpm, T5BackendRejectsATokenizerFromAnotherModel) {
   // A tokenizer whose EOS id differs from config.json's eos_token_id.
-  const fs::path d = *dir_ / "mismatch";
+  const fs::path d = dir_ / "mismatch";
   fs::create_directories(d);
-  const std::string cmd = "spm_train --input=" + (*dir_ / "corpus.txt").string() + " --model_prefix=" +
+  const std::string cmd = "spm_train --input=" + (dir_ / "corpus.txt").string() + " --model_prefix=" +
                           (d / "spiece").string() +
                           " --vocab_size=30 --hard_vocab_limit=false --model_type=unigram --pad_id=3 --eos_id=2 --unk_id=0 --bos_id=1"
                           " --minloglevel=2 > /dev/null 2>&1";

@@ -18,6 +18,7 @@
 #include "nn/tensor_file.h"
 #include "policy/policy_actor.h"
 #include "policy/policy_data.h"
+#include "temp_dir.h"
 
 namespace lcagent::policy {
 namespace {
@@ -145,7 +146,8 @@ TEST(BcTrainerTest, ShardedStepsMatchOneShardAndRepeat) {
 }
 
 TEST(BcTrainerTest, CheckpointResumesExactly) {
-  const std::string path = ::testing::TempDir() + "/bc_resume.safetensors";
+  const lcagent::testing::TempDir dir;
+  const std::string path = dir / "bc_resume.safetensors";
   BcTrainer a(MakePolicyNet(SmallConfig(), 21), BcConfig{});
   Train(a, 0, 20);
   a.Save(path);
@@ -171,7 +173,8 @@ TEST(BcTrainerTest, CheckpointResumesExactly) {
 }
 
 TEST(BcTrainerTest, PolicyFileRoundTripsAndFeedsAnActor) {
-  const std::string path = ::testing::TempDir() + "/policy.safetensors";
+  const lcagent::testing::TempDir dir;
+  const std::string path = dir / "policy.safetensors";
   BcTrainer t(MakePolicyNet(SmallConfig(), 5), BcConfig{});
   Train(t, 0, 3);
   SavePolicy(path, t.net());
@@ -187,7 +190,8 @@ TEST(BcTrainerTest, PolicyFileRoundTripsAndFeedsAnActor) {
 }
 
 TEST(BcTrainerTest, MismatchedOrTruncatedCheckpointsNameTheFile) {
-  const std::string path = ::testing::TempDir() + "/bc_check.safetensors";
+  const lcagent::testing::TempDir dir;
+  const std::string path = dir / "bc_check.safetensors";
   BcTrainer t(MakePolicyNet(SmallConfig(), 5), BcConfig{});
   Train(t, 0, 2);
   t.Save(path);
@@ -222,7 +226,8 @@ TEST(BcTrainerTest, MismatchedOrTruncatedCheckpointsNameTheFile) {
 
 // A checkpoint records its head; loading it into a model of the other head names both and the flag.
 TEST(BcTrainerTest, ACheckpointOfOneHeadIsRefusedByTheOther) {
-  const std::string path = ::testing::TempDir() + "/bc_grid.safetensors";
+  const lcagent::testing::TempDir dir;
+  const std::string path = dir / "bc_grid.safetensors";
   PolicyConfig grid = SmallConfig();
   grid.head = "grid";
   BcTrainer g(MakePolicyNet(grid, 5), BcConfig{});

@@ -2,8 +2,6 @@
 // a sequence ends in, and a recorded tool demonstration read back by the embedded VLM.
 #include "skills/imitation.h"
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 
@@ -14,6 +12,7 @@
 #include "skills/demonstration.h"
 #include "core/assets.h"
 #include "error_of.h"
+#include "temp_dir.h"
 #include "io/image_ops.h"
 #include "io/video_reader.h"
 #include "io/video_writer.h"
@@ -90,12 +89,8 @@ TEST(ImitationTest, TheTaskOfASequenceIsItsPlacements) {
 
 class ImitationVideoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) / ("lcagent_imitation_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
+  const lcagent::testing::TempDir tmp_;
+  const std::filesystem::path dir_ = tmp_.path();
 };
 
 TEST_F(ImitationVideoTest, ATooledDemonstrationIsReadAsItsPlan) {

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "env/annotator.h"
 #include "error_of.h"
+#include "temp_dir.h"
 
 namespace lcagent::skills {
 namespace {
@@ -116,15 +117,6 @@ TEST(ResumePoint, FirstMissingEffectWithGraspsDoneByTheirPlacement) {
 
 class SkillRunTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("lcagent_skills_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-
   static SkillsConfig Small(RewardSource rewards) {
     SkillsConfig c = DefaultSkillsConfig();
     c.agent.rewards = rewards;
@@ -147,7 +139,8 @@ class SkillRunTest : public ::testing::Test {
     return rows;
   }
 
-  fs::path root_;
+  const lcagent::testing::TempDir tmp_;
+  const fs::path root_ = tmp_.path();
 };
 
 // Round 1 collects the same episodes (untrained policy, same seeds) either way; relabeled with

@@ -27,6 +27,7 @@
 #include "io/sha256.h"
 #include "store/shard_layout.h"
 #include "store/store_data.h"
+#include "temp_dir.h"
 
 namespace lcagent::store {
 namespace {
@@ -45,13 +46,6 @@ const std::string kShaB = Sha256Hex("vlm weights B", 13);
 
 class LifelongStoreTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = fs::path(::testing::TempDir()) / ("lcagent_store_" + std::to_string(::getpid()) + "_" +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
   std::string Dir(const std::string& name = "store") const { return (root_ / name).string(); }
   // Names in shards/, sorted.
   std::vector<std::string> ShardFiles(const std::string& dir) const {
@@ -70,7 +64,8 @@ class LifelongStoreTest : public ::testing::Test {
     }
     return eps;
   }
-  fs::path root_;
+  const lcagent::testing::TempDir tmp_;
+  const fs::path root_ = tmp_.path();
 };
 
 TEST_F(LifelongStoreTest, EpisodesWithoutImagesRoundTripBitExact) {

@@ -1,6 +1,5 @@
 #include "vlm/clip_model.h"
 
-#include <cstdio>
 #include <fstream>
 
 #include <gmock/gmock.h>
@@ -12,6 +11,7 @@
 #include "nn/state_dict_loader.h"
 #include "nn/tensor_file.h"
 #include "vlm/clip_init.h"
+#include "temp_dir.h"
 
 namespace lcagent::vlm {
 namespace {
@@ -102,7 +102,8 @@ TEST(ClipModelTest, MismatchedConfigsNameTheCulpritTensor) {
 TEST(ClipModelTest, BadWeightFilesAreClearErrors) {
   const ClipConfig c = FixtureConfig();
   TensorMap t = LoadTensorFile(kClip + "/model.safetensors");
-  const std::string dir = ::testing::TempDir();
+  const lcagent::testing::TempDir tmp;
+  const std::string dir = tmp.path();
   // Wrong dtype.
   std::vector<std::pair<std::string, torch::Tensor>> rows(t.begin(), t.end());
   for (auto& [name, x] : rows)
@@ -122,7 +123,6 @@ TEST(ClipModelTest, BadWeightFilesAreClearErrors) {
   const std::string msg = LoadError(c, dir + "/cut.safetensors");
   EXPECT_THAT(msg, HasSubstr("cut.safetensors"));
   EXPECT_THAT(msg, HasSubstr("past the end"));
-  for (const char* f : {"/f64.safetensors", "/missing.safetensors", "/cut.safetensors"}) std::remove((dir + f).c_str());
 }
 
 TEST(ClipModelTest, TwoViewsGiveEachViewItsOwnPositions) {

@@ -13,6 +13,7 @@
 #include "core/caption.h"
 #include "core/error.h"
 #include "error_of.h"
+#include "temp_dir.h"
 #include "vlm/synthetic_data.h"
 #include "vlm/word_tokenizer.h"
 
@@ -89,8 +90,8 @@ TEST(DetectorTest, ConcurrentReadersGetTheSerialResults) {
 
 TEST(DetectorTest, SaveLoadRoundTripAndMismatchedDirectories) {
   const Detector d = SmallDetector(1);
-  const std::string dir = ::testing::TempDir() + "/vlm_model";
-  std::filesystem::remove_all(dir);
+  const lcagent::testing::TempDir tmp;
+  const std::string dir = tmp / "vlm_model";
   d.Save(dir);
   for (const char* f : {"model.safetensors", "config.json", "vocab.txt"}) EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   const Detector back = Detector::Load(dir);
@@ -99,7 +100,7 @@ TEST(DetectorTest, SaveLoadRoundTripAndMismatchedDirectories) {
   EXPECT_EQ(back.config().num_views, 2);
 
   // A vocabulary of a different size.
-  const std::string other = ::testing::TempDir() + "/vocab_other";
+  const std::string other = tmp / "vocab_other";
   std::filesystem::create_directories(other);
   WordTokenizer::FromTexts({"The robot is grasping the red object"}).Save(other);
   EXPECT_THAT(ErrorOf([&] { Detector::Load(dir, other + "/vocab.txt"); }), HasSubstr("vocab_size"));

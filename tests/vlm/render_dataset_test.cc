@@ -1,7 +1,5 @@
 #include "vlm/render_dataset.h"
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 
@@ -11,19 +9,19 @@
 
 #include "core/caption.h"
 #include "io/hdf5_file.h"
+#include "temp_dir.h"
 #include "vlm/vlm_dataset.h"
 
 namespace lcagent::vlm {
 namespace {
 
 using ::testing::HasSubstr;
+using lcagent::testing::TempDir;
 
-// Writes `rows` blank samples with the attributes of `spec` (minus `drop`), as vlm-data would.
+// Writes `rows` blank samples with the attributes of `spec` (minus `drop`) to `path`, as vlm-data would.
 // With `as_text`, every attribute is written as text, as files from before numeric attributes were.
-std::string WriteLike(const std::string& name, const VlmDataSpec& spec, int64_t rows, const std::string& drop = "",
+std::string WriteLike(const std::string& path, const VlmDataSpec& spec, int64_t rows, const std::string& drop = "",
                       bool as_text = false) {
-  const std::string path =
-      (std::filesystem::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()) + ".h5")).string();
   std::vector<std::string> captions;
   for (const Caption& c : AllCaptions()) captions.push_back(CaptionText(c));
   std::map<std::string, VlmAttribute> attrs = VlmDataAttributes(spec);
@@ -41,7 +39,8 @@ TEST(RenderDatasetTest, MatchesOnlyTheSameSpec) {
   VlmDataSpec spec;
   spec.seed = 7;
   spec.pairs = 5;
-  const std::string path = WriteLike("match", spec, 5);
+  const TempDir tmp;
+  const std::string path = WriteLike(tmp / "match.h5", spec, 5);
   std::string why;
   EXPECT_TRUE(VlmDatasetMatches(path, spec, &why)) << why;
   spec.threads = 4;  // not a property of the data
@@ -62,14 +61,13 @@ TEST(RenderDatasetTest, MatchesOnlyTheSameSpec) {
   other.env.workspace_half += 0.01;
   EXPECT_FALSE(VlmDatasetMatches(path, other, &why));
   EXPECT_THAT(why, HasSubstr("workspace_half"));
-  std::filesystem::remove(path);
 }
 
 // Rendered files carry each sample's state vector, and it agrees with the annotator's labels: the
 // held one-hot is exactly the "grasping" captions, and a stacked object stands higher than its support.
 TEST(RenderDatasetTest, StatesAgreeWithTheLabels) {
-  const std::string path =
-      (std::filesystem::path(::testing::TempDir()) / ("rendered_" + std::to_string(::getpid()) + ".h5")).string();
+  const TempDir tmp;
+  const std::string path = tmp / "rendered.h5";
   VlmDataSpec spec;
   spec.seed = 5;
   spec.pairs = 24;
@@ -95,7 +93,6 @@ TEST(RenderDatasetTest, StatesAgreeWithTheLabels) {
     }
   }
   EXPECT_GT(stacked, 0) << "the scene mix should include stacks";
-  std::filesystem::remove(path);
 }
 
 // seed and pairs are HDF5 integers (h5py reads ints), the scene's sizes doubles; a file that holds
@@ -104,7 +101,8 @@ TEST(RenderDatasetTest, NumericAttributesAreNumbersAndOldTextOnesStillMatch) {
   VlmDataSpec spec;
   spec.seed = 0xF00DFACEDEADBEEFull;  // a derived seed: above int64's range
   spec.pairs = 3;
-  const std::string typed = WriteLike("typed", spec, 3);
+  const TempDir tmp;
+  const std::string typed = WriteLike(tmp / "typed.h5", spec, 3);
   {
     const H5File f = H5File::Open(typed);
     EXPECT_EQ(f.AttributeKind("/", "seed"), H5AttributeKind::kUnsignedInteger);
@@ -115,7 +113,7 @@ TEST(RenderDatasetTest, NumericAttributesAreNumbersAndOldTextOnesStillMatch) {
     EXPECT_DOUBLE_EQ(f.GetDoubleAttribute("/", "workspace_half"), spec.env.workspace_half);
     EXPECT_EQ(f.AttributeKind("/", "kinds"), H5AttributeKind::kString);
   }
-  const std::string old = WriteLike("text", spec, 3, "", /*as_text=*/true);
+  const std::string old = WriteLike(tmp / "text.h5", spec, 3, "", /*as_text=*/true);
   EXPECT_EQ(H5File::Open(old).AttributeKind("/", "seed"), H5AttributeKind::kString);
   std::string why;
   for (const std::string& path : {typed, old}) {
@@ -129,19 +127,19 @@ TEST(RenderDatasetTest, NumericAttributesAreNumbersAndOldTextOnesStillMatch) {
     EXPECT_EQ(d.attributes.at("pairs"), "3") << path;
     EXPECT_EQ(d.attributes.at("workspace_half"), "0.170000") << path;
   }
-  for (const std::string& p : {typed, old}) std::filesystem::remove(p);
 }
 
 TEST(RenderDatasetTest, IncompleteOldOrForeignFiles) {
   VlmDataSpec spec;
   spec.pairs = 4;
   std::string why;
+  const TempDir tmp;
   // Fewer rows than the attributes promise (an interrupted render).
-  const std::string short_file = WriteLike("short", spec, 3);
+  const std::string short_file = WriteLike(tmp / "short.h5", spec, 3);
   EXPECT_FALSE(VlmDatasetMatches(short_file, spec, &why));
   EXPECT_THAT(why, HasSubstr("images has 3 rows, wanted 4"));
   // Files from before --kind have no "kinds" attribute: they are the mix.
-  const std::string old_file = WriteLike("old", spec, 4, "kinds");
+  const std::string old_file = WriteLike(tmp / "old.h5", spec, 4, "kinds");
   EXPECT_TRUE(VlmDatasetMatches(old_file, spec, &why)) << why;
   EXPECT_FALSE(VlmDatasetMatches(old_file + ".missing", spec, &why));
   EXPECT_EQ(why, "missing");
@@ -149,7 +147,6 @@ TEST(RenderDatasetTest, IncompleteOldOrForeignFiles) {
   std::ofstream(text) << "not hdf5";
   EXPECT_FALSE(VlmDatasetMatches(text, spec, &why));
   EXPECT_THAT(why, HasSubstr("unreadable"));
-  for (const std::string& p : {short_file, old_file, text}) std::filesystem::remove(p);
 }
 
 }  // namespace

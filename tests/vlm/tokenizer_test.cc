@@ -1,4 +1,3 @@
-#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -10,6 +9,7 @@
 #include "core/caption.h"
 #include "core/error.h"
 #include "io/sha256.h"
+#include "temp_dir.h"
 #include "vlm/clip_tokenizer.h"
 #include "vlm/word_tokenizer.h"
 
@@ -17,6 +17,7 @@ namespace lcagent::vlm {
 namespace {
 
 using ::testing::HasSubstr;
+using lcagent::testing::TempDir;
 
 const std::string kTokDir = std::string(LCAGENT_FIXTURE_DIR) + "/clip_tokenizer";
 
@@ -57,7 +58,8 @@ TEST(WordTokenizerTest, OutOfVocabularyWordIsAnErrorNamingTheWord) {
 }
 
 TEST(WordTokenizerTest, SaveLoadRoundTripAndBadFiles) {
-  const std::string dir = ::testing::TempDir();
+  const TempDir tmp;
+  const std::string dir = tmp.path();
   const WordTokenizer tok = WordTokenizer::FromTexts(CaptionTexts());
   tok.Save(dir);
   const WordTokenizer back = WordTokenizer::Load(dir + "/vocab.txt");
@@ -74,7 +76,6 @@ TEST(WordTokenizerTest, SaveLoadRoundTripAndBadFiles) {
     }
     return std::string();
   }(), HasSubstr("<pad>"));
-  std::remove(bad.c_str());
   EXPECT_THROW(WordTokenizer::Load(dir + "/missing_vocab.txt"), Error);
   EXPECT_THROW(LoadTokenizer("sentencepiece", dir + "/vocab.txt"), Error);
   EXPECT_EQ(LoadTokenizer("word", dir + "/vocab.txt")->Kind(), "word");
@@ -134,7 +135,8 @@ TEST_F(ClipTokenizerTest, ReproducesEveryFixtureCaseExactly) {
 
 TEST_F(ClipTokenizerTest, BadMergesFilesAreClearErrors) {
   EXPECT_THROW(ClipTokenizer::Load(kTokDir + "/missing.txt.gz"), Error);
-  const std::string plain = ::testing::TempDir() + "/not_merges.txt";
+  const TempDir tmp;
+  const std::string plain = tmp / "not_merges.txt";
   std::ofstream(plain) << "#version: 0.2\ni n\n";
   try {
     ClipTokenizer::Load(plain);  // zlib reads uncompressed files transparently: too few merges
@@ -142,7 +144,6 @@ TEST_F(ClipTokenizerTest, BadMergesFilesAreClearErrors) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("merges"));
   }
-  std::remove(plain.c_str());
 }
 
 TEST_F(ClipTokenizerTest, AlteredMergesFileIsRefusedByItsSha256) {
@@ -155,7 +156,8 @@ TEST_F(ClipTokenizerTest, AlteredMergesFileIsRefusedByItsSha256) {
   gzclose(in);
   const std::size_t a = text.find('\n') + 1, b = text.find('\n', a) + 1, c = text.find('\n', b) + 1;
   const std::string swapped = text.substr(0, a) + text.substr(b, c - b) + text.substr(a, b - a) + text.substr(c);
-  const std::string path = ::testing::TempDir() + "/altered_merges.txt";
+  const TempDir tmp;
+  const std::string path = tmp / "altered_merges.txt";
   std::ofstream(path, std::ios::binary) << swapped;  // zlib reads uncompressed files transparently
   try {
     ClipTokenizer::Load(path);
@@ -164,7 +166,6 @@ TEST_F(ClipTokenizerTest, AlteredMergesFileIsRefusedByItsSha256) {
     EXPECT_THAT(e.what(), HasSubstr("SHA-256"));
     EXPECT_THAT(e.what(), HasSubstr(path));
   }
-  std::remove(path.c_str());
 }
 
 }  // namespace

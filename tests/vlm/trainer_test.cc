@@ -1,7 +1,5 @@
 #include "vlm/trainer.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 
@@ -14,6 +12,7 @@
 #include "core/error.h"
 #include "error_of.h"
 #include "nn/tensor_file.h"
+#include "temp_dir.h"
 #include "vlm/synthetic_data.h"
 #include "vlm/word_tokenizer.h"
 
@@ -216,18 +215,6 @@ TEST(TrainerTest, BadDataIsRejected) {
   EXPECT_THROW(TrainVlm(m, tok, oov, nullptr, cfg), Error);
 }
 
-
-// A fresh directory under the test temp dir, removed at the end.
-struct TempDir {
-  explicit TempDir(const std::string& name)
-      : path((std::filesystem::path(::testing::TempDir()) / ("lcagent_" + name + "_" + std::to_string(::getpid()))).string()) {
-    std::filesystem::remove_all(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string path;
-};
-
-
 TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   const VlmDataset data = SyntheticSquares(80, 16, 11);
   const VlmDataset heldout = SyntheticSquares(24, 16, 12);
@@ -248,16 +235,17 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
   ClipModel straight = fresh();
   const TrainResult full = TrainVlm(straight, tok, data, &heldout, cfg);
 
-  TempDir dir("vlm_resume");
+  const lcagent::testing::TempDir tmp;
+  const std::string dir = tmp / "vlm_resume";
   TrainConfig first = cfg;
-  first.checkpoint_dir = dir.path;
+  first.checkpoint_dir = dir;
   first.stop_after_epoch = 2;
   ClipModel part = fresh();
   const TrainResult half = TrainVlm(part, tok, data, &heldout, first);
   EXPECT_EQ(half.epochs_done, 2);
-  ASSERT_TRUE(std::filesystem::exists(dir.path + "/" + kCheckpointFile));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/" + kCheckpointFile));
   std::map<std::string, std::string> meta;
-  const TensorMap saved = LoadTensorFile(dir.path + "/" + kCheckpointFile, &meta);
+  const TensorMap saved = LoadTensorFile(dir + "/" + kCheckpointFile, &meta);
   EXPECT_EQ(meta.at("format"), "lcagent-vlm-checkpoint");
   EXPECT_TRUE(saved.count("model/visual.proj") && saved.count("adam/visual.proj/exp_avg_sq") &&
               saved.count("adam/visual.proj/step") && saved.count("rng/augment") && saved.count("order/permutation") &&
@@ -266,7 +254,7 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
 
   // A different model (new random weights) continues from the checkpoint: weights, Adam, RNG restored.
   TrainConfig second = cfg;
-  second.resume_from = dir.path;
+  second.resume_from = dir;
   torch::manual_seed(99);
   ClipModel resumed(TinyConfig(tok));
   const TrainResult rest = TrainVlm(resumed, tok, data, &heldout, second);
@@ -294,19 +282,20 @@ TEST(TrainerTest, ResumedRunMatchesAnUninterruptedOne) {
 TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
   const VlmDataset data = SyntheticSquares(32, 16, 13);
   const WordTokenizer tok = WordTokenizer::FromTexts(data.captions);
-  TempDir dir("vlm_resume_bad");
+  const lcagent::testing::TempDir tmp;
+  const std::string dir = tmp / "vlm_resume_bad";
   TrainConfig cfg;
   cfg.epochs = 2;
   cfg.batch_size = 16;
   cfg.progress = false;
-  cfg.checkpoint_dir = dir.path;
+  cfg.checkpoint_dir = dir;
   cfg.stop_after_epoch = 1;
   ClipModel m(TinyConfig(tok));
   TrainVlm(m, tok, data, nullptr, cfg);
   TrainConfig other = cfg;
   other.checkpoint_dir.clear();
   other.stop_after_epoch = 0;
-  other.resume_from = dir.path;
+  other.resume_from = dir;
   other.learning_rate = 1e-3;
   EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }),
               ::testing::AllOf(HasSubstr("other settings or data"), HasSubstr("learning_rate 0.002 (checkpoint) vs 0.001")));
@@ -323,7 +312,7 @@ TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
   other.mirror = false;
   // A checkpoint from before the mirror option and the state loss (neither key) resumes as a run without them.
   {
-    const std::string file = dir.path + "/" + kCheckpointFile;
+    const std::string file = dir + "/" + kCheckpointFile;
     std::map<std::string, std::string> meta;
     const TensorMap saved = LoadTensorFile(file, &meta);
     nlohmann::json run = nlohmann::json::parse(meta.at("run"));
@@ -336,7 +325,7 @@ TEST(TrainerTest, ResumeRejectsAMismatchedRun) {
     SaveTensorFile(file, tensors, meta);
   }
   EXPECT_EQ(TrainVlm(m, tok, data, nullptr, other).epochs_done, 2);
-  other.resume_from = dir.path + "/nothing_here";
+  other.resume_from = dir + "/nothing_here";
   EXPECT_THAT(ErrorOf([&] { TrainVlm(m, tok, data, nullptr, other); }), HasSubstr("not found"));
 }
 

@@ -1,6 +1,5 @@
 #include "vlm/vlm_dataset.h"
 
-#include <cstdio>
 #include <fstream>
 
 #include <hdf5.h>
@@ -11,11 +10,13 @@
 
 #include "core/error.h"
 #include "vlm/synthetic_data.h"
+#include "temp_dir.h"
 
 namespace lcagent::vlm {
 namespace {
 
 using ::testing::HasSubstr;
+using lcagent::testing::TempDir;
 
 std::string LoadError(const std::string& path) {
   try {
@@ -27,7 +28,8 @@ std::string LoadError(const std::string& path) {
 }
 
 TEST(VlmDatasetTest, WriteReadRoundTripWithAttributesAndLimit) {
-  const std::string path = ::testing::TempDir() + "/vlm_rt.h5";
+  const TempDir tmp;
+  const std::string path = tmp / "vlm_rt.h5";
   const VlmDataset d = SyntheticSquares(7, 16, 3);
   {
     VlmDatasetWriter w(path, d.captions, 2, 16, 16, {{"seed", "42"}});
@@ -47,12 +49,12 @@ TEST(VlmDatasetTest, WriteReadRoundTripWithAttributesAndLimit) {
   const VlmDataset first = LoadVlmDataset(path, 3);
   EXPECT_EQ(first.size(), 3);
   EXPECT_TRUE(torch::equal(first.images, d.images.slice(0, 0, 3)));
-  std::remove(path.c_str());
 }
 
 // States (/states, float32) round-trip with the samples; a file without them loads without them.
 TEST(VlmDatasetTest, StatesRoundTripAndAreOptional) {
-  const std::string path = ::testing::TempDir() + "/vlm_states.h5";
+  const TempDir tmp;
+  const std::string path = tmp / "vlm_states.h5";
   const VlmDataset d = SyntheticSquares(6, 16, 4);
   {
     VlmDatasetWriter w(path, d.captions, 2, 16, 16, {}, 6);
@@ -78,9 +80,8 @@ TEST(VlmDatasetTest, StatesRoundTripAndAreOptional) {
   EXPECT_TRUE(torch::equal(first.labels, d.labels.slice(0, 0, 4)));
   EXPECT_TRUE(torch::equal(first.states, d.states.slice(0, 0, 4)));
   EXPECT_EQ(r.First(100).size(), 6);
-  std::remove(path.c_str());
 
-  const std::string plain = ::testing::TempDir() + "/vlm_no_states.h5";
+  const std::string plain = tmp / "vlm_no_states.h5";
   {
     VlmDatasetWriter w(plain, d.captions, 2, 16, 16);
     EXPECT_THROW(w.Append(d.images.slice(0, 0, 1), d.labels.slice(0, 0, 1), d.states.slice(0, 0, 1)), Error);
@@ -101,28 +102,26 @@ TEST(VlmDatasetTest, StatesRoundTripAndAreOptional) {
     H5Fclose(f);
   }
   EXPECT_THAT(LoadError(plain), HasSubstr("'/states' must be float32"));
-  std::remove(plain.c_str());
 }
 
 TEST(VlmDatasetTest, EmptyMissingAndForeignFilesAreClearErrors) {
-  const std::string dir = ::testing::TempDir();
+  const TempDir tmp;
+  const std::string dir = tmp.path();
   { VlmDatasetWriter w(dir + "/vlm_empty.h5", {"a caption"}, 2, 16, 16); }
   EXPECT_THAT(LoadError(dir + "/vlm_empty.h5"), HasSubstr("empty"));
   EXPECT_THAT(LoadError(dir + "/does_not_exist.h5"), HasSubstr("cannot open"));
   std::ofstream(dir + "/vlm_text.h5") << "not hdf5";
   EXPECT_THAT(LoadError(dir + "/vlm_text.h5"), HasSubstr("not an HDF5 file"));
-  std::remove((dir + "/vlm_empty.h5").c_str());
-  std::remove((dir + "/vlm_text.h5").c_str());
 }
 
 TEST(VlmDatasetTest, WriterRejectsMismatchedSamples) {
-  const std::string path = ::testing::TempDir() + "/vlm_bad.h5";
+  const TempDir tmp;
+  const std::string path = tmp / "vlm_bad.h5";
   VlmDatasetWriter w(path, {"a", "b"}, 2, 16, 16);
   EXPECT_THROW(w.Append(torch::zeros({1, 2, 8, 8, 3}, torch::kUInt8), torch::zeros({1, 2}, torch::kUInt8)), Error);
   std::vector<uint8_t> px(2 * 16 * 16 * 3);
   EXPECT_THROW(w.Append(px.data(), {1, 0, 1}), Error);
   w.Close();
-  std::remove(path.c_str());
 }
 
 }  // namespace

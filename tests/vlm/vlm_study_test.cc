@@ -2,8 +2,6 @@
 // (with the attributes of the renders it wants), so nothing is rendered and the models are tiny.
 #include "vlm/vlm_study.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +12,7 @@
 
 #include "core/caption.h"
 #include "error_of.h"
+#include "temp_dir.h"
 #include "vlm/render_dataset.h"
 #include "vlm/synthetic_data.h"
 
@@ -22,6 +21,7 @@ namespace {
 
 using ::testing::HasSubstr;
 using lcagent::testing::ErrorOf;
+using lcagent::testing::TempDir;
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path);
@@ -47,11 +47,10 @@ void WriteStudyData(const std::string& path, uint64_t seed, int64_t pairs) {
   ASSERT_TRUE(VlmDatasetMatches(path, spec));
 }
 
-// Two sizes, one evaluation each, a ViT of one block over 8x8 patches.
-VlmStudyConfig TinyStudy(const std::string& name) {
+// Two sizes, one evaluation each, a ViT of one block over 8x8 patches, in `out` (created here).
+VlmStudyConfig TinyStudy(const std::string& out) {
   VlmStudyConfig c;
-  c.out = (std::filesystem::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()))).string();
-  std::filesystem::remove_all(c.out);
+  c.out = out;
   c.sizes = {16, 8};
   c.heldout = 16;
   c.min_epochs = 1;
@@ -85,7 +84,8 @@ TEST(VlmStudyTest, EpochsGiveSmallSetsEnoughSamples) {
 }
 
 TEST(VlmStudyTest, TrainsEverySizeWritesCsvsAndResumes) {
-  const VlmStudyConfig cfg = TinyStudy("study");
+  const TempDir tmp;
+  const VlmStudyConfig cfg = TinyStudy(tmp / "study");
   Log log;
   const VlmStudyResult r = RunVlmStudy(cfg, log.fn());
   EXPECT_THAT(log.text, HasSubstr("reusing held-out set"));
@@ -137,7 +137,8 @@ TEST(VlmStudyTest, TrainsEverySizeWritesCsvsAndResumes) {
 // checkpoint instead of training again; here the checkpoint is the last epoch's, so the figures
 // are those of the uninterrupted study.
 TEST(VlmStudyTest, PartlyTrainedSizeContinuesFromItsCheckpoint) {
-  VlmStudyConfig cfg = TinyStudy("study_ckpt");
+  const TempDir tmp;
+  VlmStudyConfig cfg = TinyStudy(tmp / "study_ckpt");
   cfg.sizes = {8};
   WriteStudyData(cfg.out + "/train_8.h5", cfg.seed, 8);  // the study reads train_<largest size>.h5
   cfg.evals = 4;  // epochs 4, evaluated and checkpointed every epoch
@@ -167,7 +168,8 @@ TEST(VlmStudyTest, ResumeCheckFillsOldModelKeysAndNamesTheDifference) {
 
 TEST(VlmStudyTest, RefusesEqualSeedsAndNoSizes) {
   VlmStudyConfig c;
-  c.out = ::testing::TempDir() + "/never_written";
+  const TempDir tmp;
+  c.out = tmp / "never_written";
   c.heldout_seed = c.seed;
   EXPECT_THAT(ErrorOf([&] { RunVlmStudy(c, [](const std::string&) {}); }), HasSubstr("would repeat training renders"));
   c = VlmStudyConfig{};
