@@ -5,6 +5,7 @@
 #include <memory>
 #include <random>
 
+#include "agent/scene_recorder.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/files.h"
@@ -52,24 +53,20 @@ nlohmann::json RecordEpisode(const RecordingSpec& spec) {
   StackEnv env(spec.env, spec.task);
   // Validate scripted actions before anything runs, so a bad one fails before files are written.
   for (const Action& a : spec.actions) env.CheckAction(a);
-  RenderConfig rc;
-  rc.shadows = spec.shadows;
-  Renderer renderer(env.model(), rc);
-  std::unique_ptr<VideoWriter> video;
+  SceneRecording recording;
+  recording.render.shadows = spec.shadows;
+  recording.scale = spec.video_scale;
+  if (spec.video) recording.video = spec.out_dir + "/episode.mp4";
+  SceneRecorder recorder(env.model(), recording);
   if (spec.video) {
-    video = std::make_unique<VideoWriter>(spec.out_dir + "/episode.mp4", 256 * spec.video_scale,
-                                          128 * spec.video_scale, 30);
-    env.set_physics_observer(
-        [&](const mjModel* m, const mjData* d) {
-          video->AddFrame(Upscale(TileHorizontally(renderer.Render(m, d)), spec.video_scale));
-        },
-        spec.video_every);
+    env.set_physics_observer([&](const mjModel* m, const mjData* d) { recorder.AddToVideo(recorder.Frame(m, d)); },
+                             spec.video_every);
   }
   nlohmann::json steps = nlohmann::json::array();
   auto write_frames = [&](int step) {
-    const auto images = renderer.Render(env.model(), env.data());
+    const auto images = recorder.Views(env.model(), env.data());
     for (size_t c = 0; c < images.size(); ++c) {
-      WritePng(spec.out_dir + "/" + StepName(step) + "_" + rc.cameras[c] + ".png", images[c]);
+      WritePng(spec.out_dir + "/" + StepName(step) + "_" + recording.render.cameras[c] + ".png", images[c]);
     }
     WritePng(spec.out_dir + "/" + StepName(step) + "_both.png", Upscale(TileHorizontally(images), 2));
   };
@@ -89,13 +86,15 @@ nlohmann::json RecordEpisode(const RecordingSpec& spec) {
                      {"physics_steps", r.physics_steps}, {"captions", CaptionsJson(env.state())},
                      {"state", ObjectsJson(env.state())}});
   }
-  if (video) {
+  if (spec.video) {
     env.set_physics_observer(nullptr);
-    video->Close();
+    recorder.Close();
   }
   nlohmann::json j = {{"task", TaskText(spec.task)}, {"seed", spec.seed}, {"solved", solved},
-                      {"out_dir", spec.out_dir},     {"steps", steps},    {"renderer", renderer.Vendor()}};
-  if (video) j["video"] = {{"path", spec.out_dir + "/episode.mp4"}, {"encoder", video->encoder()}, {"frames", video->frames()}};
+                      {"out_dir", spec.out_dir},     {"steps", steps},    {"renderer", recorder.vendor()}};
+  if (const VideoWriter* video = recorder.video()) {
+    j["video"] = {{"path", video->path()}, {"encoder", video->encoder()}, {"frames", video->frames()}};
+  }
   WriteTextFile(spec.out_dir + "/episode.json", j.dump(2) + "\n");
   return j;
 }

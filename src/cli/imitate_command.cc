@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "skills/imitation.h"
+#include "agent/scene_recorder.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "env/renderer.h"
@@ -24,7 +25,7 @@ namespace {
 // and as a strip of key frames.
 class ImitationPictures {
  public:
-  ImitationPictures(const skills::Imitation& im, const mjModel* model) : im_(im), renderer_(model) {}
+  ImitationPictures(const skills::Imitation& im, const mjModel* model) : im_(im), recorder_(model, Recording()) {}
 
   skills::ScheduleObserver Observer() {
     return [this](const mjModel* m, const mjData* d, const skills::ScheduleStatus& s) {
@@ -34,7 +35,7 @@ class ImitationPictures {
                                        : "sequence done";
       if (s.done) line = s.outcome;
       const bool key = (s.step == 0 && rep_.empty()) || s.step_end || s.done;
-      rep_.push_back({TileHorizontally(renderer_.Render(m, d)), fmt::format("reproduction, step {}", s.step), line, key});
+      rep_.push_back({recorder_.Frame(m, d), fmt::format("reproduction, step {}", s.step), line, key});
     };
   }
 
@@ -82,19 +83,21 @@ class ImitationPictures {
                 {fmt::format("demonstration, frame {}/{}", f + 1, im_.reading.frames.size()), read}, scale);
   }
   RgbImage Rep(int i, int scale) const {
-    if (i < 0) return Band(RgbImage(256 * scale, 128 * scale), {"reproduction", ""}, scale);
+    if (i < 0) return Band(recorder_.Blank(scale), {"reproduction", ""}, scale);
     return Band(Upscale(rep_[i].image, scale), {rep_[i].title, rep_[i].line}, scale);
   }
   RgbImage Band(const RgbImage& image, const std::vector<std::string>& lines, int scale) const {
-    TextStyle style;
-    style.pixel_height = scale == 1 ? 10 : 14;
-    style.margin = scale == 1 ? 2 : 4;
-    return WithTextBand(image, lines, text_, style);
+    return recorder_.WithBand(image, lines, scale);
+  }
+  // The reproduction's views at 1x (the strip's scale; the video upscales them).
+  static agent::SceneRecording Recording() {
+    agent::SceneRecording r;
+    r.scale = 1;
+    return r;
   }
 
   const skills::Imitation& im_;
-  Renderer renderer_;
-  TextRenderer text_;
+  agent::SceneRecorder recorder_;
   std::vector<RepFrame> rep_;
 };
 

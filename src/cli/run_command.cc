@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "agent/scene_recorder.h"
 #include "skills/scheduler.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
@@ -32,11 +33,11 @@ class ScheduleVideo {
  public:
   ScheduleVideo(const std::string& path, const mjModel* model, std::string command, std::vector<Caption> plan,
                 double gamma, std::string mode, std::string frames_dir)
-      : renderer_(model), command_(std::move(command)), plan_(std::move(plan)), gamma_(gamma), mode_(std::move(mode)),
-        frames_dir_(std::move(frames_dir)) {
+      : recorder_(model, Recording(path)), command_(std::move(command)), plan_(std::move(plan)), gamma_(gamma),
+        mode_(std::move(mode)), frames_dir_(std::move(frames_dir)) {
     if (!frames_dir_.empty()) std::filesystem::create_directories(frames_dir_);
-    const RgbImage probe = Frame(model, nullptr, {});
-    writer_ = std::make_unique<VideoWriter>(path, probe.width, probe.height, 30);
+    const RgbImage probe = Frame(model, nullptr, {});  // the views and the band: the video's size
+    recorder_.OpenVideo(probe.width, probe.height);
   }
 
   skills::ScheduleObserver For(int episode) {
@@ -49,16 +50,15 @@ class ScheduleVideo {
       // Hold the first and last frames of an episode for a second, so they can be read.
       const int repeat = (s.done || (s.step == 0 && !started_)) ? 30 : 1;
       started_ = !s.done;
-      for (int i = 0; i < repeat; ++i) writer_->AddFrame(frame);
+      recorder_.AddToVideo(frame, repeat);
     };
   }
-  void Close() { writer_->Close(); }
-  const std::string& path() const { return writer_->path(); }
+  void Close() { recorder_.Close(); }
+  const std::string& path() const { return recorder_.video()->path(); }
 
  private:
   RgbImage Frame(const mjModel* m, const mjData* d, const skills::ScheduleStatus& s) {
-    RgbImage scene(512, 256);
-    if (d) scene = Upscale(TileHorizontally(renderer_.Render(m, d)), 2);
+    const RgbImage scene = d ? recorder_.Frame(m, d) : recorder_.Blank();
     const int n = static_cast<int>(plan_.size());
     std::vector<std::string> lines;
     lines.push_back(fmt::format("{} | {} | episode {} | step {}", command_, mode_, episode_, s.step));
@@ -70,16 +70,20 @@ class ScheduleVideo {
       lines.push_back("");
     }
     if (s.done) lines.back() = s.outcome;
-    return WithTextBand(scene, lines, text_);
+    return recorder_.WithBand(scene, lines);
+  }
+  static agent::SceneRecording Recording(const std::string& path) {
+    agent::SceneRecording r;
+    r.video = path;
+    r.open_at_first_frame = true;  // the frame's size includes the text band
+    return r;
   }
 
-  Renderer renderer_;
-  TextRenderer text_;
+  agent::SceneRecorder recorder_;
   std::string command_;
   std::vector<Caption> plan_;
   double gamma_;
   std::string mode_, frames_dir_;
-  std::unique_ptr<VideoWriter> writer_;
   int episode_ = 0;
   bool started_ = false;
 };

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/scene_recorder.h"
 #include "core/files.h"
 #include "core/error.h"
 #include "env/annotator.h"
@@ -22,8 +23,8 @@ namespace {
 class Recorder {
  public:
   Recorder(const DemoSpec& spec, StackEnv& env)
-      : spec_(spec), env_(env), pose_(env.model()), renderer_(env.model()),
-        writer_(spec.out, 256 * spec.scale, 128 * spec.scale, spec.fps), last_(MakeData(env.model())),
+      : spec_(spec), env_(env), pose_(env.model()),
+        recorder_(env.model(), Recording(spec)), last_(MakeData(env.model())),
         scratch_(MakeData(env.model())) {
     for (int i = 0; i < kNumColors; ++i) {
       const int body = RequireId(env.model(), mjOBJ_BODY, std::string(ColorName(kAllColors[i])));
@@ -60,13 +61,21 @@ class Recorder {
   // The final scene, held.
   void Finish() {
     for (int i = 0; i < spec_.hold_frames; ++i) Emit(env_.data(), env_.state());
-    writer_.Close();
+    recorder_.Close();
   }
 
   std::vector<std::array<bool, kNumCaptions>>& truth() { return truth_; }
-  const std::string& encoder() const { return writer_.encoder(); }
-  int width() const { return 256 * spec_.scale; }
-  int height() const { return 128 * spec_.scale; }
+  const std::string& encoder() const { return recorder_.video()->encoder(); }
+  int width() const { return recorder_.width(); }
+  int height() const { return recorder_.height(); }
+
+  static agent::SceneRecording Recording(const DemoSpec& spec) {
+    agent::SceneRecording r;
+    r.video = spec.out;
+    r.scale = spec.scale;
+    r.fps = spec.fps;
+    return r;
+  }
 
  private:
   // A tool move longer than this between two frames is the env's kinematic travel.
@@ -76,8 +85,8 @@ class Recorder {
 
   void Emit(const mjData* d, const WorldState& s) {
     const mjModel* m = pose_.Pose(grip_);
-    const RgbImage frame = Upscale(TileHorizontally(renderer_.Render(m, d)), spec_.scale);
-    writer_.AddFrame(frame);
+    const RgbImage frame = recorder_.Frame(m, d);
+    recorder_.AddToVideo(frame);
     if (!spec_.frames_dir.empty() && truth_.size() % std::max(1, spec_.frames_every) == 0) {
       WritePng(spec_.frames_dir + "/frame_" + std::to_string(1000 + truth_.size()).substr(1) + ".png", frame);
     }
@@ -124,8 +133,7 @@ class Recorder {
   const DemoSpec& spec_;
   StackEnv& env_;
   GripPose pose_;
-  Renderer renderer_;
-  VideoWriter writer_;
+  agent::SceneRecorder recorder_;
   MjDataPtr last_, scratch_;
   std::array<int, kNumColors> qpos_{}, body_{};
   int tool_body_ = -1;
