@@ -16,34 +16,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Raw mj_step rate of the scene at rest after a reset: the physics ceiling.
-double RawStepRate(const StackEnv& prototype, double seconds) {
-  StackEnv env(prototype.model(), prototype.config(), prototype.task());
-  env.Reset(1);
-  MjDataPtr data = MakeData(env.model());
-  mj_copyData(data.get(), env.model(), env.data());
-  int64_t n = 0;
-  const auto start = Clock::now();
-  const auto deadline = start + std::chrono::duration<double>(seconds);
-  while (Clock::now() < deadline) {
-    for (int k = 0; k < 1000; ++k) mj_step(env.model(), data.get());
-    n += 1000;
-  }
-  return n / std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// Steps/s that Debian's mujoco-testspeed reports for the same scene, or -1 if it is not installed.
-double TestspeedRate(const std::string& scene) {
-  const std::string cmd = "mujoco-testspeed '" + scene + "' 20000 1 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  char line[256];
-  double rate = -1;
-  while (std::fgets(line, sizeof(line), p)) std::sscanf(line, " Steps per second : %lf", &rate);
-  pclose(p);
-  return rate;
-}
-
 }  // namespace
 
 void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {

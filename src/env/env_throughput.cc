@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <condition_variable>
 #include <exception>
 #include <memory>
@@ -96,6 +97,32 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double secon
   if (failure) std::rethrow_exception(failure);
   total.seconds = std::chrono::duration<double>(end - start).count();
   return total;
+}
+
+double RawStepRate(const StackEnv& prototype, double seconds) {
+  StackEnv env(prototype.model(), prototype.config(), prototype.task());
+  env.Reset(1);
+  MjDataPtr data = MakeData(env.model());
+  mj_copyData(data.get(), env.model(), env.data());
+  int64_t n = 0;
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    for (int k = 0; k < 1000; ++k) mj_step(env.model(), data.get());
+    n += 1000;
+  }
+  return n / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double TestspeedRate(const std::string& scene) {
+  const std::string cmd = "mujoco-testspeed '" + scene + "' 20000 1 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  char line[256];
+  double rate = -1;
+  while (std::fgets(line, sizeof(line), p)) std::sscanf(line, " Steps per second : %lf", &rate);
+  pclose(p);
+  return rate;
 }
 
 }  // namespace lcagent

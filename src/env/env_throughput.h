@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "env/stack_env.h"
 
@@ -21,5 +22,11 @@ struct EnvThroughput {
 // `render`, both of the default cameras are rendered at every reset and after every step (what the
 // VLM would see). Throws lcagent::Error when rendering is asked for and EGL is unavailable.
 EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed);
+
+// MuJoCo's raw mj_step rate on `prototype`'s scene at rest after a reset, for `seconds` (one
+// thread, no env around it): the physics ceiling.
+double RawStepRate(const StackEnv& prototype, double seconds);
+// Steps/s that Debian's mujoco-testspeed reports for `scene`, or -1 if it is not installed.
+double TestspeedRate(const std::string& scene);
 
 }  // namespace lcagent

@@ -24,5 +24,13 @@ TEST(EnvThroughputTest, ZeroBudgetTakesNoStep) {
   EXPECT_EQ(r.env_steps, 0);
 }
 
+// The physics ceiling: thousands of raw mj_step calls a second even on a slow host (the scene
+// measured 38k-77k steps/s here), and testspeed's figure when Debian's binary is installed.
+TEST(EnvThroughputTest, RawStepRateIsMuJoCosOwn) {
+  const StackEnv prototype({}, GraspTask(Color::kRed));
+  EXPECT_GT(RawStepRate(prototype, 0.05), 1000.0);
+  EXPECT_EQ(TestspeedRate("/no/such/scene.xml"), -1.0);
+}
+
 }  // namespace
 }  // namespace lcagent
