@@ -31,7 +31,7 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Build(AgentConfig config, cons
   GoalSet goals;
   goals.detect.captions = plan.subgoals;
   goals.detect.gamma = detector->gamma();
-  goals.detect.text = EmbedCaptions(*detector, plan.subgoals, config);
+  goals.detect.text = EmbedCaptions(*detector, plan.subgoals, config.policy.goal_dim, ResolvedVlmDir(config));
   goals.infer = {config.rewards, config.plan_order};
   goals.env_reward_share = config.env_reward_share;
   // The goal: the normalised mean of the sub-goal embeddings (distinct per plan; the word-level

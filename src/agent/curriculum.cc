@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/run_directory.h"
 #include "core/text.h"
 
 namespace lcagent::agent {
@@ -34,7 +35,7 @@ CurriculumTaskResult Summarize(const std::string& task, const std::string& dir, 
     if (r.steps_to_50 < 0 && m.eval_success >= 0.5) r.steps_to_50 = m.env_steps;
     if (r.steps_to_90 < 0 && m.eval_success >= 0.9) r.steps_to_90 = m.env_steps;
   }
-  const fs::path ex = fs::path(dir) / "extraction.json";
+  const fs::path ex = fs::path(dir) / run_file::kExtraction;
   if (fs::exists(ex)) r.extraction = ReadJsonFile(ex.string());
   return r;
 }
@@ -104,7 +105,7 @@ std::vector<CurriculumTaskResult> RunCurriculum(const CurriculumSpec& spec, cons
     const std::string prefix = (i < 10 ? "0" : "") + std::to_string(i) + "_";
     const std::string dir = (out / (prefix + TaskSlug(spec.tasks[i]))).string();
     std::unique_ptr<CollectInferRun> run;
-    if (fs::exists(fs::path(dir) / "config.json")) {
+    if (fs::exists(fs::path(dir) / run_file::kConfig)) {
       run = CollectInferRun::Resume(dir, 0, factory);
     } else {
       AgentConfig c = spec.base;

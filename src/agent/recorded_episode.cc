@@ -10,11 +10,9 @@
 #include "core/rng.h"
 #include "core/files.h"
 #include "env/annotator.h"
-#include "env/renderer.h"
 #include "env/sparseness.h"
 #include "io/image_ops.h"
 #include "io/png.h"
-#include "io/video_writer.h"
 
 namespace lcagent::agent {
 namespace {

@@ -61,12 +61,12 @@ std::shared_ptr<const vlm::Detector> LoadRunDetector(const AgentConfig& config) 
 }
 
 std::vector<std::vector<float>> EmbedCaptions(const vlm::Detector& detector, const std::vector<Caption>& captions,
-                                              const AgentConfig& config) {
+                                              int goal_dim, const std::string& vlm_dir) {
   const torch::Tensor text = detector.Embed(CaptionTexts(captions)).contiguous();
   const int d = static_cast<int>(text.size(1));
-  if (d != config.policy.goal_dim) {
-    throw Error("the VLM at " + ResolvedVlmDir(config) + " embeds into " + std::to_string(d) +
-                " dimensions, the policy expects " + std::to_string(config.policy.goal_dim) + " (policy.goal_dim)");
+  if (d != goal_dim) {
+    throw Error("the VLM at " + vlm_dir + " embeds into " + std::to_string(d) + " dimensions, the policy expects " +
+                std::to_string(goal_dim) + " (policy.goal_dim)");
   }
   std::vector<std::vector<float>> rows;
   for (int g = 0; g < text.size(0); ++g) {
@@ -86,7 +86,7 @@ RoundLoop::RoundLoop(AgentConfig config, GoalSet goals, std::shared_ptr<const vl
       factory_(std::move(factory)),
       read_only_(read_only) {
   if (goals_.goals.empty()) throw Error("a run needs at least one goal");
-  if (goals_.reset_samples > 0 && !(goals_.reset_growth > 1.0)) {
+  if (!(goals_.reset_growth > 1.0)) {
     throw Error("reset_growth must exceed 1, got " + std::to_string(goals_.reset_growth));
   }
   if (goals_.reset_samples > 0 && config_.async_bc) {
@@ -421,11 +421,16 @@ void RoundLoop::Restore() {
     for (const auto& [k, v] : state.at("rewards_per_subgoal").items()) per_subgoal_[k] = v.get<int64_t>();
   }
   const std::string source = dir_.path(run_file::kMetrics);
-  for (const std::string& row : dir_.MetricsUpTo(
-           round, header, [&](const std::string& line) { return ParseMetricsRow(header, line, columns_, source).round; },
-           read_only_)) {
-    history_.push_back(ParseMetricsRow(header, row, columns_, source));
-  }
+  std::vector<RoundMetrics> parsed;  // every row read; the first `kept` of them are the run's
+  const size_t kept = dir_.MetricsUpTo(
+                              round, header,
+                              [&](const std::string& line) {
+                                parsed.push_back(ParseMetricsRow(header, line, columns_, source));
+                                return parsed.back().round;
+                              },
+                              read_only_)
+                          .size();
+  history_.assign(parsed.begin(), parsed.begin() + kept);
   totals_ = history_.back();
 }
 

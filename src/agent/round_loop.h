@@ -87,10 +87,10 @@ struct GoalSet {
 void CheckLoopConfig(const AgentConfig& config);
 // The run's VLM (ResolvedVlmDir), or an error that says how to pass one.
 std::shared_ptr<const vlm::Detector> LoadRunDetector(const AgentConfig& config);
-// The detector's L2-normalised text embedding of each caption; throws lcagent::Error when its
-// size is not the policy's goal_dim.
+// The detector's L2-normalised text embedding of each caption; throws lcagent::Error naming
+// `vlm_dir` when its size is not the policy's `goal_dim`.
 std::vector<std::vector<float>> EmbedCaptions(const vlm::Detector& detector, const std::vector<Caption>& captions,
-                                              const AgentConfig& config);
+                                              int goal_dim, const std::string& vlm_dir);
 
 class RoundLoop {
  public:

@@ -12,10 +12,8 @@
 #include "agent/scene_recorder.h"
 #include "cli/commands.h"
 #include "core/error.h"
-#include "env/renderer.h"
 #include "io/image_ops.h"
 #include "io/png.h"
-#include "io/text_overlay.h"
 #include "io/video_writer.h"
 
 namespace lcagent::cli {

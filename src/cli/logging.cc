@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/error.h"
+#include "core/run_directory.h"
 
 namespace lcagent::cli {
 namespace {
@@ -50,7 +51,7 @@ void ConfigureLogging(const std::string& command, const GlobalOptions& global) {
 }
 
 void LogToRunDirectory(const std::string& dir) {
-  const std::string path = (std::filesystem::path(dir) / "lcagent.log").string();
+  const std::string path = (std::filesystem::path(dir) / run_file::kLog).string();
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error("cannot create the run directory '" + dir + "' for its log file: " + ec.message());

@@ -11,10 +11,7 @@
 #include "core/error.h"
 #include "env/annotator.h"
 #include "env/expert.h"
-#include "env/renderer.h"
-#include "io/image_ops.h"
 #include "io/png.h"
-#include "io/video_writer.h"
 
 namespace lcagent::skills {
 namespace {

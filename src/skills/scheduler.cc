@@ -7,15 +7,19 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "core/files.h"
+#include "agent/round_loop.h"
+#include "agent/round_metrics.h"
 #include "agent/subgoal_rewards.h"
-#include "core/rng.h"
 #include "core/error.h"
+#include "core/files.h"
+#include "core/rng.h"
+#include "core/run_directory.h"
 #include "env/annotator.h"
 #include "env/renderer.h"
 #include "io/sha256.h"
 #include "policy/bc_trainer.h"
 #include "policy/policy_actor.h"
+#include "skills/skill_run.h"
 #include "vlm/detector.h"
 
 namespace lcagent::skills {
@@ -44,17 +48,14 @@ int SkillLibrary::IndexOf(const Caption& c) const {
 }
 
 SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir) {
-  const fs::path root(dir);
-  if (!fs::exists(root / "config.json") || !fs::exists(root / "skills.json")) {
-    throw Error(dir + " is not a skills directory (no config.json and skills.json); train one with "
-                "lcagent train-skills --out " + dir);
-  }
+  const RunDirectory root(dir, SkillsDirectoryKind());
+  root.CheckExisting({run_file::kConfig, run_file::kSkills});
   SkillLibrary lib;
   lib.dir = dir;
-  lib.config = SkillsConfigFromJson(ReadJsonFile((root / "config.json").string()), (root / "config.json").string());
+  lib.config = SkillsConfigFromJson(root.ReadJson(run_file::kConfig), root.path(run_file::kConfig));
   lib.skills = ParseSkillList(lib.config.skills);
-  const json info = ReadJsonFile((root / "skills.json").string());
-  const fs::path policy_path = root / "policy.safetensors";
+  const json info = root.ReadJson(run_file::kSkills);
+  const fs::path policy_path = root.path(run_file::kPolicy);
   if (!fs::exists(policy_path)) {
     throw Error(dir + " has no policy.safetensors yet: its first round has not finished (lcagent train-skills "
                 "--resume " + dir + ")");
@@ -84,19 +85,23 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
                 "skills' VLM or train the skills again with this one");
   }
   lib.detector = std::make_shared<const vlm::Detector>(vlm::Detector::Load(lib.vlm_dir));
-  const torch::Tensor text = lib.detector->Embed(CaptionTexts(lib.skills)).contiguous();
-  if (text.size(1) != loaded.goal_dim) {
-    throw Error("the VLM at " + lib.vlm_dir + " embeds into " + std::to_string(text.size(1)) +
-                " dimensions, the skills' policy expects " + std::to_string(loaded.goal_dim));
-  }
-  for (int64_t g = 0; g < text.size(0); ++g) {
-    const float* row = text.data_ptr<float>() + g * text.size(1);
-    lib.text.emplace_back(row, row + text.size(1));
-  }
+  lib.text = EmbedCaptions(*lib.detector, lib.skills, loaded.goal_dim, lib.vlm_dir);
   lib.goals = SkillGoals(*lib.detector, lib.skills);
-  std::stringstream lines(ReadTextFile((root / "metrics.csv").string()));
+  // The policy's round: the last complete row of metrics.csv, read by its header (a row cut short
+  // by a training still running ends the reading).
+  agent::MetricsColumns columns;
+  for (const Caption& c : lib.skills) columns.goal_slugs.push_back(SkillSlug(c));
+  const std::string metrics = root.path(run_file::kMetrics);
+  std::stringstream lines(ReadTextFile(metrics));
+  std::string header;
+  std::getline(lines, header);
   for (std::string line; std::getline(lines, line);) {
-    if (!line.empty() && std::isdigit(static_cast<unsigned char>(line[0]))) lib.round = std::stoi(line);
+    if (line.empty()) continue;
+    try {
+      lib.round = agent::ParseMetricsRow(header, line, columns, metrics).round;
+    } catch (const Error&) {
+      break;
+    }
   }
   return lib;
 }

@@ -13,9 +13,9 @@ namespace {
 
 using nlohmann::json;
 
-const RunKind kSkillRun{"skills directory", "lcagent train-skills"};
-
 }  // namespace
+
+RunKind SkillsDirectoryKind() { return {"skills directory", "lcagent train-skills"}; }
 
 SkillRun::~SkillRun() = default;
 
@@ -31,7 +31,7 @@ std::unique_ptr<SkillRun> SkillRun::Build(const SkillsConfig& config, const std:
   agent::GoalSet goals;
   goals.detect.captions = run->skills_;
   goals.detect.gamma = detector->gamma();
-  goals.detect.text = agent::EmbedCaptions(*detector, run->skills_, a);
+  goals.detect.text = agent::EmbedCaptions(*detector, run->skills_, a.policy.goal_dim, agent::ResolvedVlmDir(a));
   goals.infer = {a.rewards, false, true};
   goals.captions_are_goals = true;
   goals.per_goal_streams = true;
@@ -39,7 +39,6 @@ std::unique_ptr<SkillRun> SkillRun::Build(const SkillsConfig& config, const std:
   goals.reset_samples = config.reset_samples;
   goals.reset_growth = config.reset_growth;
   goals.reset_bc_steps = config.reset_bc_steps;
-  if (config.reset_growth <= 1.0) throw Error("reset_growth must exceed 1, got " + std::to_string(config.reset_growth));
   const std::vector<std::vector<float>> embeddings = SkillGoals(*detector, run->skills_);
   run->mean_caption_cosine_ = MeanCaptionCosine(*detector);
   for (size_t g = 0; g < run->skills_.size(); ++g) {
@@ -50,7 +49,7 @@ std::unique_ptr<SkillRun> SkillRun::Build(const SkillsConfig& config, const std:
     goal.slug = SkillSlug(run->skills_[g]);
     goals.goals.push_back(std::move(goal));
   }
-  RunDirectory run_dir(dir, kSkillRun);
+  RunDirectory run_dir(dir, SkillsDirectoryKind());
   if (run_id.empty()) run_id = run_dir.NewRunId();
   run->loop_ = std::make_unique<agent::RoundLoop>(a, std::move(goals), std::move(detector), std::move(run_dir),
                                                   std::move(run_id), std::move(factory), false);
@@ -60,7 +59,7 @@ std::unique_ptr<SkillRun> SkillRun::Build(const SkillsConfig& config, const std:
 
 std::unique_ptr<SkillRun> SkillRun::Create(const SkillsConfig& config, const std::string& dir,
                                            agent::CollectorFactory factory) {
-  const RunDirectory run_dir(dir, kSkillRun);
+  const RunDirectory run_dir(dir, SkillsDirectoryKind());
   run_dir.CheckNew();
   const std::string run_id = run_dir.NewRunId();
   auto run = Build(config, dir, run_id, std::move(factory));  // loads the VLM, checks the skills: fails before anything is written
@@ -77,7 +76,7 @@ std::unique_ptr<SkillRun> SkillRun::Create(const SkillsConfig& config, const std
 }
 
 std::unique_ptr<SkillRun> SkillRun::Resume(const std::string& dir, int64_t max_env_steps, agent::CollectorFactory factory) {
-  const RunDirectory run_dir(dir, kSkillRun);
+  const RunDirectory run_dir(dir, SkillsDirectoryKind());
   run_dir.CheckExisting();
   SkillsConfig config = SkillsConfigFromJson(run_dir.ReadJson(run_file::kConfig), run_dir.path(run_file::kConfig));
   if (max_env_steps > 0) config.agent.max_env_steps = max_env_steps;

@@ -31,6 +31,7 @@
 #include "agent/collector.h"
 #include "agent/extraction.h"
 #include "agent/round_metrics.h"
+#include "core/run_directory.h"
 #include "skills/skills.h"
 
 namespace lcagent::agent {
@@ -38,6 +39,9 @@ class RoundLoop;
 }
 
 namespace lcagent::skills {
+
+// How errors name a skills directory and the command that starts one (core/run_directory.h).
+RunKind SkillsDirectoryKind();
 
 class SkillRun {
  public:
