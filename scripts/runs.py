@@ -10,8 +10,6 @@ metrics.csv columns, as the C++ code writes them (one row per round):
   TASK_COLUMNS below.
 - a skill run (`lcagent train-skills`; VisitMetricsColumns with the skills' slugs, src/agent/round_metrics.h): SKILL_COLUMNS
   below, with success_<slug> repeated once per skill in goal order (slug: SkillSlug, slug() here).
-(src/agent/round_metrics.h's VisitMetricsColumns, where it has replaced those two, names the same
-columns.)
 """
 import csv
 import glob
