@@ -45,6 +45,16 @@ TEST(CliTest, UnknownColourIsOneClearErrorLine) {
   EXPECT_NE(r.out.find("purple"), std::string::npos);
 }
 
+// A misspelt command names the nearest one; a word far from every command names none.
+TEST(CliTest, AMisspeltCommandNamesTheNearest) {
+  RunResult r = RunLcagent("trian --steps 10");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out.rfind("lcagent: error: unknown command 'trian'; did you mean 'train'?", 0), 0u) << r.out;
+  r = RunLcagent("--quiet juggle");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("unknown command 'juggle' (lcagent --help lists the commands)"), std::string::npos) << r.out;
+}
+
 TEST(CliTest, MalformedTaskIsAnError) {
   const RunResult r = RunLcagent("sparseness --task 'Stack the red object' --steps 10");
   EXPECT_EQ(r.exit_code, 1);
@@ -57,6 +67,7 @@ TEST(CliTest, ActionOutsideWorkspaceFailsBeforeWritingFrames) {
   const RunResult r = RunLcagent("render --actions '0.01,0.02;0.5,0' --out " + dir);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("outside the workspace"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--workspace"), std::string::npos) << "the flag that widens it: " << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/step_00_front_left.png"));
 }
 
