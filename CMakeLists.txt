@@ -59,6 +59,8 @@ include(GoogleTest)
 set(LCAGENT_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 set(LCAGENT_FIXTURE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tests/fixtures")
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/torch_pch.cmake)
+
 # lcagent_layer(NAME [TORCH] DEPS ...): one static library per folder of src/, globbing its sources.
 # A layer links only to the layers it names, so an include from a higher layer fails to build.
 function(lcagent_layer name)
@@ -73,7 +75,7 @@ function(lcagent_layer name)
   target_link_libraries(lcagent_${name} PUBLIC ${L_DEPS})
   if(L_TORCH)
     target_link_libraries(lcagent_${name} PUBLIC torch)
-    target_precompile_headers(lcagent_${name} PRIVATE <torch/torch.h>)
+    lcagent_torch_pch(lcagent_${name})
   endif()
 endfunction()
 
@@ -96,6 +98,7 @@ function(lcagent_tests name)
   target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   add_dependencies(test_${name} lcagent)  # the CLI tests run the binary
+  lcagent_torch_pch(test_${name})
   foreach(src ${srcs})
     file(STRINGS ${src} uses REGEX "LCAGENT_(ASSET_DIR|FIXTURE_DIR|BINARY)|run_lcagent[.]h")
     if(uses)
@@ -180,6 +183,7 @@ get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(lcagent ${cli_srcs})
 target_link_libraries(lcagent PRIVATE ${all_layers} CLI11::CLI11 spdlog::spdlog)
+lcagent_torch_pch(lcagent)
 
 lcagent_tests(core lcagent_core)
 lcagent_tests(env lcagent_env lcagent_io)

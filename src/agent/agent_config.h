@@ -10,9 +10,7 @@
 #include "core/config_fields.h"
 #include "env/stack_env.h"
 #include "planner/planner_registry.h"
-#include "policy/bc_trainer.h"
-#include "policy/policy_actor.h"
-#include "policy/policy_net.h"
+#include "policy/policy_config.h"
 
 namespace lcagent::agent {
 

@@ -13,6 +13,7 @@
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "env/annotator.h"
+#include "policy/policy_actor.h"
 #include "vlm/detector.h"
 
 namespace lcagent::agent {

@@ -34,10 +34,14 @@
 #include "env/renderer.h"
 #include "env/stack_env.h"
 #include "policy/action_grid.h"
-#include "policy/policy_actor.h"
+#include "policy/policy_config.h"
 
 namespace lcagent::vlm {
 class Detector;
+}
+
+namespace lcagent::policy {
+class PolicyActor;
 }
 
 namespace lcagent::agent {

@@ -18,6 +18,8 @@
 #include "io/safetensors.h"
 #include "nn/state_dict_loader.h"
 #include "nn/tensor_file.h"
+#include "policy/policy_actor.h"
+#include "policy/policy_net.h"
 #include "vlm/detector.h"
 
 namespace lcagent::agent {

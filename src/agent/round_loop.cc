@@ -19,6 +19,7 @@
 #include "core/files.h"
 #include "core/rng.h"
 #include "io/sha256.h"
+#include "policy/policy_actor.h"
 #include "store/lifelong_store.h"
 #include "vlm/detector.h"
 

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli/config_flags.h"
-#include "policy/policy_net.h"
+#include "policy/policy_config.h"
 
 namespace lcagent::cli {
 

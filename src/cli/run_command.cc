@@ -18,7 +18,6 @@
 #include "io/png.h"
 #include "planner/planner_registry.h"
 #include "planner/template_planner.h"
-#include "vlm/detector.h"
 
 namespace lcagent::cli {
 namespace {

@@ -24,29 +24,6 @@
 
 namespace lcagent::policy {
 
-// Hyper-parameters of BC.
-struct BcConfig {
-  double learning_rate = 1e-3;  // Adam
-  double weight_decay = 0.0;    // Adam's L2 term
-  int batch_size = 256;         // samples per Step, for callers that draw batches (Step takes any B)
-  double grad_clip = 1.0;       // max global gradient norm; <= 0 disables clipping
-  // Data parallelism: each Step splits its batch into this many contiguous parts, computes their
-  // gradients concurrently (one thread each, on replicas of the net) and sums them in part order,
-  // so the numbers depend on `shards` but not on thread timing. The layers are too small for
-  // libtorch's intra-op threads to pay (measured slower on 2 cores); whole parts scale.
-  int shards = 1;
-};
-
-// The field list of BcConfig (core/config_fields.h).
-template <class V>
-void VisitFields(BcConfig& c, V&& v) {
-  v("learning_rate", c.learning_rate, "Adam learning rate");
-  v("weight_decay", c.weight_decay, "Adam's L2 term");
-  v("batch_size", c.batch_size, "samples per minibatch");
-  v("grad_clip", c.grad_clip, "max global gradient norm; <= 0 disables clipping");
-  v("shards", c.shards, "minibatch parts computed on parallel threads, summed in order");
-}
-
 // A policy and its optimiser; one Step per batch.
 class BcTrainer {
  public:

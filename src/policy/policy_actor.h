@@ -28,21 +28,6 @@
 
 namespace lcagent::policy {
 
-// How an actor turns logits into an action.
-struct ActConfig {
-  double temperature = 1.0;  // softmax temperature (> 0)
-  double epsilon = 0.1;      // probability of a uniform cell instead of a policy sample
-  bool greedy = false;       // argmax, ignoring temperature and epsilon (evaluation)
-};
-
-// The field list of ActConfig (core/config_fields.h).
-template <class V>
-void VisitFields(ActConfig& c, V&& v) {
-  v("temperature", c.temperature, "softmax temperature (> 0)");
-  v("epsilon", c.epsilon, "probability of a uniform cell instead of a policy sample");
-  v("greedy", c.greedy, "argmax, ignoring temperature and epsilon (evaluation)");
-}
-
 // A frozen policy snapshot for actors.
 class PolicyActor {
  public:

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "core/call_rate.h"
+#include "policy/bc_trainer.h"
 #include "policy/policy_actor.h"
 
 namespace lcagent::policy {

@@ -5,8 +5,7 @@
 
 #include <cstdint>
 
-#include "policy/bc_trainer.h"
-#include "policy/policy_net.h"
+#include "policy/policy_config.h"
 
 namespace lcagent::policy {
 

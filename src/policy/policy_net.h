@@ -63,68 +63,15 @@
 #include <cstdint>
 #include <string>
 
-#include <nlohmann/json_fwd.hpp>
 #include <torch/nn/module.h>
 #include <torch/nn/modules/container/modulelist.h>
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/modules/normalization.h>
 #include <torch/nn/pimpl.h>
 
-#include "core/config_fields.h"
+#include "policy/policy_config.h"
 
 namespace lcagent::policy {
-
-// Architecture of the policy; JSON keys are the field names.
-struct PolicyConfig {
-  int goal_dim = 128;            // goal embedding size (the VLM's joint space)
-  int width = 64;                // token width
-  int layers = 2;                // residual blocks
-  int heads = 4;                 // attention heads (divide width)
-  int grid = 32;                 // K: the action grid is K x K
-  double workspace_half = 0.17;  // half side of the action workspace in metres (ActionGrid::half)
-  int fourier_bands = 8;         // B: Fourier frequencies per coordinate
-  bool free_map = false;         // add the free Fourier map + per-cell bias to the pointer head (see above)
-  std::string head = "pointer";  // "pointer" (object blobs, the default) or "grid" (the free map alone, see
-                                 // above; free_map is then moot: the map is all there is)
-
-  // Throws lcagent::Error naming the first bad field.
-  void Validate() const;
-  // True for the grid head (no pointer parameters).
-  bool grid_head() const { return head == "grid"; }
-};
-
-// The field list of PolicyConfig (core/config_fields.h): JSON keys are the field names.
-template <class V>
-void VisitFields(PolicyConfig& c, V&& v) {
-  v("goal_dim", c.goal_dim, "goal embedding size (the VLM's joint space)");
-  v("width", c.width, "token width");
-  v("layers", c.layers, "residual blocks");
-  v("heads", c.heads, "attention heads (divide width)");
-  v("grid", c.grid, "K: the action grid is K x K");
-  v("workspace_half", c.workspace_half, "half side of the action workspace in metres");
-  v("fourier_bands", c.fourier_bands, "B: Fourier frequencies per coordinate");
-  v("free_map", c.free_map, "add the free Fourier map + per-cell bias to the pointer head");
-  v("head", c.head, "action head: pointer (object blobs) or grid (per-cell map, no object prior)");
-}
-
-// The head names PolicyConfig::head accepts, in --help order.
-inline constexpr const char* kPolicyHeads[] = {"pointer", "grid"};
-
-// The JSON object {"goal_dim": ..., ...} with every field.
-nlohmann::json PolicyConfigToJson(const PolicyConfig& c);
-
-// Reads a config object; absent keys keep their defaults; an unknown key, a wrongly typed value or
-// an invalid config throws lcagent::Error naming `source` and the key. Validates.
-PolicyConfig PolicyConfigFromJson(const nlohmann::json& j, const std::string& source);
-
-// Length of the state vector the policy reads (== env's kStateSize; layout in the file comment).
-inline constexpr int kPolicyStateSize = 15;
-
-// Number of token types (goal, effector, red, green, blue).
-inline constexpr int kPolicyTokens = 5;
-
-// Height scale: z enters the tokens as z / kPolicyZScale.
-inline constexpr double kPolicyZScale = 0.1;
 
 // The fixed Fourier features F of positions xy [..., 2] (metres) -> [..., 4 B] (see the file comment);
 // `freqs` holds pi f_b ([B], FourierFrequencies).

@@ -60,14 +60,15 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
     throw Error(dir + " has no policy.safetensors yet: its first round has not finished (lcagent train-skills "
                 "--resume " + dir + ")");
   }
+  policy::PolicyNet net{nullptr};
   try {
-    lib.net = policy::LoadPolicy(policy_path.string());
+    net = policy::LoadPolicy(policy_path.string());
   } catch (const Error& e) {
     throw Error("cannot load the skills' policy " + policy_path.string() + ": " + e.what() +
                 " (the file is damaged; resume the training to write it again)");
   }
   const policy::PolicyConfig& trained = lib.config.agent.policy;
-  const policy::PolicyConfig& loaded = lib.net->config;
+  const policy::PolicyConfig& loaded = net->config;
   if (loaded.grid != trained.grid || loaded.goal_dim != trained.goal_dim || loaded.head != trained.head) {
     throw Error(policy_path.string() + " is a policy with a " + std::to_string(loaded.grid) + "x" +
                 std::to_string(loaded.grid) + " grid, " + std::to_string(loaded.goal_dim) + "-d goals and the " +
@@ -75,6 +76,7 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
                 std::to_string(trained.grid) + ", " + std::to_string(trained.goal_dim) + "-d, " + trained.head +
                 ": the policy belongs to another skills directory");
   }
+  lib.policy = std::make_shared<const policy::PolicyActor>(net);
   lib.vlm_dir = vlm_dir.empty() ? ResolvedVlmDir(lib.config.agent) : vlm_dir;
   lib.vlm_sha256 = Sha256File((fs::path(lib.vlm_dir) / "model.safetensors").string());
   const std::string trained_sha = info.value("vlm_sha256", "");
@@ -176,14 +178,13 @@ json ScheduledEpisode::ToJson(const std::vector<Caption>& plan) const {
 }
 
 Scheduler::Scheduler(const SkillLibrary& library, SchedulerConfig config)
-    : library_(library), config_(config), grid_{library.net->config.grid, library.config.agent.env.workspace_half} {
+    : library_(library), config_(config), grid_{library.policy->config().grid, library.config.agent.env.workspace_half} {
   if (config_.skill_step_limit < 1) throw Error("the skill step limit must be at least 1");
   if (config_.max_retries < 0) throw Error("the number of retries must not be negative");
   StackEnvConfig env = library.config.agent.env;
   env.horizon = kUnboundedHorizon;
   env_ = std::make_unique<StackEnv>(env, TripleStackTask());
   renderer_ = std::make_unique<Renderer>(env_->model());
-  actor_ = std::make_unique<policy::PolicyActor>(library.net);
 }
 
 Scheduler::~Scheduler() = default;
@@ -279,7 +280,7 @@ ScheduledEpisode Scheduler::Run(const Task& task, const std::vector<Caption>& pl
     const std::vector<float>& goal = library_.goals[library_.IndexOf(plan[current])];
     const torch::Tensor g = torch::from_blob(const_cast<float*>(goal.data()), {static_cast<int64_t>(goal.size())},
                                              torch::kFloat32);
-    step.cell = actor_->Act(g, StateVector(env_->state()), retrying ? retry : greedy, rng);
+    step.cell = library_.policy->Act(g, StateVector(env_->state()), retrying ? retry : greedy, rng);
     const auto xy = grid_.CenterOf(step.cell);
     const StepResult r = env_->Step(Action{xy[0], xy[1]});
     ++in_skill;

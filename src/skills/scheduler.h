@@ -30,7 +30,6 @@
 #include "core/task.h"
 #include "env/stack_env.h"
 #include "policy/action_grid.h"
-#include "policy/policy_net.h"
 
 namespace lcagent::vlm {
 class Detector;
@@ -53,7 +52,8 @@ struct SkillLibrary {
   std::vector<std::vector<float>> goals;   // the policy's goal of each skill (SkillGoals)
   std::shared_ptr<const vlm::Detector> detector;
   std::string vlm_dir, vlm_sha256;
-  policy::PolicyNet net{nullptr};
+  // The trained policy as a frozen snapshot (Act is const and thread-safe: schedulers share it).
+  std::shared_ptr<const policy::PolicyActor> policy;
   int round = 0;                           // the training round of the policy (metrics.csv)
   // The skill of a caption, or -1 when it was never learned.
   int IndexOf(const Caption& c) const;
@@ -157,7 +157,6 @@ class Scheduler {
   SchedulerConfig config_;
   std::unique_ptr<StackEnv> env_;
   std::unique_ptr<Renderer> renderer_;
-  std::unique_ptr<policy::PolicyActor> actor_;
   policy::ActionGrid grid_;
 };
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "vlm/clip_model.h"
+#include "vlm/clip_config.h"
 
 namespace lcagent::vlm {
 

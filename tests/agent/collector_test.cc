@@ -9,6 +9,7 @@
 #include "agent/behaviour.h"
 #include "core/assets.h"
 #include "core/task.h"
+#include "policy/policy_actor.h"
 #include "vlm/detector.h"
 
 namespace lcagent::agent {

@@ -9,6 +9,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "policy/policy_actor.h"
 
 namespace lcagent::agent {
 namespace {
