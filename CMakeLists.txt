@@ -12,6 +12,7 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
 option(LCAGENT_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(LCAGENT_BENCH "Build Google Benchmark micro-benchmarks" ON)
 option(LCAGENT_MPI "Build MPI actor support" ON)
+option(LCAGENT_UNITY "Compile the CLI's and the tests' torch-free sources in batches (cmake/torch_pch.cmake)" ON)
 
 # ccache, set up so that another clone of the tree (CI's, a second worktree) hits the same cache:
 # paths under the source tree hashed relative to it, the working directory left out (debug info
@@ -94,11 +95,9 @@ function(lcagent_tests name)
   if(NOT srcs OR NOT TARGET lcagent)
     return()
   endif()
-  add_executable(test_${name} ${srcs})
-  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
-  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  lcagent_executable(test_${name} SOURCES ${srcs} LIBS ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock
+                     INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   add_dependencies(test_${name} lcagent)  # the CLI tests run the binary
-  lcagent_torch_pch(test_${name})
   foreach(src ${srcs})
     file(STRINGS ${src} uses REGEX "LCAGENT_(ASSET_DIR|FIXTURE_DIR|BINARY)|run_lcagent[.]h")
     if(uses)
@@ -181,9 +180,7 @@ lcagent_layer(skills TORCH DEPS lcagent_agent)
 get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
-add_executable(lcagent ${cli_srcs})
-target_link_libraries(lcagent PRIVATE ${all_layers} CLI11::CLI11 spdlog::spdlog)
-lcagent_torch_pch(lcagent)
+lcagent_executable(lcagent SOURCES ${cli_srcs} LIBS ${all_layers} CLI11::CLI11 spdlog::spdlog)
 
 lcagent_tests(core lcagent_core)
 lcagent_tests(env lcagent_env lcagent_io)

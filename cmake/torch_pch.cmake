@@ -68,3 +68,45 @@ function(lcagent_torch_pch target)
     set_property(GLOBAL PROPERTY LCAGENT_TORCH_PCH_OWNER ${target})
   endif()
 endfunction()
+
+# lcagent_split_torch(SOURCES TORCH_OUT PLAIN_OUT): SOURCES split into those that include torch
+# and the rest.
+function(lcagent_split_torch srcs torch_out plain_out)
+  set(torch_srcs)
+  set(plain_srcs)
+  foreach(src IN LISTS srcs)
+    lcagent_includes_torch(${src} torch)
+    if(torch)
+      list(APPEND torch_srcs ${src})
+    else()
+      list(APPEND plain_srcs ${src})
+    endif()
+  endforeach()
+  set(${torch_out} ${torch_srcs} PARENT_SCOPE)
+  set(${plain_out} ${plain_srcs} PARENT_SCOPE)
+endfunction()
+
+# lcagent_executable(NAME SOURCES src... LIBS lib... [INCLUDES dir...]): an executable whose
+# torch-free sources are compiled in batches of eight (a unity build: the headers they share,
+# CLI11, GoogleTest, nlohmann/json and spdlog, cost 1-5 s per file to parse) and whose torch
+# sources are an object library of their own, one file each, with the shared precompiled header
+# (in a unity build every batch would take the target's precompiled header, and with it the ~7 s
+# of torch's template instantiation). -DLCAGENT_UNITY=OFF compiles every source alone (a quicker
+# edit-compile loop for one file).
+function(lcagent_executable name)
+  cmake_parse_arguments(E "" "" "SOURCES;LIBS;INCLUDES" ${ARGN})
+  lcagent_split_torch("${E_SOURCES}" torch_srcs plain_srcs)
+  add_executable(${name} ${plain_srcs})
+  target_link_libraries(${name} PRIVATE ${E_LIBS})
+  target_include_directories(${name} PRIVATE ${E_INCLUDES})
+  if(LCAGENT_UNITY)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+  if(torch_srcs)
+    add_library(${name}_torch OBJECT ${torch_srcs})
+    target_link_libraries(${name}_torch PRIVATE ${E_LIBS})
+    target_include_directories(${name}_torch PRIVATE ${E_INCLUDES})
+    lcagent_torch_pch(${name}_torch)
+    target_link_libraries(${name} PRIVATE ${name}_torch)
+  endif()
+endfunction()

@@ -3,19 +3,18 @@
 #include <gtest/gtest.h>
 
 #include "env/stack_env.h"
+#include "world_states.h"
 
 namespace lcagent {
 namespace {
 
-constexpr Color R = Color::kRed, G = Color::kGreen, B = Color::kBlue;
+using testing_states::B;
+using testing_states::G;
+using testing_states::R;
 
-// Three cubes resting on the basket floor, apart.
+// Three cubes resting on the basket floor, apart, the tool above them.
 WorldState Apart() {
-  WorldState s;
-  s.object(R).pos = {-0.1, 0, 0.025};
-  s.object(G).pos = {0, 0, 0.025};
-  s.object(B).pos = {0.1, 0, 0.025};
-  for (auto& o : s.objects) o.touches_basket = true;
+  WorldState s = testing_states::CubesApart();
   s.tool_pos = {0, 0, 0.16};
   return s;
 }

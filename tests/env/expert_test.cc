@@ -9,7 +9,7 @@
 namespace lcagent {
 namespace {
 
-WorldState Apart() {
+WorldState ScatteredCubes() {
   WorldState s;
   s.objects[0].pos = {-0.08, 0.0, 0.025};  // red
   s.objects[1].pos = {0.0, 0.05, 0.025};   // green
@@ -37,7 +37,7 @@ TEST(ExpertTest, TripleStackShowsThePlannersCanonicalTower) {
 
 TEST(ExpertTest, PicksTheObjectThenPlacesItOnTheSupport) {
   const Task task = StackTask(Color::kRed, Color::kBlue);
-  WorldState s = Apart();
+  WorldState s = ScatteredCubes();
   auto a = ExpertAction(task, s);
   ASSERT_TRUE(a);
   EXPECT_DOUBLE_EQ(a->x, -0.08);  // pick red at its centre
@@ -54,13 +54,13 @@ TEST(ExpertTest, PicksTheObjectThenPlacesItOnTheSupport) {
 }
 
 TEST(ExpertTest, ClearsWhatCoversTheObjectOrTheSupportFirst) {
-  WorldState s = Apart();
+  WorldState s = ScatteredCubes();
   Stack(s, Color::kGreen, Color::kRed);  // green covers red
   auto a = ExpertAction(StackTask(Color::kRed, Color::kBlue), s);
   ASSERT_TRUE(a);
   EXPECT_DOUBLE_EQ(a->x, s.object(Color::kGreen).pos[0]);  // pick green off red first
   // Holding green when red is to go on blue: set green down away from the others.
-  s = Apart();
+  s = ScatteredCubes();
   s.held = ColorIndex(Color::kGreen);
   a = ExpertAction(StackTask(Color::kRed, Color::kBlue), s);
   ASSERT_TRUE(a);
@@ -68,7 +68,7 @@ TEST(ExpertTest, ClearsWhatCoversTheObjectOrTheSupportFirst) {
     EXPECT_GT(std::hypot(a->x - s.object(c).pos[0], a->y - s.object(c).pos[1]), 0.06) << ColorName(c);
   }
   // The support covered: clear it.
-  s = Apart();
+  s = ScatteredCubes();
   Stack(s, Color::kGreen, Color::kBlue);
   a = ExpertAction(StackTask(Color::kRed, Color::kBlue), s);
   ASSERT_TRUE(a);

@@ -6,21 +6,15 @@
 
 #include "core/error.h"
 #include "core/task_kind.h"
+#include "world_states.h"
 
 namespace lcagent {
 namespace {
 
-constexpr Color R = Color::kRed, G = Color::kGreen, B = Color::kBlue;
-
-// Three cubes on the basket floor in a row 10 cm apart, nothing held.
-WorldState Apart() {
-  WorldState s;
-  for (Color c : kAllColors) {
-    s.object(c).pos = {0.1 * (ColorIndex(c) - 1), 0, 0.025};
-    s.object(c).touches_basket = true;
-  }
-  return s;
-}
+using testing_states::B;
+using testing_states::G;
+using testing_states::R;
+using testing_states::CubesApart;
 
 // `top` resting squarely on `bottom`.
 void Put(WorldState& s, Color top, Color bottom) {
@@ -40,7 +34,7 @@ TEST(KindTableTest, EveryCoreRowHasAnEnvRow) {
 }
 
 TEST(KindTableTest, CaptionPredicatesAreTheAnnotators) {
-  WorldState s = Apart();
+  WorldState s = CubesApart();
   Put(s, R, B);
   s.held = ColorIndex(G);
   for (const Caption& c : AllCaptions()) {
@@ -51,12 +45,12 @@ TEST(KindTableTest, CaptionPredicatesAreTheAnnotators) {
 }
 
 TEST(KindTableTest, SuccessPredicatesByKind) {
-  WorldState s = Apart();
+  WorldState s = CubesApart();
   EXPECT_FALSE(TaskSolved(GraspTask(R), s));
   s.held = ColorIndex(R);
   EXPECT_TRUE(TaskSolved(GraspTask(R), s));
   EXPECT_FALSE(TaskSolved(GraspTask(G), s));
-  s = Apart();
+  s = CubesApart();
   Put(s, R, B);
   EXPECT_TRUE(TaskSolved(StackTask(R, B), s));
   EXPECT_FALSE(TaskSolved(StackTask(B, R), s));
@@ -69,7 +63,7 @@ TEST(KindTableTest, SuccessPredicatesByKind) {
 }
 
 TEST(KindTableTest, SplittingLevelFollowsTheTaskKind) {
-  WorldState s = Apart();
+  WorldState s = CubesApart();
   const SplittingLevel triple = SplittingLevelFor(TripleStackTask());
   EXPECT_EQ(triple.text, "some object on top of another");
   EXPECT_FALSE(triple.holds(s));
@@ -81,7 +75,7 @@ TEST(KindTableTest, SplittingLevelFollowsTheTaskKind) {
     s.held = ColorIndex(R);
     EXPECT_FALSE(level.holds(s));
   }
-  s = Apart();
+  s = CubesApart();
   Put(s, B, R);
   EXPECT_TRUE(triple.holds(s));
   try {

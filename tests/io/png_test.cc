@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "error_of.h"
 #include "temp_dir.h"
+#include "test_image.h"
 #include "io/image_ops.h"
 
 namespace lcagent {
@@ -30,19 +31,7 @@ class PngTest : public ::testing::Test {
   const std::filesystem::path dir_ = tmp_.path();
 };
 
-// A deterministic image where every pixel and channel differs from its neighbours.
-RgbImage Pattern(int w, int h) {
-  RgbImage img(w, h);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      uint8_t* p = img.at(x, y);
-      p[0] = static_cast<uint8_t>(x * 7 + y * 3);
-      p[1] = static_cast<uint8_t>(x * 13 + y * 29 + 5);
-      p[2] = static_cast<uint8_t>((x ^ y) * 11);
-    }
-  }
-  return img;
-}
+using testing_images::Pattern;
 
 using lcagent::testing::ErrorOf;
 

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "error_of.h"
 #include "temp_dir.h"
+#include "test_image.h"
 
 namespace lcagent {
 namespace {
@@ -31,19 +32,7 @@ RgbImage Filled(int w, int h, uint8_t value) {
   return img;
 }
 
-// A deterministic image where neighbouring pixels differ, so a misplaced copy shows.
-RgbImage Pattern(int w, int h) {
-  RgbImage img(w, h);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      uint8_t* p = img.at(x, y);
-      p[0] = static_cast<uint8_t>(x * 7 + y * 3);
-      p[1] = static_cast<uint8_t>(x * 13 + y * 29 + 5);
-      p[2] = static_cast<uint8_t>((x ^ y) * 11);
-    }
-  }
-  return img;
-}
+using testing_images::Pattern;
 
 bool SamePixel(const RgbImage& a, int ax, int ay, const RgbImage& b, int bx, int by) {
   return std::equal(a.at(ax, ay), a.at(ax, ay) + 3, b.at(bx, by));
