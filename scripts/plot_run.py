@@ -7,6 +7,7 @@ Reads RUN_DIR/metrics.csv (lcagent train or train-skills) and plan.json or skill
 for the title. A skill run's panel shows the mean and the worst skill's success.
 """
 import json
+import math
 import os
 import sys
 
@@ -34,11 +35,16 @@ def main(argv):
         with open(plan) as f:
             title = json.load(f)["task"]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    # Rounds that were not evaluated (--eval-every) have no success figures (nan): left out.
+    def success_curve(key):
+        kept = [r for r in rows if not math.isnan(r[key])]
+        return [r["env_steps"] for r in kept], [r[key] for r in kept]
+
     if "eval_success" in rows[0]:
-        ax1.plot(steps, [r["eval_success"] for r in rows], marker="o", label="greedy success")
+        ax1.plot(*success_curve("eval_success"), marker="o", label="greedy success")
     else:
-        ax1.plot(steps, [r["mean_success"] for r in rows], marker="o", label="mean over the skills")
-        ax1.plot(steps, [r["min_success"] for r in rows], marker=".", linestyle="--", label="worst skill")
+        ax1.plot(*success_curve("mean_success"), marker="o", label="mean over the skills")
+        ax1.plot(*success_curve("min_success"), marker=".", linestyle="--", label="worst skill")
         title = "skills: " + title
     ax1.set_ylim(-0.02, 1.02)
     ax1.set_xlabel("training env steps")

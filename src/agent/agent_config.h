@@ -57,6 +57,10 @@ struct AgentConfig {
   bool async_bc = false;                    // BC runs while the actors collect the next round (one round of lag)
   int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
+  // Evaluate after every K-th round (round 0 and the last round always): the rounds between record
+  // no success (NaN) and cost no evaluation. Evaluation does not feed learning, so K leaves every
+  // other metrics.csv column as it is; it coarsens "env steps to a target" to K rounds.
+  int eval_every = 1;
   uint64_t eval_seed = 1000003;             // evaluation episode k resets with DeriveSeed(eval_seed, k)
   double target_success = 0;                // stop once the greedy success rate reaches this (0: never)
   std::string vlm_dir;                      // VLM model directory; "" = the embedded default
@@ -90,6 +94,7 @@ void VisitFields(AgentConfig& c, V&& v) {
   v("async_bc", c.async_bc, "BC while the actors collect the next round");
   v("learner_threads", c.learner_threads, "torch threads for BC");
   v("eval_episodes", c.eval_episodes, "greedy evaluation episodes per round (fixed seeds)");
+  v("eval_every", c.eval_every, "evaluate after every K-th round (and round 0 and the last)");
   v("eval_seed", c.eval_seed, "evaluation episode k resets with DeriveSeed(eval_seed, k)");
   v("target_success", c.target_success, "stop once the greedy success rate reaches this (0: never)");
   v("vlm_dir", c.vlm_dir, "VLM model directory; empty: the embedded default");

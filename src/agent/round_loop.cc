@@ -38,6 +38,7 @@ double Nan() { return std::numeric_limits<double>::quiet_NaN(); }
 void CheckLoopConfig(const AgentConfig& c) {
   if (c.episodes_per_round < 1) throw Error("episodes per round must be at least 1");
   if (c.eval_episodes < 1) throw Error("evaluation episodes must be at least 1");
+  if (c.eval_every < 1) throw Error("the evaluation interval (eval_every) must be at least 1 round, got " + std::to_string(c.eval_every));
   if (c.bc_steps < 0) throw Error("BC steps per round must not be negative");
   if (c.async_bc && c.learner_threads != 1) {
     throw Error("async_bc needs learner_threads = 1 (the actors share libtorch's thread pool), got " +
@@ -269,7 +270,7 @@ RoundMetrics RoundLoop::Step() {
     } else {
       std::mt19937_64 draw(DeriveSeed(DeriveSeed(config_.seed, kDrawStream), static_cast<uint64_t>(m.round)));
       std::vector<double> weight;
-      for (double s : history_.back().success) weight.push_back(1.1 - s);
+      for (double s : LastEvaluated().success) weight.push_back(1.1 - s);
       std::discrete_distribution<size_t> pick(weight.begin(), weight.end());
       for (int k = 0; k < config_.episodes_per_round; ++k) ++count[pick(draw)];
     }
@@ -350,7 +351,14 @@ RoundMetrics RoundLoop::Step() {
     m.busy_s = (config_.async_bc ? overlapped_s : m.collect_s + m.bc_s) + m.infer_s;
     m.steps_per_s = m.busy_s > 0 ? (m.env_steps - totals_.env_steps) / m.busy_s : 0;
   }
-  Evaluate(m);
+  // Round 0, every eval_every-th round and the last (its steps reach the budget) are evaluated.
+  if (m.round % config_.eval_every == 0 || m.env_steps >= config_.max_env_steps) {
+    Evaluate(m);
+  } else {
+    m.success.assign(goals_.goals.size(), Nan());
+    m.eval_success = m.min_success = Nan();
+    m.eval_s = 0;
+  }
   const double round_s = SecondsSince(start);
   session_s_ += round_s;
   m.wall_s = totals_.wall_s + round_s;
@@ -358,6 +366,13 @@ RoundMetrics RoundLoop::Step() {
   history_.push_back(m);
   Persist(m);
   return m;
+}
+
+const RoundMetrics& RoundLoop::LastEvaluated() const {
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    if (!std::isnan(it->eval_success)) return *it;
+  }
+  throw Error("no evaluated round yet");  // round 0 always is
 }
 
 bool RoundLoop::Finished() const {

@@ -107,6 +107,8 @@ class RoundLoop {
   RoundMetrics Step();
   // The budget is spent, or every goal reached config.target_success.
   bool Finished() const;
+  // The last round that was evaluated (AgentConfig::eval_every); round 0 always is.
+  const RoundMetrics& LastEvaluated() const;
   // `episodes` episodes of the current policy on goal `goal` (seeds DeriveSeed(stream_seed, k)).
   std::vector<Episode> Rollouts(int goal, const policy::ActConfig& act, uint64_t stream_seed, int episodes);
 

@@ -48,6 +48,10 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(policy::kPolicyHeads), std::end(policy::kPolicyHeads))));
   sub.add_option("--eval-episodes", c.eval_episodes, "Greedy evaluation episodes per round (fixed seeds)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  sub.add_option("--eval-every", c.eval_every,
+                 "Evaluate after every K-th round only (round 0 and the last always); rows between have no "
+                 "success figures, the rest of the run is unchanged")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")
       ->capture_default_str();
   sub.add_option("--vlm", c.vlm_dir, "VLM model directory (default: the embedded assets/models/vlm)");

@@ -1,5 +1,7 @@
 #include "agent/collect_infer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -95,6 +97,45 @@ TEST_F(CollectInferTest, SameSeedSameCurveAndResumeContinuesIt) {
   EXPECT_EQ(resumed->history().size(), 2u);
   while (!resumed->Finished()) resumed->Step();
   EXPECT_EQ(CurveRows(root_ / "straight"), CurveRows(root_ / "split"));
+}
+
+// Evaluating after every 2nd round only (and the last) leaves every other column of metrics.csv as
+// it is: evaluation feeds nothing back. The rounds between record no success.
+TEST_F(CollectInferTest, EvaluatingEveryKthRoundChangesNothingElse) {
+  AgentConfig c = GraspConfig();
+  c.max_env_steps = 1000;  // rounds 0-2: round 1 is skipped, round 2 is the last
+  c.eval_episodes = 10;
+  auto every = CollectInferRun::Create(c, (root_ / "every").string());
+  while (!every->Finished()) every->Step();
+  c.eval_every = 2;
+  auto sparse = CollectInferRun::Create(c, (root_ / "sparse").string());
+  while (!sparse->Finished()) sparse->Step();
+  ASSERT_EQ(every->history().size(), 3u);
+  ASSERT_EQ(sparse->history().size(), 3u);
+  EXPECT_EQ(sparse->history()[0].eval_success, every->history()[0].eval_success);
+  EXPECT_TRUE(std::isnan(sparse->history()[1].eval_success));
+  EXPECT_EQ(sparse->history()[1].eval_s, 0);
+  EXPECT_EQ(sparse->history()[2].eval_success, every->history()[2].eval_success);
+  // The rows without their success column are the same.
+  auto without_success = [](std::vector<std::string> rows) {
+    std::vector<std::string> header;
+    std::stringstream h(rows[0]);
+    for (std::string cell; std::getline(h, cell, ',');) header.push_back(cell);
+    const size_t col = std::find(header.begin(), header.end(), "eval_success") - header.begin();
+    for (std::string& row : rows) {
+      std::stringstream r(row);
+      std::string kept;
+      size_t i = 0;
+      for (std::string cell; std::getline(r, cell, ','); ++i) {
+        if (i != col) kept += cell + ",";
+      }
+      row = kept;
+    }
+    return rows;
+  };
+  EXPECT_EQ(without_success(CurveRows(root_ / "every")), without_success(CurveRows(root_ / "sparse")));
+  c.eval_every = 0;
+  EXPECT_THAT(ErrorOf([&] { CollectInferRun::Create(c, (root_ / "bad").string()); }), HasSubstr("eval_every"));
 }
 
 // Asynchronous BC (the learner trains while the actors collect) depends on no thread timing: the
