@@ -605,6 +605,11 @@ struct AttributeRead {
         attr(OpenAttribute(obj.get(), what, key)),
         type(H5Aget_type(attr.get()), H5Tclose),
         space(H5Aget_space(attr.get()), H5Sclose) {}
+  // Throws unless the attribute holds one integer (of either sign).
+  void RequireOneInteger() const {
+    if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
+    if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
+  }
   QuietHdf5 quiet;  // first: constructed before, destroyed after every HDF5 call below
   std::string what;
   Hid obj, attr, type, space;
@@ -682,10 +687,9 @@ std::string H5File::GetStringAttribute(const std::string& object, const std::str
 std::int64_t H5File::GetIntAttribute(const std::string& object, const std::string& key) const {
   RequireOpen();
   const AttributeRead a(id_, path_, object, key);
+  a.RequireOneInteger();
   const std::string& what = a.what;
-  const Hid &attr = a.attr, &type = a.type, &space = a.space;
-  if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
-  if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
+  const Hid &attr = a.attr, &type = a.type;
   if (H5Tget_sign(type.get()) == H5T_SGN_NONE) {
     // HDF5's conversion would clip a value above int64's range silently; read it as it is stored.
     std::uint64_t value = 0;
@@ -703,10 +707,9 @@ std::int64_t H5File::GetIntAttribute(const std::string& object, const std::strin
 std::uint64_t H5File::GetUIntAttribute(const std::string& object, const std::string& key) const {
   RequireOpen();
   const AttributeRead a(id_, path_, object, key);
+  a.RequireOneInteger();
   const std::string& what = a.what;
-  const Hid &attr = a.attr, &type = a.type, &space = a.space;
-  if (H5Tget_class(type.get()) != H5T_INTEGER) throw Error(what + " is " + DescribeFileType(type.get()) + ", not an integer");
-  if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single value");
+  const Hid &attr = a.attr, &type = a.type;
   if (H5Tget_sign(type.get()) != H5T_SGN_NONE) {
     std::int64_t value = 0;
     if (H5Aread(attr.get(), H5T_NATIVE_INT64, &value) < 0) Fail(what + ": cannot read");
