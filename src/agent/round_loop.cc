@@ -253,7 +253,7 @@ RoundMetrics RoundLoop::Step() {
   if (read_only_) throw Error("the run " + dir_.dir() + " was opened read-only (for inspection); resume it to train");
   const auto start = Clock::now();
   RoundMetrics m = totals_;
-  m.collect_s = m.infer_s = m.bc_s = m.busy_s = 0;
+  m.collect_s = m.infer_s = m.bc_s = m.busy_s = m.store_s = 0;
   m.bc_loss = Nan();
   m.collect = CollectStats{};
   if (history_.empty()) {
@@ -337,7 +337,9 @@ RoundMetrics RoundLoop::Step() {
       m.subgoal_missed += inferred.subgoal_missed;
       for (const auto& [caption, n] : inferred.rewards_per_subgoal) per_subgoal_[caption] += n;
       AddPrefixes(episodes[g], inferred, static_cast<int>(g));
+      const auto s0 = Clock::now();
       AppendToStore(episodes[g], m.round, static_cast<int>(g));
+      m.store_s += SecondsSince(s0);
       m.infer_s += SecondsSince(t0);
     }
     m.reward_precision = m.subgoal_rewards ? static_cast<double>(m.subgoal_rewards_true) / m.subgoal_rewards : Nan();
@@ -437,14 +439,22 @@ void RoundLoop::Restore() {
     for (const auto& [k, v] : state.at("rewards_per_subgoal").items()) per_subgoal_[k] = v.get<int64_t>();
   }
   const std::string source = dir_.path(run_file::kMetrics);
+  // A run written before the newer timing columns reads under its own header; resuming it
+  // rewrites metrics.csv under the whole one (NaN in the columns it lacked).
+  const std::string file_header = dir_.MetricsHeader();
+  RunDirectory::MetricsUpgrade upgrade;
+  upgrade.accepts = [&](const std::string& old) { return MetricsHeaderReadable(old, columns_); };
+  upgrade.rewrite = [&](const std::string& row) {
+    return MetricsCsvRow(ParseMetricsRow(file_header, row, columns_, source), columns_);
+  };
   std::vector<RoundMetrics> parsed;  // every row read; the first `kept` of them are the run's
   const size_t kept = dir_.MetricsUpTo(
                               round, header,
                               [&](const std::string& line) {
-                                parsed.push_back(ParseMetricsRow(header, line, columns_, source));
+                                parsed.push_back(ParseMetricsRow(file_header, line, columns_, source));
                                 return parsed.back().round;
                               },
-                              read_only_)
+                              read_only_, upgrade)
                           .size();
   history_.assign(parsed.begin(), parsed.begin() + kept);
   totals_ = history_.back();

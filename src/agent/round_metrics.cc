@@ -1,5 +1,6 @@
 #include "agent/round_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -11,6 +12,26 @@
 #include "core/run_directory.h"
 
 namespace lcagent::agent {
+
+bool MetricsColumnMayBeAbsent(const std::string& name) {
+  static const char* const kAdded[] = {"collect_env_s", "collect_render_s", "collect_embed_s", "collect_policy_s",
+                                       "store_s"};
+  for (const char* a : kAdded) {
+    if (name == a) return true;
+  }
+  return false;
+}
+
+bool MetricsHeaderReadable(const std::string& header, const MetricsColumns& columns) {
+  const std::vector<std::string> names = SplitCsvLine(header);
+  RoundMetrics m;
+  m.success.resize(columns.goal_slugs.size());
+  bool readable = true;
+  VisitMetricsColumns(m, columns, [&](const std::string& name, const auto&) {
+    if (!MetricsColumnMayBeAbsent(name) && std::find(names.begin(), names.end(), name) == names.end()) readable = false;
+  });
+  return readable;
+}
 
 std::string MetricsCsvHeader(const MetricsColumns& columns) {
   RoundMetrics m;
@@ -52,7 +73,15 @@ RoundMetrics ParseMetricsRow(const std::string& header, const std::string& line,
   m.success.resize(columns.goal_slugs.size());
   VisitMetricsColumns(m, columns, [&](const std::string& name, auto& field) {
     const auto it = by_name.find(name);
-    if (it == by_name.end()) throw Error(source + ": no column '" + name + "' in the metrics header");
+    if (it == by_name.end()) {
+      if constexpr (std::is_floating_point_v<std::decay_t<decltype(field)>>) {
+        if (MetricsColumnMayBeAbsent(name)) {
+          field = std::numeric_limits<double>::quiet_NaN();
+          return;
+        }
+      }
+      throw Error(source + ": no column '" + name + "' in the metrics header");
+    }
     const std::string& cell = *it->second;
     using T = std::decay_t<decltype(field)>;
     try {

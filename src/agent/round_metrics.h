@@ -29,9 +29,10 @@ struct RoundMetrics {
   double bc_loss = 0;                // mean BC loss of the round (NaN when no BC ran)
   double collect_s = 0, infer_s = 0, bc_s = 0, eval_s = 0;  // this round's phases
   double wall_s = 0;                 // run time so far (all rounds, across resumes)
+  double store_s = 0;                // this round's appends to the lifelong store (inside infer_s)
   double busy_s = 0;                 // this round's loop time: collect + infer + bc (async: collect||bc + infer); not in the CSV
   double steps_per_s = 0;            // this round's env steps / busy_s; not in the CSV
-  CollectStats collect;              // where the collect time went; not in the CSV
+  CollectStats collect;              // where the collect time went (its seconds are in the CSV)
 };
 
 // Which columns a run's metrics.csv has: a task run's (one goal: eval_success, subgoal_missed) or,
@@ -68,14 +69,28 @@ void VisitMetricsColumns(M& m, const MetricsColumns& columns, V&& v) {
   v("bc_s", m.bc_s);
   v("eval_s", m.eval_s);
   v("wall_s", m.wall_s);
+  // Where this round's collect time went, in actor-seconds (summed over the actors: physics,
+  // rendering, the VLM's embedding, the policy), and the store appends inside infer_s. These came
+  // after the first runs: MetricsColumnMayBeAbsent lists them.
+  v("collect_env_s", m.collect.env_s);
+  v("collect_render_s", m.collect.render_s);
+  v("collect_embed_s", m.collect.embed_s);
+  v("collect_policy_s", m.collect.policy_s);
+  v("store_s", m.store_s);
 }
+
+// The columns added after runs were first written: a file without them is still read (NaN there)
+// and, on resume, rewritten under the whole header.
+bool MetricsColumnMayBeAbsent(const std::string& name);
+// True when `header` has every column of `columns` but those that may be absent.
+bool MetricsHeaderReadable(const std::string& header, const MetricsColumns& columns);
 
 // metrics.csv's header line (no newline) and a row in its format.
 std::string MetricsCsvHeader(const MetricsColumns& columns = {});
 std::string MetricsCsvRow(const RoundMetrics& m, const MetricsColumns& columns = {});
-// A row read back under `header` (the file's first line): every column of `columns` by its name.
-// A task run's row gets success = {eval_success}. Throws lcagent::Error naming `source` when a
-// column is missing or a cell is not a number.
+// A row read back under `header` (the file's first line): every column of `columns` by its name
+// (NaN for a column that may be absent and is). A task run's row gets success = {eval_success}.
+// Throws lcagent::Error naming `source` when another column is missing or a cell is not a number.
 RoundMetrics ParseMetricsRow(const std::string& header, const std::string& line, const MetricsColumns& columns,
                              const std::string& source);
 

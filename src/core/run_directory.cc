@@ -63,14 +63,23 @@ void RunDirectory::StartMetrics(const std::string& header) const { WriteText(run
 
 void RunDirectory::AppendMetricsRow(const std::string& row) const { AppendLine(path(run_file::kMetrics), row); }
 
+std::string RunDirectory::MetricsHeader() const {
+  if (!Has(run_file::kMetrics)) return "";
+  std::stringstream lines(ReadTextFile(path(run_file::kMetrics)));
+  std::string line;
+  std::getline(lines, line);
+  return line;
+}
+
 std::vector<std::string> RunDirectory::MetricsUpTo(int round, const std::string& header,
                                                    const std::function<int(const std::string&)>& round_of,
-                                                   bool read_only) const {
+                                                   bool read_only, const MetricsUpgrade& upgrade) const {
   const std::string file = path(run_file::kMetrics);
   std::stringstream lines(Has(run_file::kMetrics) ? ReadTextFile(file) : "");
   std::string line;
   std::getline(lines, line);
-  if (line != header) {
+  const bool upgrading = line != header && !line.empty() && upgrade.accepts && upgrade.accepts(line);
+  if (line != header && !upgrading) {
     throw Error(file + " has another header than this run's (" + (line.empty() ? "none" : "'" + line + "'") +
                 "); the " + kind_.noun + " is corrupt");
   }
@@ -85,7 +94,7 @@ std::vector<std::string> RunDirectory::MetricsUpTo(int round, const std::string&
       break;  // a row cut short by the kill
     }
     if (r > round) break;
-    kept.push_back(line);
+    kept.push_back(upgrading ? upgrade.rewrite(line) : line);
     has_round = r == round;
   }
   if (!has_round) {

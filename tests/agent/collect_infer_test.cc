@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "error_of.h"
+#include "metrics_curve.h"
 #include "temp_dir.h"
 
 namespace lcagent::agent {
@@ -43,15 +44,9 @@ class CollectInferTest : public ::testing::Test {
     return s.str();
   }
 
-  // metrics.csv without the timing columns (the last five), which differ between runs.
-  static std::vector<std::string> CurveRows(const fs::path& run) {
-    std::stringstream s(ReadAll(run / "metrics.csv"));
-    std::vector<std::string> rows;
-    for (std::string line; std::getline(s, line);) {
-      for (int i = 0; i < 5; ++i) line = line.substr(0, line.rfind(','));
-      rows.push_back(line);
-    }
-    return rows;
+  // metrics.csv without the timing columns, which differ between runs.
+  static std::vector<std::string> CurveRows(const fs::path& run, const std::vector<std::string>& also_drop = {}) {
+    return lcagent::testing::MetricsCurve(run.string(), also_drop);
   }
 
   const lcagent::testing::TempDir tmp_;
@@ -117,23 +112,7 @@ TEST_F(CollectInferTest, EvaluatingEveryKthRoundChangesNothingElse) {
   EXPECT_EQ(sparse->history()[1].eval_s, 0);
   EXPECT_EQ(sparse->history()[2].eval_success, every->history()[2].eval_success);
   // The rows without their success column are the same.
-  auto without_success = [](std::vector<std::string> rows) {
-    std::vector<std::string> header;
-    std::stringstream h(rows[0]);
-    for (std::string cell; std::getline(h, cell, ',');) header.push_back(cell);
-    const size_t col = std::find(header.begin(), header.end(), "eval_success") - header.begin();
-    for (std::string& row : rows) {
-      std::stringstream r(row);
-      std::string kept;
-      size_t i = 0;
-      for (std::string cell; std::getline(r, cell, ','); ++i) {
-        if (i != col) kept += cell + ",";
-      }
-      row = kept;
-    }
-    return rows;
-  };
-  EXPECT_EQ(without_success(CurveRows(root_ / "every")), without_success(CurveRows(root_ / "sparse")));
+  EXPECT_EQ(CurveRows(root_ / "every", {"eval_success"}), CurveRows(root_ / "sparse", {"eval_success"}));
   c.eval_every = 0;
   EXPECT_THAT(ErrorOf([&] { CollectInferRun::Create(c, (root_ / "bad").string()); }), HasSubstr("eval_every"));
 }
@@ -172,16 +151,35 @@ TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
     run->Step();
     run->Step();
   }
+  // A run written before the actor-second and store timing columns: its 17 first columns only.
+  const fs::path metrics = root_ / "run" / "metrics.csv";
+  const std::vector<std::string> before = CurveRows(root_ / "run");
+  const std::string whole_header = ReadAll(metrics).substr(0, ReadAll(metrics).find('\n'));
+  {
+    std::stringstream in(ReadAll(metrics));
+    std::string old;
+    for (std::string line; std::getline(in, line);) {
+      std::stringstream cells(line);
+      std::string cell, kept;
+      for (int i = 0; i < 17 && std::getline(cells, cell, ','); ++i) kept += (i ? "," : "") + cell;
+      old += kept + "\n";
+    }
+    std::ofstream(metrics) << old;
+  }
   // A kill after the row of round 2 was appended but before its checkpoint: fake the row.
   {
-    std::ofstream f(root_ / "run" / "metrics.csv", std::ios::app);
+    std::ofstream f(metrics, std::ios::app);
     f << "2,1000,200,5,5,1,1,1,0,1,0.5,1,0.1,0.1,0.1,0.1,9\n3,12";
   }
   auto resumed = CollectInferRun::Resume((root_ / "run").string());
   EXPECT_EQ(resumed->history().size(), 2u);
-  EXPECT_EQ(CurveRows(root_ / "run").size(), 3u);
+  // Rewritten under the whole header, the old rows' values kept, the columns they lacked NaN.
+  EXPECT_EQ(ReadAll(metrics).substr(0, ReadAll(metrics).find('\n')), whole_header);
+  EXPECT_EQ(CurveRows(root_ / "run"), before);
+  EXPECT_TRUE(std::isnan(resumed->history()[1].store_s));
   const RoundMetrics m = resumed->Step();
   EXPECT_EQ(m.round, 2);
+  EXPECT_FALSE(std::isnan(m.store_s));
 }
 
 // A prefix decay outside (0, 1] or an env share outside [0, 1) is refused before anything is

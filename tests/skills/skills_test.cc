@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "env/annotator.h"
 #include "error_of.h"
+#include "metrics_curve.h"
 #include "temp_dir.h"
 
 namespace lcagent::skills {
@@ -130,13 +131,7 @@ class SkillRunTest : public ::testing::Test {
   }
 
   static std::vector<std::string> Rows(const fs::path& dir) {
-    std::ifstream f(dir / "metrics.csv");
-    std::vector<std::string> rows;
-    for (std::string line; std::getline(f, line);) {
-      for (int i = 0; i < 6; ++i) line = line.substr(0, line.rfind(','));  // without bc_loss and the timings
-      rows.push_back(line);
-    }
-    return rows;
+    return lcagent::testing::MetricsCurve(dir.string(), {"bc_loss"});  // without bc_loss and the timings
   }
 
   const lcagent::testing::TempDir tmp_;
