@@ -441,16 +441,15 @@ void RoundLoop::Restore() {
   const std::string source = dir_.path(run_file::kMetrics);
   // A run written before the newer timing columns reads under its own header; resuming it
   // rewrites metrics.csv under the whole one (NaN in the columns it lacked).
-  const std::string file_header = dir_.MetricsHeader();
   RunDirectory::MetricsUpgrade upgrade;
   upgrade.accepts = [&](const std::string& old) { return MetricsHeaderReadable(old, columns_); };
-  upgrade.rewrite = [&](const std::string& row) {
-    return MetricsCsvRow(ParseMetricsRow(file_header, row, columns_, source), columns_);
+  upgrade.rewrite = [&](const std::string& old, const std::string& row) {
+    return MetricsCsvRow(ParseMetricsRow(old, row, columns_, source), columns_);
   };
   std::vector<RoundMetrics> parsed;  // every row read; the first `kept` of them are the run's
   const size_t kept = dir_.MetricsUpTo(
                               round, header,
-                              [&](const std::string& line) {
+                              [&](const std::string& file_header, const std::string& line) {
                                 parsed.push_back(ParseMetricsRow(file_header, line, columns_, source));
                                 return parsed.back().round;
                               },

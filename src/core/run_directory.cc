@@ -63,38 +63,32 @@ void RunDirectory::StartMetrics(const std::string& header) const { WriteText(run
 
 void RunDirectory::AppendMetricsRow(const std::string& row) const { AppendLine(path(run_file::kMetrics), row); }
 
-std::string RunDirectory::MetricsHeader() const {
-  if (!Has(run_file::kMetrics)) return "";
-  std::stringstream lines(ReadTextFile(path(run_file::kMetrics)));
-  std::string line;
-  std::getline(lines, line);
-  return line;
-}
-
-std::vector<std::string> RunDirectory::MetricsUpTo(int round, const std::string& header,
-                                                   const std::function<int(const std::string&)>& round_of,
-                                                   bool read_only, const MetricsUpgrade& upgrade) const {
+std::vector<std::string> RunDirectory::MetricsUpTo(
+    int round, const std::string& header,
+    const std::function<int(const std::string& file_header, const std::string& row)>& round_of, bool read_only,
+    const MetricsUpgrade& upgrade) const {
   const std::string file = path(run_file::kMetrics);
   std::stringstream lines(Has(run_file::kMetrics) ? ReadTextFile(file) : "");
-  std::string line;
-  std::getline(lines, line);
-  const bool upgrading = line != header && !line.empty() && upgrade.accepts && upgrade.accepts(line);
-  if (line != header && !upgrading) {
-    throw Error(file + " has another header than this run's (" + (line.empty() ? "none" : "'" + line + "'") +
-                "); the " + kind_.noun + " is corrupt");
+  std::string file_header;
+  std::getline(lines, file_header);
+  const bool upgrading =
+      file_header != header && !file_header.empty() && upgrade.accepts && upgrade.accepts(file_header);
+  if (file_header != header && !upgrading) {
+    throw Error(file + " has another header than this run's (" +
+                (file_header.empty() ? "none" : "'" + file_header + "'") + "); the " + kind_.noun + " is corrupt");
   }
   std::vector<std::string> kept;
   bool has_round = false;
-  while (std::getline(lines, line)) {
+  for (std::string line; std::getline(lines, line);) {
     if (line.empty()) continue;
     int r = 0;
     try {
-      r = round_of(line);
+      r = round_of(file_header, line);
     } catch (const Error&) {
       break;  // a row cut short by the kill
     }
     if (r > round) break;
-    kept.push_back(upgrading ? upgrade.rewrite(line) : line);
+    kept.push_back(upgrading ? upgrade.rewrite(file_header, line) : line);
     has_round = r == round;
   }
   if (!has_round) {

@@ -78,24 +78,23 @@ class RunDirectory {
   // metrics.csv: a new file with `header` only; one more row.
   void StartMetrics(const std::string& header) const;
   void AppendMetricsRow(const std::string& row) const;
-  // metrics.csv's first line ("" when the file is missing or empty).
-  std::string MetricsHeader() const;
   // How rows written under an older header are read: `accepts` says whether this run can read a
   // file with that header, `rewrite` turns one of its rows into a row under the current header.
   struct MetricsUpgrade {
     std::function<bool(const std::string& old_header)> accepts;
-    std::function<std::string(const std::string& old_row)> rewrite;
+    std::function<std::string(const std::string& old_header, const std::string& old_row)> rewrite;
   };
   // The data rows of metrics.csv up to and including round `round` (the checkpoint's), in order,
   // under `header`. Reading stops at a row that `round_of` rejects (it throws lcagent::Error: a row
   // cut short by a kill) or whose round exceeds `round` (a round lost to a kill); `round_of` gets
-  // the rows as the file has them. A file under another header that `upgrade` accepts has its kept
-  // rows rewritten. Unless `read_only`, the file is rewritten with `header` and the kept rows.
-  // Throws lcagent::Error when the file's header is neither `header` nor accepted, or the row of
-  // `round` is missing (the directory is corrupt).
-  std::vector<std::string> MetricsUpTo(int round, const std::string& header,
-                                       const std::function<int(const std::string& row)>& round_of, bool read_only,
-                                       const MetricsUpgrade& upgrade = {}) const;
+  // each row as the file has it, with the file's header. A file under another header that
+  // `upgrade` accepts has its kept rows rewritten. Unless `read_only`, the file is rewritten with
+  // `header` and the kept rows. Throws lcagent::Error when the file's header is neither `header`
+  // nor accepted, or the row of `round` is missing (the directory is corrupt).
+  std::vector<std::string> MetricsUpTo(
+      int round, const std::string& header,
+      const std::function<int(const std::string& file_header, const std::string& row)>& round_of, bool read_only,
+      const MetricsUpgrade& upgrade = {}) const;
 
   // Writes DIR/checkpoints/round_NNNNNN: `fill` writes the files into a temporary directory,
   // which is renamed into place, then LATEST names it (replaced atomically) and the previous one

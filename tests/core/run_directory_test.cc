@@ -22,7 +22,7 @@ using testing::TempDir;
 
 const RunKind kKind{"run directory", "lcagent train"};
 
-int RoundOf(const std::string& row) {
+int RoundOf(const std::string& /*file_header*/, const std::string& row) {
   const auto cells = SplitCsvLine(row);
   if (cells.size() != 2) throw Error("bad row");
   return std::stoi(cells[0]);
@@ -73,6 +73,23 @@ TEST(RunDirectoryTest, MetricsAreCutBackToTheCheckpointsRound) {
   EXPECT_THAT(ErrorOf([&] { dir.MetricsUpTo(5, "round,x", RoundOf, true); }), HasSubstr("lacks the row of round 5"));
   EXPECT_THAT(ErrorOf([&] { dir.MetricsUpTo(2, "round,y", RoundOf, true); }),
               HasSubstr("has another header than this run's ('round,x')"));
+  // An older header that the upgrade accepts: its kept rows rewritten, the file under the new header.
+  RunDirectory::MetricsUpgrade upgrade;
+  upgrade.accepts = [](const std::string& old) { return old == "round,x"; };
+  upgrade.rewrite = [](const std::string& old, const std::string& row) {
+    EXPECT_EQ(old, "round,x");
+    return row + ",nan";
+  };
+  std::vector<std::string> headers_seen;
+  const auto round_of = [&](const std::string& file_header, const std::string& row) {
+    headers_seen.push_back(file_header);
+    return RoundOf(file_header, row);
+  };
+  EXPECT_THAT(dir.MetricsUpTo(1, "round,x,y", round_of, false, upgrade), ElementsAre("0,0,nan", "1,10,nan"));
+  EXPECT_THAT(headers_seen, ::testing::Each("round,x"));
+  EXPECT_EQ(ReadTextFile(dir.path(run_file::kMetrics)), "round,x,y\n0,0,nan\n1,10,nan\n");
+  EXPECT_THAT(ErrorOf([&] { dir.MetricsUpTo(1, "round,z", RoundOf, true, upgrade); }),
+              HasSubstr("has another header than this run's ('round,x,y')"));
 }
 
 TEST(RunDirectoryTest, CheckpointsSwitchByLatestAndThePreviousGoes) {
