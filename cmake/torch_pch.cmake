@@ -44,31 +44,6 @@ function(lcagent_includes_torch file out)
   set(${out} ${result} PARENT_SCOPE)
 endfunction()
 
-# lcagent_torch_pch(TARGET): the shared header for TARGET's torch sources; the first target named
-# builds it. A target without a torch source gets none.
-function(lcagent_torch_pch target)
-  get_target_property(srcs ${target} SOURCES)
-  set(any FALSE)
-  foreach(src IN LISTS srcs)
-    lcagent_includes_torch(${src} torch)
-    if(torch)
-      set(any TRUE)
-    else()
-      set_source_files_properties(${src} TARGET_DIRECTORY ${target} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-    endif()
-  endforeach()
-  if(NOT any)
-    return()
-  endif()
-  get_property(owner GLOBAL PROPERTY LCAGENT_TORCH_PCH_OWNER)
-  if(owner)
-    target_precompile_headers(${target} REUSE_FROM ${owner})
-  else()
-    target_precompile_headers(${target} PRIVATE <torch/torch.h>)
-    set_property(GLOBAL PROPERTY LCAGENT_TORCH_PCH_OWNER ${target})
-  endif()
-endfunction()
-
 # lcagent_split_torch(SOURCES TORCH_OUT PLAIN_OUT): SOURCES split into those that include torch
 # and the rest.
 function(lcagent_split_torch srcs torch_out plain_out)
@@ -84,6 +59,26 @@ function(lcagent_split_torch srcs torch_out plain_out)
   endforeach()
   set(${torch_out} ${torch_srcs} PARENT_SCOPE)
   set(${plain_out} ${plain_srcs} PARENT_SCOPE)
+endfunction()
+
+# lcagent_torch_pch(TARGET): the shared header for TARGET's torch sources; the first target named
+# builds it. A target without a torch source gets none.
+function(lcagent_torch_pch target)
+  get_target_property(srcs ${target} SOURCES)
+  lcagent_split_torch("${srcs}" torch_srcs plain_srcs)
+  foreach(src IN LISTS plain_srcs)
+    set_source_files_properties(${src} TARGET_DIRECTORY ${target} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  endforeach()
+  if(NOT torch_srcs)
+    return()
+  endif()
+  get_property(owner GLOBAL PROPERTY LCAGENT_TORCH_PCH_OWNER)
+  if(owner)
+    target_precompile_headers(${target} REUSE_FROM ${owner})
+  else()
+    target_precompile_headers(${target} PRIVATE <torch/torch.h>)
+    set_property(GLOBAL PROPERTY LCAGENT_TORCH_PCH_OWNER ${target})
+  endif()
 endfunction()
 
 # lcagent_executable(NAME SOURCES src... LIBS lib... [INCLUDES dir...]): an executable whose

@@ -5,7 +5,7 @@
 
 #include "core/image.h"
 
-namespace lcagent::testing_images {
+namespace lcagent::testing {
 
 // A deterministic image where every pixel and channel differs from its neighbours, so a
 // misplaced copy shows.
@@ -22,4 +22,4 @@ inline RgbImage Pattern(int w, int h) {
   return img;
 }
 
-}  // namespace lcagent::testing_images
+}  // namespace lcagent::testing

@@ -3,7 +3,7 @@
 
 #include "env/world_state.h"
 
-namespace lcagent::testing_states {
+namespace lcagent::testing {
 
 inline constexpr Color R = Color::kRed, G = Color::kGreen, B = Color::kBlue;
 
@@ -17,4 +17,4 @@ inline WorldState CubesApart() {
   return s;
 }
 
-}  // namespace lcagent::testing_states
+}  // namespace lcagent::testing

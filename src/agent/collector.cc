@@ -21,7 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 // torch::set_num_threads also resizes libtorch's shared pthreadpool, which is not safe to do from
 // two threads at once (a VLM run crashed with SIGSEGV after 9 rounds); actors take turns.
 void SetActorThreads() {

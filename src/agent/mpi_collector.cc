@@ -34,7 +34,6 @@ constexpr uint8_t kReplyOk = 0, kReplyError = 1;
 constexpr uint32_t kRequestMagic = 0x4c435251;  // "LCRQ"
 constexpr uint32_t kStatsMagic = 0x4c435354;    // "LCST"
 
-
 int WorldRank() {
   int r = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &r);

@@ -1,7 +1,5 @@
 // `lcagent bench env`: how fast the environment runs, against MuJoCo's own ceiling.
-#include <chrono>
 #include <cstdio>
-#include <sstream>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -12,11 +10,6 @@
 #include "env/stack_env.h"
 
 namespace lcagent::cli {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-}  // namespace
 
 void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
   struct Options {

@@ -33,7 +33,6 @@ TensorDtype ParseDtype(std::string_view name, std::string_view context);
 // Number of elements of a shape (1 for the 0-d shape []); throws on overflow.
 std::uint64_t ShapeNumel(const std::vector<std::int64_t>& shape);
 
-
 // One tensor of a parsed file: its header entry and where its bytes lie.
 struct SafetensorsTensor {
   std::string name;

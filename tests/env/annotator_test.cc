@@ -8,13 +8,13 @@
 namespace lcagent {
 namespace {
 
-using testing_states::B;
-using testing_states::G;
-using testing_states::R;
+using testing::B;
+using testing::G;
+using testing::R;
 
 // Three cubes resting on the basket floor, apart, the tool above them.
 WorldState Apart() {
-  WorldState s = testing_states::CubesApart();
+  WorldState s = testing::CubesApart();
   s.tool_pos = {0, 0, 0.16};
   return s;
 }

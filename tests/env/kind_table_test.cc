@@ -11,10 +11,10 @@
 namespace lcagent {
 namespace {
 
-using testing_states::B;
-using testing_states::G;
-using testing_states::R;
-using testing_states::CubesApart;
+using testing::B;
+using testing::G;
+using testing::R;
+using testing::CubesApart;
 
 // `top` resting squarely on `bottom`.
 void Put(WorldState& s, Color top, Color bottom) {

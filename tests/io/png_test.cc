@@ -31,7 +31,7 @@ class PngTest : public ::testing::Test {
   const std::filesystem::path dir_ = tmp_.path();
 };
 
-using testing_images::Pattern;
+using testing::Pattern;
 
 using lcagent::testing::ErrorOf;
 

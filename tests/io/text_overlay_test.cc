@@ -32,7 +32,7 @@ RgbImage Filled(int w, int h, uint8_t value) {
   return img;
 }
 
-using testing_images::Pattern;
+using testing::Pattern;
 
 bool SamePixel(const RgbImage& a, int ax, int ay, const RgbImage& b, int bx, int by) {
   return std::equal(a.at(ax, ay), a.at(ax, ay) + 3, b.at(bx, by));
