@@ -20,12 +20,12 @@ import re
 TASK_COLUMNS = ("round", "env_steps", "episodes", "buffer_samples", "buffer_prefixes", "env_rewards",
                 "subgoal_rewards", "subgoal_rewards_true", "subgoal_missed", "reward_precision", "eval_success",
                 "bc_loss", "collect_s", "infer_s", "bc_s", "eval_s", "wall_s", "collect_env_s", "collect_render_s",
-                "collect_embed_s", "collect_policy_s", "store_s")
+                "collect_embed_s", "collect_policy_s", "store_s", "checkpoint_s")
 SKILL_COLUMNS = ("round", "env_steps", "episodes", "buffer_samples", "buffer_prefixes", "env_rewards",
                  "subgoal_rewards", "subgoal_rewards_true", "reward_precision", "mean_success", "min_success",
                  "success_<slug>...", "bc_loss", "collect_s", "infer_s", "bc_s", "eval_s", "wall_s",
-                 "collect_env_s", "collect_render_s", "collect_embed_s", "collect_policy_s", "store_s")
-# Runs written before the last five columns (collect_env_s .. store_s) lack them: read_metrics
+                 "collect_env_s", "collect_render_s", "collect_embed_s", "collect_policy_s", "store_s", "checkpoint_s")
+# Runs written before the last six columns (collect_env_s .. checkpoint_s) lack them: read_metrics
 # reads by the header, so such rows simply have no such keys.
 
 _INT = re.compile(r"[+-]?[0-9]+\Z")

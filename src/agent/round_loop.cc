@@ -254,6 +254,7 @@ RoundMetrics RoundLoop::Step() {
   const auto start = Clock::now();
   RoundMetrics m = totals_;
   m.collect_s = m.infer_s = m.bc_s = m.busy_s = m.store_s = 0;
+  m.checkpoint_s = checkpoint_s_;
   m.bc_loss = Nan();
   m.collect = CollectStats{};
   if (history_.empty()) {
@@ -361,12 +362,15 @@ RoundMetrics RoundLoop::Step() {
     m.eval_success = m.min_success = Nan();
     m.eval_s = 0;
   }
-  const double round_s = SecondsSince(start);
+  // The previous round's checkpoint was written after its row: it counts here.
+  const double round_s = SecondsSince(start) + (std::isnan(checkpoint_s_) ? 0.0 : checkpoint_s_);
   session_s_ += round_s;
   m.wall_s = totals_.wall_s + round_s;
   totals_ = m;
   history_.push_back(m);
+  const auto p0 = Clock::now();
   Persist(m);
+  checkpoint_s_ = SecondsSince(p0);
   return m;
 }
 
@@ -457,6 +461,7 @@ void RoundLoop::Restore() {
                           .size();
   history_.assign(parsed.begin(), parsed.begin() + kept);
   totals_ = history_.back();
+  checkpoint_s_ = Nan();  // written by the session before: not timed here
 }
 
 }  // namespace lcagent::agent

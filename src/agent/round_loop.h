@@ -155,6 +155,7 @@ class RoundLoop {
   RoundMetrics totals_;  // counters carried from round to round
   ExtractionStats extraction_;
   double session_s_ = 0;
+  double checkpoint_s_ = 0;  // the last Persist's time, reported in the next row (RoundMetrics::checkpoint_s)
 };
 
 }  // namespace lcagent::agent

@@ -13,22 +13,13 @@
 
 namespace lcagent::agent {
 
-bool MetricsColumnMayBeAbsent(const std::string& name) {
-  static const char* const kAdded[] = {"collect_env_s", "collect_render_s", "collect_embed_s", "collect_policy_s",
-                                       "store_s"};
-  for (const char* a : kAdded) {
-    if (name == a) return true;
-  }
-  return false;
-}
-
 bool MetricsHeaderReadable(const std::string& header, const MetricsColumns& columns) {
   const std::vector<std::string> names = SplitCsvLine(header);
   RoundMetrics m;
   m.success.resize(columns.goal_slugs.size());
   bool readable = true;
-  VisitMetricsColumns(m, columns, [&](const std::string& name, const auto&) {
-    if (!MetricsColumnMayBeAbsent(name) && std::find(names.begin(), names.end(), name) == names.end()) readable = false;
+  VisitMetricsColumns(m, columns, [&](const std::string& name, const auto&, bool added) {
+    if (!added && std::find(names.begin(), names.end(), name) == names.end()) readable = false;
   });
   return readable;
 }
@@ -37,7 +28,7 @@ std::string MetricsCsvHeader(const MetricsColumns& columns) {
   RoundMetrics m;
   m.success.resize(columns.goal_slugs.size());
   std::string header;
-  VisitMetricsColumns(m, columns, [&](const std::string& name, const auto&) {
+  VisitMetricsColumns(m, columns, [&](const std::string& name, const auto&, bool) {
     header += (header.empty() ? "" : ",") + name;
   });
   return header;
@@ -48,7 +39,7 @@ std::string MetricsCsvRow(const RoundMetrics& m, const MetricsColumns& columns) 
   row.success.resize(columns.goal_slugs.size());
   std::ostringstream s;
   bool first = true;
-  VisitMetricsColumns(row, columns, [&](const std::string&, const auto& field) {
+  VisitMetricsColumns(row, columns, [&](const std::string&, const auto& field, bool) {
     if (!first) s << ',';
     first = false;
     if constexpr (std::is_floating_point_v<std::decay_t<decltype(field)>>) {
@@ -71,11 +62,11 @@ RoundMetrics ParseMetricsRow(const std::string& header, const std::string& line,
   for (size_t i = 0; i < names.size(); ++i) by_name[names[i]] = &cells[i];
   RoundMetrics m;
   m.success.resize(columns.goal_slugs.size());
-  VisitMetricsColumns(m, columns, [&](const std::string& name, auto& field) {
+  VisitMetricsColumns(m, columns, [&](const std::string& name, auto& field, bool added) {
     const auto it = by_name.find(name);
     if (it == by_name.end()) {
       if constexpr (std::is_floating_point_v<std::decay_t<decltype(field)>>) {
-        if (MetricsColumnMayBeAbsent(name)) {
+        if (added) {
           field = std::numeric_limits<double>::quiet_NaN();
           return;
         }

@@ -30,6 +30,8 @@ struct RoundMetrics {
   double collect_s = 0, infer_s = 0, bc_s = 0, eval_s = 0;  // this round's phases
   double wall_s = 0;                 // run time so far (all rounds, across resumes)
   double store_s = 0;                // this round's appends to the lifelong store (inside infer_s)
+  double checkpoint_s = 0;           // the checkpoint written after the previous row (inside this row's
+                                     // wall_s); 0 for round 0, NaN for the first round after a resume
   double busy_s = 0;                 // this round's loop time: collect + infer + bc (async: collect||bc + infer); not in the CSV
   double steps_per_s = 0;            // this round's env steps / busy_s; not in the CSV
   CollectStats collect;              // where the collect time went (its seconds are in the CSV)
@@ -41,11 +43,15 @@ struct MetricsColumns {
   std::vector<std::string> goal_slugs;  // empty: a task run
 };
 
-// Calls v(name, field) for every column in order; `field` is an int, int64_t or double member of
-// `m` (a const or mutable RoundMetrics). Resize m.success to the goals first.
+// Calls v(name, field, added) for every column in order; `field` is an int, int64_t or double
+// member of `m` (a const or mutable RoundMetrics); `added` is true for the columns that came after
+// the first runs were written (a file without them still reads: NaN there). Resize m.success to
+// the goals first.
 template <class M, class V>
-void VisitMetricsColumns(M& m, const MetricsColumns& columns, V&& v) {
+void VisitMetricsColumns(M& m, const MetricsColumns& columns, V&& visit) {
   const bool per_goal = !columns.goal_slugs.empty();
+  auto v = [&](const std::string& name, auto& field) { visit(name, field, false); };
+  auto added = [&](const std::string& name, auto& field) { visit(name, field, true); };
   v("round", m.round);
   v("env_steps", m.env_steps);
   v("episodes", m.episodes);
@@ -70,19 +76,18 @@ void VisitMetricsColumns(M& m, const MetricsColumns& columns, V&& v) {
   v("eval_s", m.eval_s);
   v("wall_s", m.wall_s);
   // Where this round's collect time went, in actor-seconds (summed over the actors: physics,
-  // rendering, the VLM's embedding, the policy), and the store appends inside infer_s. These came
-  // after the first runs: MetricsColumnMayBeAbsent lists them.
-  v("collect_env_s", m.collect.env_s);
-  v("collect_render_s", m.collect.render_s);
-  v("collect_embed_s", m.collect.embed_s);
-  v("collect_policy_s", m.collect.policy_s);
-  v("store_s", m.store_s);
+  // rendering, the VLM's embedding, the policy), the store appends inside infer_s, and the
+  // checkpoint before this row.
+  added("collect_env_s", m.collect.env_s);
+  added("collect_render_s", m.collect.render_s);
+  added("collect_embed_s", m.collect.embed_s);
+  added("collect_policy_s", m.collect.policy_s);
+  added("store_s", m.store_s);
+  added("checkpoint_s", m.checkpoint_s);
 }
 
-// The columns added after runs were first written: a file without them is still read (NaN there)
-// and, on resume, rewritten under the whole header.
-bool MetricsColumnMayBeAbsent(const std::string& name);
-// True when `header` has every column of `columns` but those that may be absent.
+// True when `header` has every column of `columns` but the added ones (VisitMetricsColumns): such
+// a file is read with NaN in the columns it lacks and, on resume, rewritten under the whole header.
 bool MetricsHeaderReadable(const std::string& header, const MetricsColumns& columns);
 
 // metrics.csv's header line (no newline) and a row in its format.

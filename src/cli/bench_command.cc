@@ -4,6 +4,8 @@
 
 namespace lcagent::cli {
 
+nlohmann::json SpreadJson(const Spread& s) { return {{"min", s.min}, {"median", s.median}, {"max", s.max}}; }
+
 const std::vector<CommandEntry>& AllBenchTargets() {
   static const std::vector<CommandEntry> targets = {
       {"env", AddBenchEnvTarget},

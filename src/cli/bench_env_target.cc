@@ -1,65 +1,115 @@
-// `lcagent bench env`: how fast the environment runs, against MuJoCo's own ceiling.
+// `lcagent bench env`: how fast the environment runs, against MuJoCo's own ceiling on the same states.
 #include <cstdio>
+#include <functional>
 #include <thread>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "cli/bench_targets.h"
 #include "cli/env_options.h"
+#include "core/stats.h"
 #include "env/env_throughput.h"
 #include "env/stack_env.h"
 
 namespace lcagent::cli {
+namespace {
+
+std::string SpreadText(const Spread& s) { return fmt::format("{:8.0f} {:8.0f} {:8.0f}", s.min, s.median, s.max); }
+
+}  // namespace
 
 void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
   struct Options {
     EnvOptions env;
-    double seconds = 3;
+    int64_t steps = 500;
+    int repeats = 5;
     int threads = 2;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* sub = bench.add_subcommand("env", "Env steps/s with and without rendering, thread scaling, raw mj_step rate");
+  CLI::App* sub = bench.add_subcommand(
+      "env", "Env steps/s with and without rendering, raw mj_step and rendering alone on the same states, thread scaling");
   opt->env.Add(*sub);
-  sub->add_option("--seconds", opt->seconds, "Seconds per measurement")->capture_default_str();
-  sub->add_option("--threads", opt->threads, "Thread count for the scaling figure")->capture_default_str();
+  sub->add_option("--steps", opt->steps, "Env steps per thread in every measurement (episodes reset at the horizon)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--repeats", opt->repeats, "Timed repeats of every measurement, interleaved, after one warm-up")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--threads", opt->threads, "Thread count for the scaling figures")
+      ->capture_default_str()->check(CLI::Range(2, 64));
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    StackEnvConfig cfg = opt->env.Config();
-    cfg.horizon = 1000;  // long episodes so resets do not dominate
-    StackEnv prototype(cfg, TripleStackTask());
-    spdlog::info("{:.1f} s per measurement...", opt->seconds);
-    const double raw = RawStepRate(prototype, opt->seconds);
-    const EnvThroughput plain = RunRandomEnvs(prototype, 1, opt->seconds, false, opt->env.seed);
-    const EnvThroughput rendered = RunRandomEnvs(prototype, 1, opt->seconds, true, opt->env.seed);
-    const EnvThroughput rendered_n = RunRandomEnvs(prototype, opt->threads, opt->seconds, true, opt->env.seed);
-    const EnvThroughput plain_n = RunRandomEnvs(prototype, opt->threads, opt->seconds, false, opt->env.seed);
+    const StackEnv prototype(opt->env.Config(), opt->env.ParsedTask());
+    const EnvWorkload work{opt->steps, opt->env.seed};
+    // The states of one thread's work: raw mj_step and rendering alone are timed on exactly these.
+    const VisitedStates states = RecordVisitedStates(prototype, work, 1);
+    const double physics_per_step = double(states.physics_steps) / states.env_steps;
+    const double observations_per_step = double(states.observations.size()) / states.env_steps;
+    // Every arm at 1 and N threads; each repeat runs them all in turn, so a drift of the host hits
+    // every arm alike. Repeat 0 warms caches, the allocator and llvmpipe's shaders: not reported.
+    struct Arm {
+      std::string key;
+      std::function<double(int threads)> rate;
+      std::vector<double> at[2];  // rates at 1 and at N threads
+    };
+    std::vector<Arm> arms = {
+        {"raw_mj_step_per_s", [&](int t) { return RawStepOnStates(prototype, states, t).rate(); }},
+        {"renders_per_s", [&](int t) { return RenderOnStates(prototype, states, t).rate(); }},
+        {"env_steps_per_s_no_render", [&](int t) { return RunRandomEnvs(prototype, t, work, false).env_rate(); }},
+        {"env_steps_per_s_rendered", [&](int t) { return RunRandomEnvs(prototype, t, work, true).env_rate(); }},
+    };
+    spdlog::info("{} env steps per thread ({} physics states, {} observations), {} repeats after a warm-up...",
+                 opt->steps, states.physics.size(), states.observations.size(), opt->repeats);
+    for (int rep = 0; rep <= opt->repeats; ++rep) {
+      for (Arm& arm : arms) {
+        for (int i = 0; i < 2; ++i) {
+          const double r = arm.rate(i == 0 ? 1 : opt->threads);
+          if (rep > 0) arm.at[i].push_back(r);
+        }
+      }
+    }
+    nlohmann::json j = {{"steps_per_thread", opt->steps}, {"repeats", opt->repeats}, {"threads", opt->threads},
+                        {"horizon", prototype.config().horizon}, {"cores", std::thread::hardware_concurrency()},
+                        {"physics_steps_per_env_step", physics_per_step},
+                        {"observations_per_env_step", observations_per_step}};
+    Spread med[4][2];
+    for (size_t a = 0; a < arms.size(); ++a) {
+      for (int i = 0; i < 2; ++i) {
+        med[a][i] = ComputeSpread(arms[a].at[i]);
+        j[arms[a].key][i == 0 ? "1_thread" : "n_threads"] = SpreadJson(med[a][i]);
+      }
+    }
+    // Medians: an env step against its parts. The raw arm steps every state the env's physics
+    // passed through (plus the teleports' states), so its rate is the env's physics ceiling.
+    const double physics_ms = 1000 * physics_per_step / med[0][0].median;
+    const double render_ms = 1000 * observations_per_step / med[1][0].median;
+    const double plain_ms = 1000 / med[2][0].median, rendered_ms = 1000 / med[3][0].median;
+    j["ms_per_env_step"] = {{"physics_at_raw_rate", physics_ms}, {"rendering_alone", render_ms},
+                            {"env_no_render", plain_ms}, {"env_rendered", rendered_ms}};
+    j["env_over_physics"] = plain_ms / physics_ms;
+    j["rendered_env_over_physics_plus_rendering"] = rendered_ms / (physics_ms + render_ms);
+    for (size_t a = 0; a < arms.size(); ++a) j["scaling"][arms[a].key] = med[a][1].median / med[a][0].median;
     const double testspeed = TestspeedRate(prototype.config().scene_path);
-    const double physics_per_step = static_cast<double>(plain.physics_steps) / plain.env_steps;
-    nlohmann::json j = {
-        {"raw_mj_step_per_s", raw},
-        {"mujoco_testspeed_steps_per_s", testspeed > 0 ? nlohmann::json(testspeed) : nlohmann::json(nullptr)},
-        {"env_steps_per_s_no_render_1_thread", plain.env_rate()},
-        {"physics_steps_per_s_in_env_1_thread", plain.physics_rate()},
-        {"physics_steps_per_env_step", physics_per_step},
-        {"env_steps_per_s_rendered_1_thread", rendered.env_rate()},
-        {"threads", opt->threads},
-        {"env_steps_per_s_rendered_n_threads", rendered_n.env_rate()},
-        {"env_steps_per_s_no_render_n_threads", plain_n.env_rate()},
-        {"scaling_rendered", rendered_n.env_rate() / rendered.env_rate()},
-        {"scaling_no_render", plain_n.env_rate() / plain.env_rate()},
-        {"render_ms_per_env_step_2_cameras", 1000.0 * (1.0 / rendered.env_rate() - 1.0 / plain.env_rate())},
-        {"cores", std::thread::hardware_concurrency()}};
-    char human[1024];
-    std::snprintf(human, sizeof(human),
-                  "raw mj_step (scene at rest):        %9.0f steps/s (mujoco-testspeed: %.0f)\n"
-                  "physics inside env steps:           %9.0f steps/s, %.0f per env step\n"
-                  "env steps, no rendering, 1 thread:  %9.1f /s\n"
-                  "env steps, 2 cameras, 1 thread:     %9.1f /s (rendering %.2f ms per step)\n"
-                  "env steps, 2 cameras, %d threads:    %9.1f /s (x%.2f)\n"
-                  "env steps, no rendering, %d threads: %9.1f /s (x%.2f)\n",
-                  raw, testspeed, plain.physics_rate(), physics_per_step, plain.env_rate(), rendered.env_rate(),
-                  j["render_ms_per_env_step_2_cameras"].get<double>(), opt->threads, rendered_n.env_rate(),
-                  j["scaling_rendered"].get<double>(), opt->threads, plain_n.env_rate(), j["scaling_no_render"].get<double>());
+    j["mujoco_testspeed_at_rest_steps_per_s"] = testspeed > 0 ? nlohmann::json(testspeed) : nlohmann::json(nullptr);
+    std::string human = fmt::format(
+        "bench env: {} env steps per thread per measurement (horizon {}, resets included), {} repeats after a "
+        "warm-up\n"
+        "                                  1 thread: min   median      max | {} threads: min   median      max  scaling\n",
+        opt->steps, prototype.config().horizon, opt->repeats, opt->threads);
+    const char* names[] = {"raw mj_step on the env's states", "rendering alone (2 cameras)", "env steps, no rendering",
+                           "env steps, 2 cameras"};
+    for (size_t a = 0; a < arms.size(); ++a) {
+      human += fmt::format("  {:<31} {} | {}  x{:.2f}\n", names[a], SpreadText(med[a][0]), SpreadText(med[a][1]),
+                           med[a][1].median / med[a][0].median);
+    }
+    human += fmt::format(
+        "  per env step (medians): {:.1f} physics steps = {:.2f} ms at the raw rate; {:.2f} observations = {:.2f} ms "
+        "rendering\n"
+        "  env step / its physics:                        {:.3f}x ({:.2f} ms)\n"
+        "  rendered env step / (physics + rendering):     {:.3f}x ({:.2f} ms)\n"
+        "  mujoco-testspeed, scene at rest:               {}\n",
+        physics_per_step, physics_ms, observations_per_step, render_ms, plain_ms / physics_ms, plain_ms,
+        rendered_ms / (physics_ms + render_ms), rendered_ms,
+        testspeed > 0 ? fmt::format("{:.0f} steps/s", testspeed) : std::string("not installed"));
     PrintResult(global, j, human);
   });
 }

@@ -4,8 +4,12 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "core/stats.h"
 
 namespace lcagent::cli {
+
+// {"min": ..., "median": ..., "max": ...}: how a target's --json reports repeated measurements.
+nlohmann::json SpreadJson(const Spread& s);
 
 // Every bench target, in --help order.
 const std::vector<CommandEntry>& AllBenchTargets();

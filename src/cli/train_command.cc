@@ -1,4 +1,5 @@
 // `lcagent train`: the Collect & Infer agent on one task, in a run directory (agent/collect_infer.h).
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -97,12 +98,14 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
                      x.from_cache, x.re_embedded, x.re_rendered, x.total_s, cfg.reuse_bc_steps, Percent(m.eval_success));
       }
       const std::string status = fmt::format("round {} | {}/{} env steps{} | buffer {} | env rewards {} | sub-goal "
-                                             "rewards {} (precision {}) | success {} | {:.0f} steps/s",
+                                             "rewards {} (precision {}) | success {} | {:.0f} env steps/s",
                                              m.round, m.env_steps, cfg.max_env_steps,
                                              EtaSuffix(double(m.env_steps - steps_before),
                                                      double(cfg.max_env_steps - steps_before), progress.Elapsed()),
                                              m.buffer_samples, m.env_rewards, m.subgoal_rewards,
-                                             Percent(m.reward_precision), Percent(m.eval_success), m.steps_per_s);
+                                             Percent(m.reward_precision), Percent(m.eval_success),
+                                             // this session's rate, evaluation and checkpoints included
+                                             double(m.env_steps - steps_before) / std::max(1e-9, progress.Elapsed()));
       spdlog::debug("{}", status);  // the run's log file keeps every round
       progress.Update(status, true);
     }

@@ -1,5 +1,6 @@
 #include "core/stats.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -73,6 +74,12 @@ MeanStd ComputeMeanStd(const std::vector<double>& xs) {
     m.std = std::sqrt(ss / (xs.size() - 1));
   }
   return m;
+}
+
+Spread ComputeSpread(std::vector<double> xs) {
+  if (xs.empty()) return {};
+  std::sort(xs.begin(), xs.end());
+  return {xs.front(), xs[xs.size() / 2], xs.back()};
 }
 
 }  // namespace lcagent

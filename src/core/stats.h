@@ -29,4 +29,13 @@ struct MeanStd {
 };
 MeanStd ComputeMeanStd(const std::vector<double>& xs);
 
+// The smallest, middle and largest of repeated measurements (the median of an even count is the
+// upper middle one, a value that was measured); all 0 for none.
+struct Spread {
+  double min = 0;
+  double median = 0;
+  double max = 0;
+};
+Spread ComputeSpread(std::vector<double> xs);
+
 }  // namespace lcagent

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <condition_variable>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -12,106 +12,236 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "env/mj_handles.h"
 #include "env/renderer.h"
 #include "env/sparseness.h"
 
 namespace lcagent {
+namespace {
 
-EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, double seconds, bool render, uint64_t seed) {
-  using Clock = std::chrono::steady_clock;
-  // Guards everything the threads share; it also serialises EGL context creation and destruction,
-  // which touch Mesa's per-process state.
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// Runs body(id, *state) on `threads` threads that start together once every thread has built its
+// state = setup(id). Setup and teardown hold one mutex: they create and destroy EGL contexts,
+// which touch Mesa's per-process state. Returns the seconds from the common start to the end of
+// the last body; rethrows the first exception of any thread.
+template <class Setup, class Body>
+double OnThreadsAtOnce(int threads, Setup setup, Body body) {
   std::mutex mutex;
-  EnvThroughput total;
   std::condition_variable started;
   int ready = 0;
   bool go = false;
-  Clock::time_point start, deadline, end;
+  Clock::time_point start, end;
   std::exception_ptr failure;
-  // Every env and renderer is built before the clock starts (EGL set-up takes longer than a short
-  // measurement); the wall time ends when the last env stops stepping, before the teardown.
   auto worker = [&](int id) {
-    std::unique_ptr<StackEnv> env;
-    std::unique_ptr<Renderer> renderer;
-    try {
-      env = std::make_unique<StackEnv>(prototype.model(), prototype.config(), prototype.task());
-      if (render) {
-        std::lock_guard<std::mutex> lock(mutex);
-        renderer = std::make_unique<Renderer>(env->model());
-      }
-    } catch (...) {
+    decltype(setup(id)) state;
+    {
       std::lock_guard<std::mutex> lock(mutex);
-      if (!failure) failure = std::current_exception();
+      try {
+        state = setup(id);
+      } catch (...) {
+        if (!failure) failure = std::current_exception();
+      }
     }
-    Clock::time_point stop_at;
-    bool set_up = false;
+    bool run = false;
     {
       std::unique_lock<std::mutex> lock(mutex);
       ++ready;
       started.notify_all();
       started.wait(lock, [&] { return go; });
-      stop_at = deadline;
-      set_up = env && !failure;
+      run = state && !failure;
     }
-    int64_t n = 0, physics = 0;
     try {
-      if (set_up) {
-        std::mt19937_64 rng(DeriveSeed(seed, id));
-        const int64_t p0 = env->total_physics_steps();
-        // Every env takes at least one step, however loaded the machine: a measurement of a
-        // positive budget is never empty (a renderer's first frame can outlast a short budget).
-        auto more = [&] { return n == 0 || Clock::now() < stop_at; };
-        for (uint64_t episode = 0; seconds > 0 && more(); ++episode) {
-          env->Reset(DeriveSeed(seed, 1000 * uint64_t(id) + episode));
-          if (renderer) renderer->Render(env->model(), env->data());
-          while (!env->done() && more()) {
-            env->Step(RandomAction(env->config(), rng));
-            if (renderer) renderer->Render(env->model(), env->data());
-            ++n;
-          }
-        }
-        physics = env->total_physics_steps() - p0;
-      }
+      if (run) body(id, *state);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
       if (!failure) failure = std::current_exception();
     }
     std::lock_guard<std::mutex> lock(mutex);
     end = std::max(end, Clock::now());
-    total.env_steps += n;
-    total.physics_steps += physics;
-    renderer.reset();
+    state.reset();
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
   {
     std::unique_lock<std::mutex> lock(mutex);
     started.wait(lock, [&] { return ready == threads; });
-    start = Clock::now();
-    deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-    end = start;
+    start = end = Clock::now();
     go = true;
   }
   started.notify_all();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-  total.seconds = std::chrono::duration<double>(end - start).count();
+  return Seconds(start, end);
+}
+
+// The random-action episodes of `work` on `env`; calls observe() after every reset and step.
+template <class Observe>
+void RunWorkload(StackEnv& env, const EnvWorkload& work, int64_t& resets, Observe observe) {
+  int64_t n = 0;
+  for (uint64_t episode = 0; n < work.steps; ++episode) {
+    const uint64_t reset_seed = DeriveSeed(work.seed, episode);
+    env.Reset(reset_seed);
+    ++resets;
+    observe();
+    std::mt19937_64 rng(DeriveSeed(reset_seed, 1));  // as the collectors seed an episode's actions
+    while (!env.done() && n < work.steps) {
+      env.Step(RandomAction(env.config(), rng));
+      observe();
+      ++n;
+    }
+  }
+}
+
+struct EnvAndRenderer {
+  std::unique_ptr<StackEnv> env;
+  std::unique_ptr<Renderer> renderer;
+};
+
+}  // namespace
+
+EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, const EnvWorkload& work, bool render) {
+  EnvThroughput total;
+  std::mutex mutex;
+  total.seconds = OnThreadsAtOnce(
+      threads,
+      [&](int) {
+        auto s = std::make_unique<EnvAndRenderer>();
+        s->env = std::make_unique<StackEnv>(prototype.model(), prototype.config(), prototype.task());
+        if (render) s->renderer = std::make_unique<Renderer>(s->env->model());
+        return s;
+      },
+      [&](int, EnvAndRenderer& s) {
+        const int64_t p0 = s.env->total_physics_steps();
+        int64_t resets = 0;
+        RunWorkload(*s.env, work, resets, [&] {
+          if (s.renderer) s.renderer->Render(s.env->model(), s.env->data());
+        });
+        std::lock_guard<std::mutex> lock(mutex);
+        total.env_steps += work.steps;
+        total.physics_steps += s.env->total_physics_steps() - p0;
+        total.resets += resets;
+      });
   return total;
 }
 
-double RawStepRate(const StackEnv& prototype, double seconds) {
-  StackEnv env(prototype.model(), prototype.config(), prototype.task());
-  env.Reset(1);
-  MjDataPtr data = MakeData(env.model());
-  mj_copyData(data.get(), env.model(), env.data());
-  int64_t n = 0;
-  const auto start = std::chrono::steady_clock::now();
-  const auto deadline = start + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < deadline) {
-    for (int k = 0; k < 1000; ++k) mj_step(env.model(), data.get());
-    n += 1000;
+namespace {
+
+// The fields of mjData and mjModel that decide what mj_step computes from a state of this scene.
+struct StepInputs {
+  static size_t Size(const mjModel* m) {
+    return m->nq + 2 * m->nv + m->na + m->nu + 7 * m->nmocap + 1 + m->neq * (1 + mjNEQDATA);
   }
-  return n / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  static void Save(const mjModel* m, const mjData* d, std::vector<double>& out) {
+    out.clear();
+    out.reserve(Size(m));
+    auto put = [&](const mjtNum* p, int n) { out.insert(out.end(), p, p + n); };
+    put(d->qpos, m->nq);
+    put(d->qvel, m->nv);
+    put(d->act, m->na);
+    put(d->ctrl, m->nu);
+    put(d->mocap_pos, 3 * m->nmocap);
+    put(d->mocap_quat, 4 * m->nmocap);
+    put(d->qacc_warmstart, m->nv);
+    out.push_back(d->time);
+    for (int i = 0; i < m->neq; ++i) out.push_back(m->eq_active[i]);
+    put(m->eq_data, m->neq * mjNEQDATA);
+  }
+  static void Load(const std::vector<double>& in, mjModel* m, mjData* d) {
+    const double* p = in.data();
+    auto take = [&](mjtNum* dst, int n) {
+      std::copy(p, p + n, dst);
+      p += n;
+    };
+    take(d->qpos, m->nq);
+    take(d->qvel, m->nv);
+    take(d->act, m->na);
+    take(d->ctrl, m->nu);
+    take(d->mocap_pos, 3 * m->nmocap);
+    take(d->mocap_quat, 4 * m->nmocap);
+    take(d->qacc_warmstart, m->nv);
+    d->time = *p++;
+    for (int i = 0; i < m->neq; ++i) m->eq_active[i] = *p++ != 0.0 ? 1 : 0;
+    take(m->eq_data, m->neq * mjNEQDATA);
+  }
+};
+
+}  // namespace
+
+VisitedStates RecordVisitedStates(const StackEnv& prototype, const EnvWorkload& work, int physics_every) {
+  StackEnv env(prototype.model(), prototype.config(), prototype.task());
+  VisitedStates out;
+  std::vector<double> scratch;
+  env.set_physics_observer(
+      [&](const mjModel* m, const mjData* d) {
+        StepInputs::Save(m, d, scratch);
+        out.physics.push_back(scratch);
+      },
+      std::max(1, physics_every));
+  const int64_t p0 = env.total_physics_steps();
+  int64_t resets = 0;
+  RunWorkload(env, work, resets, [&] { out.observations.push_back(env.PhysicsState()); });
+  out.env_steps = work.steps;
+  out.physics_steps = env.total_physics_steps() - p0;
+  return out;
+}
+
+namespace {
+
+// Calls prepare(k, state) untimed and then timed(state) for every k in [0, n), on `threads` threads
+// at once; the slowest thread's time inside timed() and the calls summed over threads.
+template <class Setup, class Prepare, class Timed>
+TimedCalls TimeEachCall(int threads, size_t n, Setup setup, Prepare prepare, Timed timed) {
+  TimedCalls total;
+  std::mutex mutex;
+  OnThreadsAtOnce(threads, setup, [&](int, auto& state) {
+    double inside = 0;
+    for (size_t k = 0; k < n; ++k) {
+      prepare(k, state);
+      const auto t0 = Clock::now();
+      timed(state);
+      inside += Seconds(t0, Clock::now());
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    total.count += static_cast<int64_t>(n);
+    total.seconds = std::max(total.seconds, inside);
+  });
+  return total;
+}
+
+struct SceneCopy {
+  MjModelPtr model;
+  MjDataPtr data;
+};
+
+}  // namespace
+
+TimedCalls RawStepOnStates(const StackEnv& prototype, const VisitedStates& states, int threads) {
+  return TimeEachCall(
+      threads, states.physics.size(),
+      [&](int) {
+        auto s = std::make_unique<SceneCopy>();
+        s->model = CopyModel(prototype.model());
+        s->data = MakeData(s->model.get());
+        return s;
+      },
+      [&](size_t k, SceneCopy& s) { StepInputs::Load(states.physics[k], s.model.get(), s.data.get()); },
+      [](SceneCopy& s) { mj_step(s.model.get(), s.data.get()); });
+}
+
+TimedCalls RenderOnStates(const StackEnv& prototype, const VisitedStates& states, int threads) {
+  return TimeEachCall(
+      threads, states.observations.size(),
+      [&](int) {
+        auto s = std::make_unique<EnvAndRenderer>();
+        s->env = std::make_unique<StackEnv>(prototype.model(), prototype.config(), prototype.task());
+        s->renderer = std::make_unique<Renderer>(s->env->model());
+        return s;
+      },
+      [&](size_t k, EnvAndRenderer& s) { s.env->SetPhysicsState(states.observations[k]); },
+      [](EnvAndRenderer& s) { s.renderer->Render(s.env->model(), s.env->data()); });
 }
 
 double TestspeedRate(const std::string& scene) {

@@ -6,17 +6,13 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/stats.h"
 #include "planner/t5_model.h"
 
 namespace lcagent {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 T5Timing Time(T5Model& model, const T5BenchOptions& o) {
   torch::NoGradGuard no_grad;
@@ -38,8 +34,8 @@ T5Timing Time(T5Model& model, const T5BenchOptions& o) {
     dec_s.push_back(std::chrono::duration<double>(t2 - t1).count());
   }
   T5Timing t;
-  t.encode_s = Median(enc_s);
-  t.decode_s = Median(dec_s);
+  t.encode_s = ComputeSpread(enc_s).median;
+  t.decode_s = ComputeSpread(dec_s).median;
   t.tokens_per_s = o.new_tokens / t.decode_s;
   double flops = 0;
   for (int p = 0; p < o.new_tokens; ++p) flops += T5DecodeStepFlops(c, o.src_len, p);

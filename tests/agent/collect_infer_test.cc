@@ -148,8 +148,9 @@ TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
   c.eval_episodes = 10;
   {
     auto run = CollectInferRun::Create(c, (root_ / "run").string());
-    run->Step();
-    run->Step();
+    // A row times the checkpoint written after the row before it: none before round 0.
+    EXPECT_EQ(run->Step().checkpoint_s, 0.0);
+    EXPECT_GT(run->Step().checkpoint_s, 0.0);
   }
   // A run written before the actor-second and store timing columns: its 17 first columns only.
   const fs::path metrics = root_ / "run" / "metrics.csv";
@@ -180,6 +181,7 @@ TEST_F(CollectInferTest, ResumeDropsMetricsRowsOfALostRound) {
   const RoundMetrics m = resumed->Step();
   EXPECT_EQ(m.round, 2);
   EXPECT_FALSE(std::isnan(m.store_s));
+  EXPECT_TRUE(std::isnan(m.checkpoint_s));  // the last session's checkpoint was not timed
 }
 
 // A prefix decay outside (0, 1] or an env share outside [0, 1) is refused before anything is

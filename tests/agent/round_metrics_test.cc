@@ -20,12 +20,12 @@ TEST(RoundMetricsTest, TheHeadersOfTaskAndSkillRuns) {
   EXPECT_EQ(MetricsCsvHeader(),
             "round,env_steps,episodes,buffer_samples,buffer_prefixes,env_rewards,subgoal_rewards,"
             "subgoal_rewards_true,subgoal_missed,reward_precision,eval_success,bc_loss,collect_s,infer_s,bc_s,"
-            "eval_s,wall_s,collect_env_s,collect_render_s,collect_embed_s,collect_policy_s,store_s");
+            "eval_s,wall_s,collect_env_s,collect_render_s,collect_embed_s,collect_policy_s,store_s,checkpoint_s");
   EXPECT_EQ(MetricsCsvHeader({{"grasp_red", "red_on_blue"}}),
             "round,env_steps,episodes,buffer_samples,buffer_prefixes,env_rewards,subgoal_rewards,"
             "subgoal_rewards_true,reward_precision,mean_success,min_success,success_grasp_red,success_red_on_blue,"
             "bc_loss,collect_s,infer_s,bc_s,eval_s,wall_s,collect_env_s,collect_render_s,collect_embed_s,"
-            "collect_policy_s,store_s");
+            "collect_policy_s,store_s,checkpoint_s");
 }
 
 // A metrics.csv written before the actor-second and store columns still reads (NaN there); one
@@ -38,17 +38,17 @@ TEST(RoundMetricsTest, RowsOfAnOlderHeaderReadWithoutTheNewerColumns) {
   EXPECT_TRUE(MetricsHeaderReadable(old_header, {}));
   EXPECT_TRUE(MetricsHeaderReadable(MetricsCsvHeader(), {}));
   EXPECT_FALSE(MetricsHeaderReadable("round,env_steps", {}));
-  EXPECT_TRUE(MetricsColumnMayBeAbsent("store_s"));
-  EXPECT_FALSE(MetricsColumnMayBeAbsent("wall_s"));
+  EXPECT_FALSE(MetricsHeaderReadable(old_header.substr(0, old_header.rfind(",wall_s")), {}));
   const RoundMetrics m = ParseMetricsRow(old_header, "3,1500,300,40,9,2,7,6,1,0.857143,0.25,0.5,1,2,3,4,50", {}, "m.csv");
   EXPECT_EQ(m.round, 3);
   EXPECT_EQ(m.env_steps, 1500);
   EXPECT_DOUBLE_EQ(m.wall_s, 50);
   EXPECT_TRUE(std::isnan(m.store_s));
   EXPECT_TRUE(std::isnan(m.collect.render_s));
+  EXPECT_TRUE(std::isnan(m.checkpoint_s));
   // Written back under the whole header, the old cells are the same text.
   const std::string back = MetricsCsvRow(m);
-  EXPECT_EQ(back.substr(0, back.find(",nan,nan,nan,nan,nan")), "3,1500,300,40,9,2,7,6,1,0.857143,0.25,0.5,1,2,3,4,50");
+  EXPECT_EQ(back.substr(0, back.find(",nan,nan,nan,nan,nan,nan")), "3,1500,300,40,9,2,7,6,1,0.857143,0.25,0.5,1,2,3,4,50");
 }
 
 TEST(RoundMetricsTest, RowsReadBackByName) {
@@ -63,7 +63,7 @@ TEST(RoundMetricsTest, RowsReadBackByName) {
   m.bc_loss = 0.123456789;
   const MetricsColumns skills{{"grasp_red", "red_on_blue"}};
   const std::string row = MetricsCsvRow(m, skills);
-  EXPECT_EQ(row, "3,7846,0,0,0,0,12,0,nan,0.75,0.5,0.5,1,0.123457,0,0,0,0,0,0,0,0,0,0");
+  EXPECT_EQ(row, "3,7846,0,0,0,0,12,0,nan,0.75,0.5,0.5,1,0.123457,0,0,0,0,0,0,0,0,0,0,0");
   const RoundMetrics back = ParseMetricsRow(MetricsCsvHeader(skills), row, skills, "metrics.csv");
   EXPECT_EQ(back.round, 3);
   EXPECT_EQ(back.env_steps, 7846);
@@ -92,7 +92,7 @@ TEST(RoundMetricsTest, ColumnsAreFoundByNameNotPosition) {
 TEST(RoundMetricsTest, BadRowsNameTheFileAndTheColumn) {
   const std::string header = MetricsCsvHeader();
   EXPECT_THAT(ErrorOf([&] { ParseMetricsRow(header, "1,2,3", {}, "run/metrics.csv"); }),
-              HasSubstr("run/metrics.csv: a metrics row with 3 columns, expected 22"));
+              HasSubstr("run/metrics.csv: a metrics row with 3 columns, expected 23"));
   std::string row = MetricsCsvRow(RoundMetrics{});
   row.replace(0, 1, "x");
   EXPECT_THAT(ErrorOf([&] { ParseMetricsRow(header, row, {}, "run/metrics.csv"); }), HasSubstr("(column round)"));
