@@ -191,7 +191,7 @@ std::vector<Episode> ThreadCollector::Collect(const policy::PolicyActor& actor, 
     if ((request.embed || request.record_images) && !w.renderer) {
       // Created (and made current) on this actor's own thread, where it stays for good.
       std::lock_guard<std::mutex> lock(EglMutex());
-      w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_);
+      w.renderer = std::make_unique<Renderer>(w.env->model(), render_config_, /*slot=*/a);
     }
     for (int64_t i = next++; i < request.episodes && !failed; i = next++) {
       episodes[i] = RunEpisode(w, actor, request, request.first_episode + i, per_actor[a]);

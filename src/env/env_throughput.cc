@@ -107,10 +107,10 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, const EnvWor
   std::mutex mutex;
   total.seconds = OnThreadsAtOnce(
       threads,
-      [&](int) {
+      [&](int id) {
         auto s = std::make_unique<EnvAndRenderer>();
         s->env = std::make_unique<StackEnv>(prototype.model(), prototype.config(), prototype.task());
-        if (render) s->renderer = std::make_unique<Renderer>(s->env->model());
+        if (render) s->renderer = std::make_unique<Renderer>(s->env->model(), RenderConfig{}, /*slot=*/id);
         return s;
       },
       [&](int, EnvAndRenderer& s) {
@@ -234,10 +234,10 @@ TimedCalls RawStepOnStates(const StackEnv& prototype, const VisitedStates& state
 TimedCalls RenderOnStates(const StackEnv& prototype, const VisitedStates& states, int threads) {
   return TimeEachCall(
       threads, states.observations.size(),
-      [&](int) {
+      [&](int id) {
         auto s = std::make_unique<EnvAndRenderer>();
         s->env = std::make_unique<StackEnv>(prototype.model(), prototype.config(), prototype.task());
-        s->renderer = std::make_unique<Renderer>(s->env->model());
+        s->renderer = std::make_unique<Renderer>(s->env->model(), RenderConfig{}, /*slot=*/id);
         return s;
       },
       [&](size_t k, EnvAndRenderer& s) { s.env->SetPhysicsState(states.observations[k]); },

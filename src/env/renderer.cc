@@ -2,10 +2,13 @@
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
+#include <GL/gl.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <vector>
 
 #include "core/error.h"
 
@@ -65,6 +68,55 @@ EGLDisplay OpenDisplay() {
   return eglGetDisplay(EGL_DEFAULT_DISPLAY);
 }
 
+// The other displays a renderer may use: every EGL device's own display but `primary`.
+std::vector<EGLDisplay> OtherDisplays(EGLDisplay primary) {
+  std::vector<EGLDisplay> out;
+  auto get_platform_display =
+      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+  const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  if (!get_platform_display || !query_devices || !client_ext || !std::strstr(client_ext, "EGL_EXT_platform_device")) {
+    return out;
+  }
+  EGLDeviceEXT devices[8];
+  EGLint n = 0;
+  if (!query_devices(8, devices, &n)) return out;
+  for (EGLint i = 0; i < n; ++i) {
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+    if (d != EGL_NO_DISPLAY && d != primary && std::find(out.begin(), out.end(), d) == out.end()) out.push_back(d);
+  }
+  return out;
+}
+
+constexpr EGLint kConfigAttribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+                                     EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
+                                     EGL_DEPTH_SIZE, 24, EGL_NONE};
+
+// An OpenGL context on `display` (initialised here), or EGL_NO_CONTEXT.
+EGLContext CreateContext(EGLDisplay display) {
+  EGLint major = 0, minor = 0;
+  if (!eglInitialize(display, &major, &minor)) return EGL_NO_CONTEXT;
+  EGLConfig config;
+  EGLint n = 0;
+  if (!eglChooseConfig(display, kConfigAttribs, &config, 1, &n) || n < 1) return EGL_NO_CONTEXT;
+  if (!eglBindAPI(EGL_OPENGL_API)) return EGL_NO_CONTEXT;
+  return eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr);
+}
+
+// GL_RENDERER of a context on `display` ("" when none can be made), e.g. "llvmpipe (LLVM 15.0.6,
+// 256 bits)": two displays with the same string rasterise the same pixels.
+std::string GlRendererOf(EGLDisplay display) {
+  const EGLContext c = CreateContext(display);
+  if (c == EGL_NO_CONTEXT) return "";
+  std::string name;
+  if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, c)) {
+    if (const GLubyte* r = glGetString(GL_RENDERER)) name = reinterpret_cast<const char*>(r);
+    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  }
+  eglDestroyContext(display, c);
+  return name;
+}
+
 // MuJoCo loads its GL entry points once per process; serialise context creation.
 std::mutex& GlInitMutex() {
   static std::mutex mu;
@@ -96,7 +148,7 @@ struct Renderer::Egl {
   }
 };
 
-Renderer::Renderer(const mjModel* model, RenderConfig config)
+Renderer::Renderer(const mjModel* model, RenderConfig config, int slot)
     : config_(std::move(config)), egl_(std::make_unique<Egl>()) {
   if (config_.width <= 0 || config_.height <= 0) throw Error("rendering: image size must be positive");
   if (config_.width > model->vis.global.offwidth || config_.height > model->vis.global.offheight) {
@@ -112,14 +164,24 @@ Renderer::Renderer(const mjModel* model, RenderConfig config)
   std::lock_guard<std::mutex> lock(GlInitMutex());
   egl_->display = OpenDisplay();
   if (egl_->display == EGL_NO_DISPLAY) FailEgl("eglGetDisplay");
+  // Another display for this slot, if it draws exactly what the first one draws (the same GL
+  // renderer): on Mesa the surfaceless platform and the software device are two llvmpipe screens,
+  // each with its own rasteriser lock (see the header).
+  if (slot > 0) {
+    const std::vector<EGLDisplay> others = OtherDisplays(egl_->display);
+    if (const int k = slot % static_cast<int>(others.size() + 1); k > 0) {
+      const std::string primary = GlRendererOf(egl_->display);
+      if (!primary.empty() && GlRendererOf(others[k - 1]) == primary) {
+        egl_->display = others[k - 1];
+        display_index_ = k;
+      }
+    }
+  }
   EGLint major = 0, minor = 0;
   if (!eglInitialize(egl_->display, &major, &minor)) FailEgl("eglInitialize");
-  const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                            EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                            EGL_DEPTH_SIZE, 24, EGL_NONE};
   EGLConfig egl_config;
   EGLint n = 0;
-  if (!eglChooseConfig(egl_->display, attribs, &egl_config, 1, &n) || n < 1) FailEgl("eglChooseConfig");
+  if (!eglChooseConfig(egl_->display, kConfigAttribs, &egl_config, 1, &n) || n < 1) FailEgl("eglChooseConfig");
   if (!eglBindAPI(EGL_OPENGL_API)) FailEgl("eglBindAPI(EGL_OPENGL_API)");
   egl_->context = eglCreateContext(egl_->display, egl_config, EGL_NO_CONTEXT, nullptr);
   if (egl_->context == EGL_NO_CONTEXT) FailEgl("eglCreateContext");

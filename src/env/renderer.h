@@ -31,7 +31,13 @@ class Renderer {
  public:
   // Creates the EGL and MuJoCo contexts for `model`. Throws lcagent::Error naming the failing EGL
   // call and the fix when no EGL driver is available, or a camera name is unknown.
-  Renderer(const mjModel* model, RenderConfig config = {});
+  // `slot` picks one of the machine's EGL displays (slot modulo their count; give parallel
+  // renderers consecutive slots): Mesa's llvmpipe rasterises one frame at a time per display (a
+  // lock in its screen, held while the calling thread rasterises), so renderers on parallel
+  // threads scale only on different displays (`lcagent bench env`: 1.32x on 2 threads on one
+  // display, 1.90x on two). A display other than the first is taken only when its GL renderer is
+  // the first one's, so every slot draws the same pixels; otherwise the slot shares the first.
+  Renderer(const mjModel* model, RenderConfig config = {}, int slot = 0);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -48,12 +54,15 @@ class Renderer {
   const RenderConfig& config() const { return config_; }
   // The EGL vendor string, e.g. "Mesa Project" (for logs and benchmarks).
   std::string Vendor() const;
+  // Which display this renderer draws on: 0 the first, k > 0 the k-th other one (see the constructor).
+  int display_index() const { return display_index_; }
 
  private:
   struct Egl;
   RenderConfig config_;
   std::unique_ptr<Egl> egl_;
   std::vector<int> camera_ids_;
+  int display_index_ = 0;
   mjvScene scene_;
   mjvOption option_;
   mjrContext context_;

@@ -68,7 +68,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
       Worker& w = workers[t];
       if (!w.sampler) {
         w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
-        w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc);
+        w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc, /*slot=*/t);
         if (spec.variety) w.variety = std::make_unique<AppearanceVariety>(w.sampler->env().model());
       }
       for (int64_t i = t; i < n; i += threads) {

@@ -108,6 +108,27 @@ TEST(RendererTest, AStoredPhysicsStateReRendersBitForBit) {
   }
 }
 
+// Parallel renderers take different displays where the machine has several that draw alike (Mesa:
+// the surfaceless platform and the software device), and every slot draws the same pixels: an
+// episode's images must not depend on which actor ran it.
+TEST(RendererTest, EverySlotDrawsTheSamePixels) {
+  StackEnv env({}, StackTask(Color::kRed, Color::kBlue));
+  env.Reset(3);
+  std::vector<std::vector<RgbImage>> images;
+  std::vector<int> displays;
+  for (int slot = 0; slot < 3; ++slot) {
+    Renderer r(env.model(), {}, slot);
+    images.push_back(r.Render(env.model(), env.data()));
+    displays.push_back(r.display_index());
+  }
+  EXPECT_EQ(displays[0], 0);
+  RecordProperty("displays_of_slots_1_2", std::to_string(displays[1]) + "," + std::to_string(displays[2]));
+  for (int slot = 1; slot < 3; ++slot) {
+    ASSERT_EQ(images[slot].size(), images[0].size());
+    for (size_t v = 0; v < images[0].size(); ++v) EXPECT_EQ(images[slot][v].pixels, images[0][v].pixels) << slot;
+  }
+}
+
 TEST(RendererTest, UnknownCameraIsAClearError) {
   StackEnv env({}, GraspTask(Color::kRed));
   RenderConfig cfg;
