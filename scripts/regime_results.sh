@@ -7,7 +7,10 @@
 # Runs go two at a time (JOBS). The first call copies the binary (LCAGENT_BIN, default build/lcagent)
 # and assets/ into OUT_DIR/bin and records the commit (lcagent_pin, scripts/lib.sh), so every run of
 # the grid uses one binary however the tree changes later; an existing run is resumed and a finished
-# one skipped, so the script picks up where the last session stopped. Budgets: env vars below (the issue's: stack 1e5, Triple Stack >= 3e5).
+# one skipped, so the script picks up where the last session stopped. Budgets, the head, the reward
+# sources and the evaluation schedule: env vars below (the issue's budgets: stack 1e5, Triple Stack
+# >= 3e5). E.g. the head search: HEAD=mixture REWARDS= ORACLE=all ONLY=stack STACK_STEPS=300000
+# scripts/regime_results.sh out/heads "0 1".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
@@ -19,9 +22,13 @@ STACK_STEPS=${STACK_STEPS:-100000}
 TRIPLE_STEPS=${TRIPLE_STEPS:-300000}
 ROUND0_EPISODES=${ROUND0_EPISODES:-1000}
 ONLY=${ONLY:-all}  # all, round0, grasp, stack, triple
+HEAD=${HEAD:-grid}          # the policy head of the training runs (grid, mixture; round 0 measures pointer and grid)
+REWARDS=${REWARDS:-"vlm env"}  # reward sources run for every seed
+ORACLE=${ORACLE:-first}     # the oracle: first (the first seed), all (every seed) or none
+EVAL_EVERY=${EVAL_EVERY:-1} # --eval-every of new runs
 
 lcagent_pin "$OUT"
-export OUT ROUND0_EPISODES
+export OUT ROUND0_EPISODES EVAL_EVERY
 
 # One training run: TASK_DIR HEAD REWARDS SEED STEPS TARGET TASK. Resumes or skips what exists.
 run_one() {
@@ -36,7 +43,8 @@ run_one() {
       "$LCAGENT_BIN" train --resume "$dir" --steps "$steps" --quiet --json > "$dir.json.tmp" && break
     else
       "$LCAGENT_BIN" train --task "$task" --policy-head "$head" --rewards "$rewards" --seed "$seed" \
-        --steps "$steps" --target-success "$target" --out "$dir" --quiet --json > "$dir.json.tmp" && break
+        --steps "$steps" --target-success "$target" --eval-every "$EVAL_EVERY" --out "$dir" --quiet --json \
+        > "$dir.json.tmp" && break
     fi
     echo "$dir: attempt $attempt failed; resuming" >&2
     [[ $attempt == 3 ]] && return 1
@@ -78,10 +86,10 @@ for t in "${TASKS[@]}"; do
   IFS='|' read -r dir task target steps <<< "$t"
   [[ $ONLY == all || $dir == *"$ONLY"* ]] || continue
   for s in $SEEDS; do
-    add run_one "$dir" grid vlm "$s" "$steps" "$target" "$task"
-    add run_one "$dir" grid env "$s" "$steps" "$target" "$task"
+    for r in $REWARDS; do add run_one "$dir" "$HEAD" "$r" "$s" "$steps" "$target" "$task"; done
+    if [[ $ORACLE == all ]]; then add run_one "$dir" "$HEAD" oracle "$s" "$steps" "$target" "$task"; fi
   done
-  add run_one "$dir" grid oracle "${SEEDS%% *}" "$steps" "$target" "$task"
+  if [[ $ORACLE == first ]]; then add run_one "$dir" "$HEAD" oracle "${SEEDS%% *}" "$steps" "$target" "$task"; fi
 done
 echo "regime_results: $(wc -l < "$jobs_file") jobs, $JOBS at a time, binary of $(head -1 "$OUT/bin/COMMIT")"
 # -d '\n': one job a line, the %q quoting left to bash.

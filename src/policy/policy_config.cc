@@ -22,7 +22,10 @@ void PolicyConfig::Validate() const {
     fail("workspace_half must be a positive length in metres, got " + std::to_string(workspace_half));
   }
   if (fourier_bands <= 0 || fourier_bands > 64) fail("fourier_bands must lie in [1, 64], got " + std::to_string(fourier_bands));
-  if (head != "pointer" && head != "grid") fail("head must be pointer or grid, got '" + head + "'");
+  if (!pointer_head() && !grid_head() && !mixture_head()) {
+    fail("head must be pointer, grid or mixture, got '" + head + "'");
+  }
+  if (components < 1 || components > 16) fail("components must lie in [1, 16], got " + std::to_string(components));
 }
 
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c) { return FieldsToJson(c); }

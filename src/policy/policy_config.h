@@ -21,13 +21,17 @@ struct PolicyConfig {
   double workspace_half = 0.17;  // half side of the action workspace in metres (ActionGrid::half)
   int fourier_bands = 8;         // B: Fourier frequencies per coordinate
   bool free_map = false;         // add the free Fourier map + per-cell bias to the pointer head (policy_net.h)
-  std::string head = "pointer";  // "pointer" (object blobs, the default) or "grid" (the free map alone;
-                                 // policy_net.h describes both; free_map is then moot there)
+  std::string head = "pointer";  // "pointer" (object blobs, the default), "grid" (the free map alone) or
+                                 // "mixture" (Gaussians placed by the network); policy_net.h describes
+                                 // each; free_map is moot for the last two
+  int components = 4;            // M: the mixture head's Gaussians
 
   // Throws lcagent::Error naming the first bad field.
   void Validate() const;
-  // True for the grid head (no pointer parameters).
+  // The head in use (no pointer parameters but with the pointer head).
+  bool pointer_head() const { return head == "pointer"; }
   bool grid_head() const { return head == "grid"; }
+  bool mixture_head() const { return head == "mixture"; }
 };
 
 // The field list of PolicyConfig (core/config_fields.h): JSON keys are the field names.
@@ -41,11 +45,14 @@ void VisitFields(PolicyConfig& c, V&& v) {
   v("workspace_half", c.workspace_half, "half side of the action workspace in metres");
   v("fourier_bands", c.fourier_bands, "B: Fourier frequencies per coordinate");
   v("free_map", c.free_map, "add the free Fourier map + per-cell bias to the pointer head");
-  v("head", c.head, "action head: pointer (object blobs) or grid (per-cell map, no object prior)");
+  v("head", c.head,
+    "action head: pointer (object blobs), grid (per-cell map) or mixture (Gaussians the network places); the last "
+    "two have no object prior");
+  v("components", c.components, "mixture head: number of Gaussians");
 }
 
 // The head names PolicyConfig::head accepts, in --help order.
-inline constexpr const char* kPolicyHeads[] = {"pointer", "grid"};
+inline constexpr const char* kPolicyHeads[] = {"pointer", "grid", "mixture"};
 
 // The JSON object {"goal_dim": ..., ...} with every field.
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c);
@@ -62,6 +69,11 @@ inline constexpr int kPolicyTokens = 5;
 
 // Height scale: z enters the tokens as z / kPolicyZScale.
 inline constexpr double kPolicyZScale = 0.1;
+
+// The mixture head's widths (m): at initialisation (out = 0) and the clamp's range.
+inline constexpr double kMixtureInitSigma = 0.15;
+inline constexpr double kMixtureMinSigma = 0.004;
+inline constexpr double kMixtureMaxSigma = 0.3;
 
 // Hyper-parameters of BC.
 struct BcConfig {

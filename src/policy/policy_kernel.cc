@@ -118,7 +118,8 @@ PolicyKernel::PolicyKernel(const PolicyNetImpl& net) : config_(net.config) {
   effector_proj_ = CopyLinear(net.effector_proj);
   object_proj_ = CopyLinear(net.object_proj);
   query_proj_ = CopyLinear(net.query_proj);
-  if (!config_.grid_head()) {
+  if (config_.mixture_head()) mixture_proj_ = CopyLinear(net.mixture_proj);
+  if (config_.pointer_head()) {
     pointer_query_ = CopyLinear(net.pointer_query);
     pointer_key_ = CopyLinear(net.pointer_key);
     pointer_prior_ = CopyLinear(net.pointer_prior);
@@ -137,7 +138,7 @@ PolicyKernel::PolicyKernel(const PolicyNetImpl& net) : config_(net.config) {
     cell_keys_ = Floats(torch::addmm(net.cell_proj->bias, net.cell_features, net.cell_proj->weight.t()));  // CellKeys()
     cell_bias_ = Floats(net.cell_bias);
   }
-  if (config_.grid_head()) return;
+  if (!config_.pointer_head()) return;
   inv_two_var_ = (0.5 * torch::exp(-2.0 * net.pointer_log_sigma)).item<float>();
   uniform_logit_ = net.uniform_logit.item<float>();
 }
@@ -224,6 +225,7 @@ void PolicyKernel::Logits(const float* goal, const std::array<float, kPolicyStat
     }
   };
   if (config_.grid_head()) return free_map();  // the free map is the logits
+  if (config_.mixture_head()) return MixtureLogits(t0, logits, s);
   // Pointer head: object scores from token 0 against tokens 2..4, plus the prior path.
   float prior[3];
   Apply(pointer_query_, t0, qbuf);
@@ -285,6 +287,76 @@ void PolicyKernel::Logits(const float* goal, const std::array<float, kPolicyStat
       }
       const float top = std::max(std::max(v[0], v[1]), std::max(v[2], v[3]));
       map[c] = top + std::log(std::exp(v[0] - top) + std::exp(v[1] - top) + std::exp(v[2] - top) + std::exp(v[3] - top));
+    }
+  }
+}
+
+void PolicyKernel::MixtureLogits(const float* t0, std::vector<float>& logits, Scratch& s) const {
+  const int m = config_.components, k = config_.grid, cells = k * k;
+  const float half = float(config_.workspace_half);
+  s.tmp.resize(std::max(s.tmp.size(), std::size_t(4 * m)));
+  float* out = s.tmp.data();
+  Apply(mixture_proj_, t0, out);
+  // Per component: centre, 1 / (2 s^2) and log pi - 2 log s (policy_net.h).
+  s.mlp.resize(std::max(s.mlp.size(), std::size_t(2 * m * k + 4 * m)));
+  float* gx = s.mlp.data();  // [M, K] then gy [M, K]
+  float* gy = gx + m * k;
+  float* mx = gy + m * k;    // [M] centres x, y, 1/(2 s^2), log weight
+  float* my = mx + m;
+  float* inv = my + m;
+  float* logw = inv + m;
+  float top_w = -INFINITY;
+  for (int j = 0; j < m; ++j) top_w = std::max(top_w, out[4 * j + 3]);
+  float z = 0.0f;
+  for (int j = 0; j < m; ++j) z += std::exp(out[4 * j + 3] - top_w);
+  const float log_z = top_w + std::log(z);
+  for (int j = 0; j < m; ++j) {
+    mx[j] = half * std::tanh(out[4 * j]);
+    my[j] = half * std::tanh(out[4 * j + 1]);
+    const float log_sigma = std::min(std::max(out[4 * j + 2] + float(std::log(kMixtureInitSigma)),
+                                              float(std::log(kMixtureMinSigma))),
+                                     float(std::log(kMixtureMaxSigma)));
+    inv[j] = 0.5f * std::exp(-2.0f * log_sigma);
+    logw[j] = out[4 * j + 3] - log_z - 2.0f * log_sigma;
+  }
+  // logits[c] = logsumexp_m(logw_m - ((x_c - mx_m)^2 + (y_c - my_m)^2) inv_m). The cells form a
+  // product grid, so with one shift S >= every term, exp(term - S) = exp(logw_m - S) gx_m[col]
+  // gy_m[row]; a cell whose sum underflows is recomputed with its own maximum (as the pointer head).
+  float shift = -INFINITY;
+  for (int j = 0; j < m; ++j) shift = std::max(shift, logw[j]);
+  s.qkv.resize(std::max(s.qkv.size(), std::size_t(m)));
+  float* mass = s.qkv.data();
+  for (int j = 0; j < m; ++j) {
+    mass[j] = std::exp(logw[j] - shift);
+    for (int i = 0; i < k; ++i) {
+      // Column i's x equals row i's y (ActionGrid::CenterOf: a square grid, row-major).
+      const float dx = mx[j] - cell_centres_[std::size_t(2 * i)], dy = my[j] - cell_centres_[std::size_t(2 * i * k + 1)];
+      gx[j * k + i] = std::exp(-dx * dx * inv[j]);
+      gy[j * k + i] = std::exp(-dy * dy * inv[j]);
+    }
+  }
+  logits.resize(std::size_t(cells));
+  constexpr float kTiny = 1e-30f;
+  for (int row = 0; row < k; ++row) {
+    for (int col = 0; col < k; ++col) {
+      float sum = 0.0f;
+      for (int j = 0; j < m; ++j) sum += mass[j] * gx[j * k + col] * gy[j * k + row];
+      const int c = row * k + col;
+      if (sum > kTiny) {
+        logits[std::size_t(c)] = shift + std::log(sum);
+        continue;
+      }
+      float top = -INFINITY;
+      for (int j = 0; j < m; ++j) {
+        const float dx = mx[j] - cell_centres_[std::size_t(2 * c)], dy = my[j] - cell_centres_[std::size_t(2 * c + 1)];
+        top = std::max(top, logw[j] - (dx * dx + dy * dy) * inv[j]);
+      }
+      float total = 0.0f;
+      for (int j = 0; j < m; ++j) {
+        const float dx = mx[j] - cell_centres_[std::size_t(2 * c)], dy = my[j] - cell_centres_[std::size_t(2 * c + 1)];
+        total += std::exp(logw[j] - (dx * dx + dy * dy) * inv[j] - top);
+      }
+      logits[std::size_t(c)] = top + std::log(total);
     }
   }
 }

@@ -6,7 +6,8 @@
 // weights into flat float arrays once per snapshot and computes the same function with loops.
 //
 // Same function, not the same bits: the architecture is PolicyNetImpl's (policy/policy_net.h,
-// pointer head with or without the free map, or the grid head), evaluated in float in a different summation order, so logits
+// pointer head with or without the free map, the grid head or the mixture head), evaluated in
+// float in a different summation order, so logits
 // agree with forward to float rounding (tested within 1e-4, same argmax:
 // tests/policy/policy_kernel_test.cc), not bit for bit.
 #pragma once
@@ -50,7 +51,11 @@ class PolicyKernel {
   };
 
  private:
+  // The mixture head's logits from the final goal token t0 [W].
+  void MixtureLogits(const float* t0, std::vector<float>& logits, Scratch& s) const;
+
   PolicyConfig config_;
+  Linear mixture_proj_;
   Linear goal_proj_, effector_proj_, object_proj_, query_proj_, pointer_query_, pointer_key_, pointer_prior_;
   std::vector<float> type_embedding_;  // [5, W]
   std::vector<Block> blocks_;

@@ -110,7 +110,8 @@ PolicyNetImpl::PolicyNetImpl(const PolicyConfig& c, uint64_t seed) : config(c) {
   query_proj = register_module("query_proj", torch::nn::Linear(w, w));
   cell_proj = register_module("cell_proj", torch::nn::Linear(nf, w));
   cell_bias = register_parameter("cell_bias", torch::zeros({c.grid * c.grid}));
-  if (!c.grid_head()) {
+  if (c.mixture_head()) mixture_proj = register_module("mixture_proj", torch::nn::Linear(w, 4 * c.components));
+  if (c.pointer_head()) {
     pointer_query = register_module("pointer_query", torch::nn::Linear(w, w));
     pointer_key = register_module("pointer_key", torch::nn::Linear(w, w));
     pointer_prior = register_module("pointer_prior", torch::nn::Linear(c.goal_dim + 3, 3));
@@ -149,7 +150,7 @@ void PolicyNetImpl::InitParameters(uint64_t seed) {
   }
   type_embedding.normal_(0.0, 0.02, gen);
   cell_bias.zero_();
-  if (config.grid_head()) return;
+  if (!config.pointer_head()) return;
   pointer_log_sigma.fill_(std::log(0.015));
   uniform_logit.zero_();
   pointer_prior->weight.zero_();
@@ -178,6 +179,18 @@ torch::Tensor PolicyNetImpl::Tokens(const torch::Tensor& goal, const torch::Tens
 
 torch::Tensor PolicyNetImpl::CellKeys() { return cell_proj(cell_features); }
 
+torch::Tensor PolicyNetImpl::MixtureLogits(const torch::Tensor& t0) {
+  const int64_t b = t0.size(0), m = config.components;
+  const torch::Tensor out = mixture_proj(t0).view({b, m, 4});
+  const torch::Tensor mu = config.workspace_half * torch::tanh(out.narrow(2, 0, 2));  // [B, M, 2]
+  const torch::Tensor log_sigma = torch::clamp(out.select(2, 2) + std::log(kMixtureInitSigma),
+                                               std::log(kMixtureMinSigma), std::log(kMixtureMaxSigma));  // [B, M]
+  const torch::Tensor log_pi = torch::log_softmax(out.select(2, 3), 1);                                 // [B, M]
+  const torch::Tensor d2 = (mu.unsqueeze(2) - cell_centres.view({1, 1, -1, 2})).pow(2).sum(-1);       // [B, M, KK]
+  const torch::Tensor inv_two_var = 0.5 * torch::exp(-2.0 * log_sigma);
+  return torch::logsumexp((log_pi - 2.0 * log_sigma).unsqueeze(-1) - d2 * inv_two_var.unsqueeze(-1), 1);  // [B, KK]
+}
+
 PolicyNetImpl::Head PolicyNetImpl::HeadTerms(const torch::Tensor& goal, const torch::Tensor& state) {
   Head h;
   const torch::Tensor tokens = Tokens(goal, state);  // [B, 5, W]
@@ -205,6 +218,7 @@ PolicyNetImpl::Head PolicyNetImpl::HeadTerms(const torch::Tensor& goal, const to
 torch::Tensor PolicyNetImpl::forward(const torch::Tensor& goal_in, const torch::Tensor& state_in) {
   const auto [goal, state] = CheckInputs(config, goal_in, state_in);
   if (config.grid_head()) return torch::addmm(cell_bias, query_proj(Tokens(goal, state).select(1, 0)), CellKeys().t());
+  if (config.mixture_head()) return MixtureLogits(Tokens(goal, state).select(1, 0));
   const int64_t b = state.size(0);
   const Head h = HeadTerms(goal, state);
   // The free map (Fourier query x cell keys + per-cell bias) or, by default, one learned constant.
@@ -224,7 +238,9 @@ torch::Tensor PolicyNetImpl::LogProb(const torch::Tensor& goal_in, const torch::
                 (cells_in.defined() ? Shape(cells_in) : std::string("undefined")));
   }
   const torch::Tensor cells = cells_in.to(torch::kInt64);
-  if (config.free_map || config.grid_head()) return torch::log_softmax(forward(goal, state), 1).gather(1, cells.unsqueeze(1)).squeeze(1);
+  if (!config.pointer_head() || config.free_map) {
+    return torch::log_softmax(forward(goal, state), 1).gather(1, cells.unsqueeze(1)).squeeze(1);
+  }
   const Head h = HeadTerms(goal, state);
   // Blob e summed over the grid factorises over the axes, because the cell centres form a product
   // grid: sum_c exp(-|c - p|^2 / 2s^2) = (sum_col exp(-(x_col - p_x)^2 / 2s^2)) (sum_row ... y).

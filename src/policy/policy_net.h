@@ -48,6 +48,20 @@
 // uniform_logit parameters do not exist in it). An untrained grid policy's greedy action is an
 // arbitrary cell, not "some object", so a stacking task is as sparse for it as the task itself.
 //
+// The mixture head (`head = "mixture"`): also no object prior, and the paper's "(x, y) position"
+// output made a distribution: M = `components` Gaussians whose centres, widths and weights are
+// outputs of the final goal token (a linear map, mixture_proj [W -> 4 M]),
+//   mu_m      = workspace_half * tanh(a_m), a_m = out[m, 0:2]        (inside the workspace)
+//   log s_m   = clamp(log 0.15 m + out[m, 2], log 4 mm, log 0.3 m)    (broad at initialisation)
+//   log pi_m  = log_softmax(out[., 3])_m
+//   logits[c] = logsumexp_m(log pi_m - 2 log s_m - |centre_c - mu_m|^2 / (2 s_m^2)),
+// a discretised Gaussian mixture over the cells. Nothing in it names an object: the network must
+// move a centre to where an object is, but a position is a linear function of the tokens' inputs
+// (x/h, y/h), so copying one through attention generalises to unseen positions at once, which the
+// grid head's Fourier map does not (paper-regime.md). Untrained, the centres lie near the middle
+// of the basket and the widths cover most of it: exploration starts near uniform and the greedy
+// action is no object in particular.
+//
 // State vector layout (kPolicyStateSize floats; env/world_state.h StateVector writes it):
 //   index  0- 2  red object position   (x, y, z)
 //   index  3- 5  green object position (x, y, z)
@@ -57,7 +71,8 @@
 //
 // Parameter names (what SavePolicy writes): goal_proj.*, effector_proj.*, object_proj.*,
 // type_embedding [5, W], blocks.{i}.{ln_1,qkv,out,ln_2,fc1,fc2}.*, ln_final.*, query_proj.*,
-// cell_proj.*, cell_bias [K*K]; buffers fourier_freqs [B] (pi f_b) and cell_features [K*K, 4B].
+// cell_proj.*, cell_bias [K*K], mixture_proj.* (mixture head); buffers fourier_freqs [B] (pi f_b)
+// and cell_features [K*K, 4B].
 #pragma once
 
 #include <cstdint>
@@ -123,6 +138,8 @@ struct PolicyNetImpl : torch::nn::Module {
   torch::nn::Linear pointer_prior{nullptr};  // [goal, held one-hot] -> a score per object (init 0)
   torch::Tensor pointer_log_sigma;  // log of the blob radius (m), learned
   torch::Tensor uniform_logit;      // the constant map when config.free_map is false
+  // The mixture head: [W] -> M x (mu x, mu y, log-width offset, weight logit) (null otherwise).
+  torch::nn::Linear mixture_proj{nullptr};
   torch::Tensor fourier_freqs, cell_features, cell_centres;  // buffers; cell_centres [K*K, 2] (m)
 
  private:
@@ -136,6 +153,8 @@ struct PolicyNetImpl : torch::nn::Module {
   Head HeadTerms(const torch::Tensor& goal, const torch::Tensor& state);
   // Final tokens ln_final(x) [B, 5, W] and the state, after the input checks.
   torch::Tensor Tokens(const torch::Tensor& goal, const torch::Tensor& state);
+  // The mixture head's logits [B, K*K] from the final goal tokens t0 [B, W].
+  torch::Tensor MixtureLogits(const torch::Tensor& t0);
 };
 TORCH_MODULE(PolicyNet);
 

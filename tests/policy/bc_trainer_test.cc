@@ -258,5 +258,21 @@ TEST(BcTrainerTest, GridHeadLearnsToPickTheNamedObject) {
   EXPECT_GT(after, 0.5);
 }
 
+// BC with the mixture head learns the same task, on positions it has not seen: a centre copied
+// from an object's token is a linear function of the inputs.
+TEST(BcTrainerTest, MixtureHeadLearnsToPickTheNamedObject) {
+  PolicyConfig c = SmallConfig();
+  c.head = "mixture";
+  BcTrainer trainer(MakePolicyNet(c, 11), BcConfig{});
+  const PickBatch test = MakePickBatch(c, 1000, 777777);
+  const double before = HeldOut(trainer, test, 1);
+  Train(trainer, 0, 300);
+  const double after = HeldOut(trainer, test, 1);
+  std::printf("[ info ] mixture head pick red/blue, 12 x 12 grid: within 1 cell %.3f -> %.3f after 300 steps x 64\n", before,
+              after);
+  EXPECT_LT(before, 0.2);
+  EXPECT_GT(after, 0.5);
+}
+
 }  // namespace
 }  // namespace lcagent::policy

@@ -16,7 +16,11 @@ PolicyNet PerturbedNet(const PolicyConfig& c, uint64_t seed) {
   torch::NoGradGuard no_grad;
   torch::Generator gen = at::make_generator<at::CPUGeneratorImpl>(seed + 100);
   for (auto& p : net->parameters()) p.add_(0.1 * torch::randn(p.sizes(), gen));
-  if (c.grid_head()) {
+  if (c.mixture_head()) {
+    // Narrow components (~2 cm), so the logits are peaked.
+    net->mixture_proj->bias.view({c.components, 4}).select(1, 2).add_(-2.0);
+  }
+  if (!c.pointer_head()) {
     net->eval();
     return net;
   }
@@ -89,6 +93,15 @@ TEST(PolicyKernelTest, MatchesTheNetworkForwardWithTheGridHead) {
   PolicyConfig small = c;
   small.width = 48, small.heads = 3, small.grid = 20, small.goal_dim = 32;
   ExpectKernelMatchesForward(small, 9);
+}
+
+TEST(PolicyKernelTest, MatchesTheNetworkForwardWithTheMixtureHead) {
+  PolicyConfig c;
+  c.head = "mixture";
+  for (uint64_t seed : {10u, 11u}) ExpectKernelMatchesForward(c, seed);
+  PolicyConfig small = c;
+  small.width = 48, small.heads = 3, small.grid = 20, small.goal_dim = 32, small.components = 1;
+  ExpectKernelMatchesForward(small, 12);
 }
 
 TEST(PolicyKernelTest, IsACopyTheNetworkCannotChangeLater) {

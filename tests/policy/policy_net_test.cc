@@ -52,7 +52,7 @@ TEST(PolicyConfigTest, HeadIsPointerOrGridAndRoundTrips) {
   // A file written before heads existed is a pointer policy.
   EXPECT_EQ(PolicyConfigFromJson({{"grid", 32}}, "old.json").head, "pointer");
   EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"head", "blob"}}, "cfg.json"); }),
-              AllOf(HasSubstr("head must be pointer or grid"), HasSubstr("'blob'"), HasSubstr("cfg.json")));
+              AllOf(HasSubstr("head must be pointer, grid or mixture"), HasSubstr("'blob'"), HasSubstr("cfg.json")));
 }
 
 // The grid head is the free map alone: no pointer parameters, and its logits are
@@ -108,6 +108,32 @@ TEST(PolicyNetTest, UntrainedGreedyActionsHitObjectsWithThePointerHeadOnly) {
   // 3 objects x 9 cells of 1,024: a uniform pick lands within one cell of an object ~2.6% of the time.
   EXPECT_GT(near_object_share("pointer"), 0.9);
   EXPECT_LT(near_object_share("grid"), 0.15);
+  EXPECT_LT(near_object_share("mixture"), 0.15);
+}
+
+// The mixture head names no object: no pointer parameters, M Gaussians from the goal token, and
+// LogProb is the log-softmax of its logits. Untrained, its widths cover most of the basket, so
+// exploration starts near uniform (no cell above a few times 1 / 1,024).
+TEST(PolicyNetTest, MixtureHeadHasNoObjectPriorAndStartsBroad) {
+  PolicyConfig c;
+  c.head = "mixture";
+  c.components = 3;
+  PolicyNet net = MakePolicyNet(c, 3);
+  for (const auto& p : net->named_parameters(true)) {
+    EXPECT_EQ(p.key().find("pointer"), std::string::npos) << p.key();
+    EXPECT_NE(p.key(), "uniform_logit");
+  }
+  EXPECT_EQ(net->mixture_proj->weight.size(0), 4 * 3);
+  const PickBatch b = MakePickBatch(c, 32, 4);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor logits = net->forward(b.goals, b.states);
+  ASSERT_EQ(logits.sizes(), (std::vector<int64_t>{32, 1024}));
+  EXPECT_LT(torch::softmax(logits, 1).max().item<double>(), 10.0 / 1024);
+  const torch::Tensor lp = net->LogProb(b.goals, b.states, b.cells);
+  const torch::Tensor lp_want = torch::log_softmax(logits, 1).gather(1, b.cells.unsqueeze(1)).squeeze(1);
+  EXPECT_TRUE(torch::allclose(lp, lp_want, 1e-5, 1e-5));
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"head", "mixture"}, {"components", 0}}, "c.json"); }),
+              HasSubstr("components must lie in [1, 16]"));
 }
 
 TEST(PolicyNetTest, ForwardShapesAndBadInputs) {
