@@ -47,6 +47,7 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
       ->capture_default_str()
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(policy::kPolicyHeads), std::end(policy::kPolicyHeads))));
   AddFieldFlag(sub, c.policy, "components", "--mixture-components")->capture_default_str()->check(CLI::Range(1, 16));
+  AddFieldFlag(sub, c.policy, "type_init", "--type-init")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   sub.add_option("--eval-episodes", c.eval_episodes, "Greedy evaluation episodes per round (fixed seeds)")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--eval-every", c.eval_every,

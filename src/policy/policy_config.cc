@@ -26,6 +26,7 @@ void PolicyConfig::Validate() const {
     fail("head must be pointer, grid or mixture, got '" + head + "'");
   }
   if (components < 1 || components > 16) fail("components must lie in [1, 16], got " + std::to_string(components));
+  if (!(type_init >= 0.0 && type_init <= 10.0)) fail("type_init must lie in [0, 10], got " + std::to_string(type_init));
 }
 
 nlohmann::json PolicyConfigToJson(const PolicyConfig& c) { return FieldsToJson(c); }

@@ -25,6 +25,8 @@ struct PolicyConfig {
                                  // "mixture" (Gaussians placed by the network); policy_net.h describes
                                  // each; free_map is moot for the last two
   int components = 4;            // M: the mixture head's Gaussians
+  double type_init = 0.02;       // std of the type embedding's initialisation (what tells red, green and
+                                 // blue's tokens apart: the objects share one projection)
 
   // Throws lcagent::Error naming the first bad field.
   void Validate() const;
@@ -49,6 +51,7 @@ void VisitFields(PolicyConfig& c, V&& v) {
     "action head: pointer (object blobs), grid (per-cell map) or mixture (Gaussians the network places); the last "
     "two have no object prior");
   v("components", c.components, "mixture head: number of Gaussians");
+  v("type_init", c.type_init, "std of the type embedding's initialisation");
 }
 
 // The head names PolicyConfig::head accepts, in --help order.

@@ -305,6 +305,8 @@ void PolicyKernel::MixtureLogits(const float* t0, std::vector<float>& logits, Sc
   float* my = mx + m;
   float* inv = my + m;
   float* logw = inv + m;
+  const float lo = float(std::log(kMixtureMinSigma)), hi = float(std::log(kMixtureMaxSigma));
+  const float offset = float(MixtureSigmaOffset());
   float top_w = -INFINITY;
   for (int j = 0; j < m; ++j) top_w = std::max(top_w, out[4 * j + 3]);
   float z = 0.0f;
@@ -313,9 +315,7 @@ void PolicyKernel::MixtureLogits(const float* t0, std::vector<float>& logits, Sc
   for (int j = 0; j < m; ++j) {
     mx[j] = half * std::tanh(out[4 * j]);
     my[j] = half * std::tanh(out[4 * j + 1]);
-    const float log_sigma = std::min(std::max(out[4 * j + 2] + float(std::log(kMixtureInitSigma)),
-                                              float(std::log(kMixtureMinSigma))),
-                                     float(std::log(kMixtureMaxSigma)));
+    const float log_sigma = lo + (hi - lo) / (1.0f + std::exp(-(out[4 * j + 2] + offset)));
     inv[j] = 0.5f * std::exp(-2.0f * log_sigma);
     logw[j] = out[4 * j + 3] - log_z - 2.0f * log_sigma;
   }

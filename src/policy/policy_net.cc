@@ -148,7 +148,7 @@ void PolicyNetImpl::InitParameters(uint64_t seed) {
       ln->bias.zero_();
     }
   }
-  type_embedding.normal_(0.0, 0.02, gen);
+  type_embedding.normal_(0.0, config.type_init, gen);
   cell_bias.zero_();
   if (!config.pointer_head()) return;
   pointer_log_sigma.fill_(std::log(0.015));
@@ -179,12 +179,22 @@ torch::Tensor PolicyNetImpl::Tokens(const torch::Tensor& goal, const torch::Tens
 
 torch::Tensor PolicyNetImpl::CellKeys() { return cell_proj(cell_features); }
 
+torch::Tensor MixtureLogSigma(const torch::Tensor& a) {
+  const double lo = std::log(kMixtureMinSigma), hi = std::log(kMixtureMaxSigma);
+  return lo + (hi - lo) * torch::sigmoid(a + MixtureSigmaOffset());
+}
+
+double MixtureSigmaOffset() {
+  const double lo = std::log(kMixtureMinSigma), hi = std::log(kMixtureMaxSigma);
+  const double u = (std::log(kMixtureInitSigma) - lo) / (hi - lo);
+  return std::log(u / (1.0 - u));
+}
+
 torch::Tensor PolicyNetImpl::MixtureLogits(const torch::Tensor& t0) {
   const int64_t b = t0.size(0), m = config.components;
   const torch::Tensor out = mixture_proj(t0).view({b, m, 4});
   const torch::Tensor mu = config.workspace_half * torch::tanh(out.narrow(2, 0, 2));  // [B, M, 2]
-  const torch::Tensor log_sigma = torch::clamp(out.select(2, 2) + std::log(kMixtureInitSigma),
-                                               std::log(kMixtureMinSigma), std::log(kMixtureMaxSigma));  // [B, M]
+  const torch::Tensor log_sigma = MixtureLogSigma(out.select(2, 2));  // [B, M]
   const torch::Tensor log_pi = torch::log_softmax(out.select(2, 3), 1);                                 // [B, M]
   const torch::Tensor d2 = (mu.unsqueeze(2) - cell_centres.view({1, 1, -1, 2})).pow(2).sum(-1);       // [B, M, KK]
   const torch::Tensor inv_two_var = 0.5 * torch::exp(-2.0 * log_sigma);

@@ -52,7 +52,8 @@
 // output made a distribution: M = `components` Gaussians whose centres, widths and weights are
 // outputs of the final goal token (a linear map, mixture_proj [W -> 4 M]),
 //   mu_m      = workspace_half * tanh(a_m), a_m = out[m, 0:2]        (inside the workspace)
-//   log s_m   = clamp(log 0.15 m + out[m, 2], log 4 mm, log 0.3 m)    (broad at initialisation)
+//   log s_m   = log 4 mm + (log 0.3 m - log 4 mm) sigmoid(out[m, 2] + o), o such that s_m = 0.15 m at
+//               out = 0 (broad at initialisation; a sigmoid, not a clamp, so no width stops learning)
 //   log pi_m  = log_softmax(out[., 3])_m
 //   logits[c] = logsumexp_m(log pi_m - 2 log s_m - |centre_c - mu_m|^2 / (2 s_m^2)),
 // a discretised Gaussian mixture over the cells. Nothing in it names an object: the network must
@@ -95,6 +96,10 @@ torch::Tensor FourierFeatures(const torch::Tensor& xy, double workspace_half, co
 // pi f_b for b = 0..B-1, float [B].
 torch::Tensor FourierFrequencies(const PolicyConfig& c);
 
+// The mixture head's log width (m) from its raw output `a` (see the file comment), and the offset o.
+torch::Tensor MixtureLogSigma(const torch::Tensor& a);
+double MixtureSigmaOffset();
+
 // A pre-LN residual block: ln_1, qkv (fused q, k, v), out, ln_2, fc1, fc2.
 struct PolicyBlockImpl : torch::nn::Module {
   PolicyBlockImpl(int width, int heads, int tokens);
@@ -122,7 +127,7 @@ struct PolicyNetImpl : torch::nn::Module {
   // The head's cell keys cell_proj(cell_features), [grid * grid, width] (constant in eval: cache it).
   torch::Tensor CellKeys();
   // Re-initialises every parameter from `seed` (Linear: U(+-1/sqrt(fan_in)); LayerNorm 1, 0;
-  // type_embedding N(0, 0.02); cell_bias 0).
+  // type_embedding N(0, type_init); cell_bias 0).
   void InitParameters(uint64_t seed);
 
   PolicyConfig config;

@@ -145,17 +145,22 @@ TEST(TrainCli, BenchPolicyReportsActAndBc) {
 
 TEST(TrainCli, BenchTrainReportsTheLoopAgainstTheEnv) {
   const Result r = lcagent::testing::RunLcagent(
-      "bench train --rounds 1 --episodes-per-round 10 --rewards oracle --actors 1 --env-seconds 0.2 --json", "", false);
+      "bench train --rounds 2 --episodes-per-round 10 --rewards oracle --actors 1 --env-steps 20 --json", "", false);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"loop_env_steps_per_s", "env_own_steps_per_s", "env_alone_steps_per_s", "bc_samples_per_s"}) {
+  for (const char* key : {"sustained_env_steps_per_s", "env_alone_steps_per_s", "sustained_over_env_alone",
+                          "bc_samples_per_s", "learner_episodes_per_s", "actor_episodes_per_s"}) {
     EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
   }
-  EXPECT_TRUE(j.contains("share") && j.contains("actor_share")) << r.out;
-  // The reference is the mean of the env-alone runs before and after the loop, on as many threads as actors.
+  EXPECT_EQ(j.at("rounds").get<int>(), 2);
+  EXPECT_GT(j.at("phase_medians_per_round").at("collect_env_actor_s").get<double>(), 0.0) << r.out;
+  EXPECT_TRUE(j.at("round_time_growth_last10_over_rounds_2_11").is_null());  // too few rounds to say
+  // The reference is the mean of the env-alone runs before and after the loop, on as many threads
+  // as actors, without rendering for a reward source that renders nothing.
   const auto around = j.at("env_alone_before_after");
   EXPECT_DOUBLE_EQ(j.at("env_alone_steps_per_s").get<double>(), 0.5 * (around[0].get<double>() + around[1].get<double>()));
   EXPECT_EQ(j.at("env_alone_threads").get<int>(), 1);
+  EXPECT_FALSE(j.at("env_alone_rendered").get<bool>());
 }
 
 }  // namespace

@@ -244,35 +244,26 @@ TEST(BcTrainerTest, ACheckpointOfOneHeadIsRefusedByTheOther) {
   EXPECT_EQ(LoadPolicy(path + ".policy")->config.head, "grid");
 }
 
-// BC with the grid head learns the pick task (the full log-softmax over the K x K map).
-TEST(BcTrainerTest, GridHeadLearnsToPickTheNamedObject) {
+// BC with the heads that have no object prior learns the pick task (the full log-softmax over the
+// K x K map), on positions it has not seen: the grid head through its Fourier map, the mixture
+// head by moving a centre onto the named object.
+double PickWithinOneCellAfterBc(const std::string& head) {
   PolicyConfig c = SmallConfig();
-  c.head = "grid";
+  c.head = head;
   BcTrainer trainer(MakePolicyNet(c, 11), BcConfig{});
   const PickBatch test = MakePickBatch(c, 1000, 777777);
   const double before = HeldOut(trainer, test, 1);
   Train(trainer, 0, 300);
   const double after = HeldOut(trainer, test, 1);
-  std::printf("[ info ] grid head pick red/blue, 12 x 12 grid: within 1 cell %.3f -> %.3f after 300 steps x 64\n", before, after);
-  EXPECT_LT(before, 0.2);
-  EXPECT_GT(after, 0.5);
+  std::printf("[ info ] %s head pick red/blue, 12 x 12 grid: within 1 cell %.3f -> %.3f after 300 steps x 64\n",
+              head.c_str(), before, after);
+  EXPECT_LT(before, 0.2) << head;
+  return after;
 }
 
-// BC with the mixture head learns the same task, on positions it has not seen: a centre copied
-// from an object's token is a linear function of the inputs.
-TEST(BcTrainerTest, MixtureHeadLearnsToPickTheNamedObject) {
-  PolicyConfig c = SmallConfig();
-  c.head = "mixture";
-  BcTrainer trainer(MakePolicyNet(c, 11), BcConfig{});
-  const PickBatch test = MakePickBatch(c, 1000, 777777);
-  const double before = HeldOut(trainer, test, 1);
-  Train(trainer, 0, 300);
-  const double after = HeldOut(trainer, test, 1);
-  std::printf("[ info ] mixture head pick red/blue, 12 x 12 grid: within 1 cell %.3f -> %.3f after 300 steps x 64\n", before,
-              after);
-  EXPECT_LT(before, 0.2);
-  EXPECT_GT(after, 0.5);
-}
+TEST(BcTrainerTest, GridHeadLearnsToPickTheNamedObject) { EXPECT_GT(PickWithinOneCellAfterBc("grid"), 0.5); }
+
+TEST(BcTrainerTest, MixtureHeadLearnsToPickTheNamedObject) { EXPECT_GT(PickWithinOneCellAfterBc("mixture"), 0.5); }
 
 }  // namespace
 }  // namespace lcagent::policy
