@@ -212,12 +212,18 @@ std::vector<RgbImage> Renderer::Render(const mjModel* model, const mjData* data)
   std::vector<RgbImage> images;
   images.reserve(camera_ids_.size());
   std::vector<unsigned char> flipped(static_cast<size_t>(config_.width) * config_.height * 3);
-  for (int id : camera_ids_) {
+  for (size_t i = 0; i < camera_ids_.size(); ++i) {
     mjvCamera camera;
     mjv_defaultCamera(&camera);
     camera.type = mjCAMERA_FIXED;
-    camera.fixedcamid = id;
-    mjv_updateScene(model, const_cast<mjData*>(data), &option_, nullptr, &camera, mjCAT_ALL, &scene_);
+    camera.fixedcamid = camera_ids_[i];
+    // The geoms do not depend on the camera: one scene update, then only the camera moves
+    // (the same pixels as a full update per camera: tested; ~1% of rendering's time).
+    if (i == 0) {
+      mjv_updateScene(model, const_cast<mjData*>(data), &option_, nullptr, &camera, mjCAT_ALL, &scene_);
+    } else {
+      mjv_updateCamera(model, const_cast<mjData*>(data), &camera, &scene_);
+    }
     mjr_render(viewport, &scene_, &context_);
     mjr_readPixels(flipped.data(), nullptr, viewport, &context_);
     // OpenGL's first row is the bottom one.

@@ -129,6 +129,22 @@ TEST(RendererTest, EverySlotDrawsTheSamePixels) {
   }
 }
 
+// The second camera reuses the first one's scene update: its image equals that camera rendered alone.
+TEST(RendererTest, EachCameraDrawsAsIfRenderedAlone) {
+  StackEnv env({}, StackTask(Color::kRed, Color::kBlue));
+  env.Reset(5);
+  Renderer both(env.model());
+  const std::vector<RgbImage> two = both.Render(env.model(), env.data());
+  RenderConfig right;
+  right.cameras = {"front_right"};
+  Renderer alone(env.model(), right);
+  const std::vector<RgbImage> one = alone.Render(env.model(), env.data());
+  ASSERT_EQ(two.size(), 2u);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(two[1].pixels, one[0].pixels);
+  EXPECT_NE(two[0].pixels, two[1].pixels);
+}
+
 TEST(RendererTest, UnknownCameraIsAClearError) {
   StackEnv env({}, GraspTask(Color::kRed));
   RenderConfig cfg;
