@@ -47,15 +47,19 @@ void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
     // Every arm at 1 and N threads; each repeat runs them all in turn, so a drift of the host hits
     // every arm alike. Repeat 0 warms caches, the allocator and llvmpipe's shaders: not reported.
     struct Arm {
-      std::string key;
+      std::string key, name;
       std::function<double(int threads)> rate;
       std::vector<double> at[2];  // rates at 1 and at N threads
+      Spread spread[2];           // ... and their min/median/max
     };
     std::vector<Arm> arms = {
-        {"raw_mj_step_per_s", [&](int t) { return RawStepOnStates(prototype, states, t).rate(); }},
-        {"renders_per_s", [&](int t) { return RenderOnStates(prototype, states, t).rate(); }},
-        {"env_steps_per_s_no_render", [&](int t) { return RunRandomEnvs(prototype, t, work, false).env_rate(); }},
-        {"env_steps_per_s_rendered", [&](int t) { return RunRandomEnvs(prototype, t, work, true).env_rate(); }},
+        {"raw_mj_step_per_s", "raw mj_step on the env's states",
+         [&](int t) { return RawStepOnStates(prototype, states, t).rate(); }},
+        {"renders_per_s", "rendering alone (2 cameras)", [&](int t) { return RenderOnStates(prototype, states, t).rate(); }},
+        {"env_steps_per_s_no_render", "env steps, no rendering",
+         [&](int t) { return RunRandomEnvs(prototype, t, work, false).env_rate(); }},
+        {"env_steps_per_s_rendered", "env steps, 2 cameras",
+         [&](int t) { return RunRandomEnvs(prototype, t, work, true).env_rate(); }},
     };
     spdlog::info("{} env steps per thread ({} physics states, {} observations), {} repeats after a warm-up...",
                  opt->steps, states.physics.size(), states.observations.size(), opt->repeats);
@@ -71,23 +75,23 @@ void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
                         {"horizon", prototype.config().horizon}, {"cores", std::thread::hardware_concurrency()},
                         {"physics_steps_per_env_step", physics_per_step},
                         {"observations_per_env_step", observations_per_step}};
-    Spread med[4][2];
-    for (size_t a = 0; a < arms.size(); ++a) {
+    for (Arm& arm : arms) {
       for (int i = 0; i < 2; ++i) {
-        med[a][i] = ComputeSpread(arms[a].at[i]);
-        j[arms[a].key][i == 0 ? "1_thread" : "n_threads"] = SpreadJson(med[a][i]);
+        arm.spread[i] = ComputeSpread(arm.at[i]);
+        j[arm.key][i == 0 ? "1_thread" : "n_threads"] = SpreadJson(arm.spread[i]);
       }
+      j["scaling"][arm.key] = arm.spread[1].median / arm.spread[0].median;
     }
+    const Arm &raw = arms[0], &render = arms[1], &plain = arms[2], &rendered = arms[3];
     // Medians: an env step against its parts. The raw arm steps every state the env's physics
     // passed through (plus the teleports' states), so its rate is the env's physics ceiling.
-    const double physics_ms = 1000 * physics_per_step / med[0][0].median;
-    const double render_ms = 1000 * observations_per_step / med[1][0].median;
-    const double plain_ms = 1000 / med[2][0].median, rendered_ms = 1000 / med[3][0].median;
+    const double physics_ms = 1000 * physics_per_step / raw.spread[0].median;
+    const double render_ms = 1000 * observations_per_step / render.spread[0].median;
+    const double plain_ms = 1000 / plain.spread[0].median, rendered_ms = 1000 / rendered.spread[0].median;
     j["ms_per_env_step"] = {{"physics_at_raw_rate", physics_ms}, {"rendering_alone", render_ms},
                             {"env_no_render", plain_ms}, {"env_rendered", rendered_ms}};
     j["env_over_physics"] = plain_ms / physics_ms;
     j["rendered_env_over_physics_plus_rendering"] = rendered_ms / (physics_ms + render_ms);
-    for (size_t a = 0; a < arms.size(); ++a) j["scaling"][arms[a].key] = med[a][1].median / med[a][0].median;
     const double testspeed = TestspeedRate(prototype.config().scene_path);
     j["mujoco_testspeed_at_rest_steps_per_s"] = testspeed > 0 ? nlohmann::json(testspeed) : nlohmann::json(nullptr);
     std::string human = fmt::format(
@@ -95,11 +99,9 @@ void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
         "warm-up\n"
         "                                  1 thread: min   median      max | {} threads: min   median      max  scaling\n",
         opt->steps, prototype.config().horizon, opt->repeats, opt->threads);
-    const char* names[] = {"raw mj_step on the env's states", "rendering alone (2 cameras)", "env steps, no rendering",
-                           "env steps, 2 cameras"};
-    for (size_t a = 0; a < arms.size(); ++a) {
-      human += fmt::format("  {:<31} {} | {}  x{:.2f}\n", names[a], SpreadText(med[a][0]), SpreadText(med[a][1]),
-                           med[a][1].median / med[a][0].median);
+    for (const Arm& arm : arms) {
+      human += fmt::format("  {:<31} {} | {}  x{:.2f}\n", arm.name, SpreadText(arm.spread[0]), SpreadText(arm.spread[1]),
+                           arm.spread[1].median / arm.spread[0].median);
     }
     human += fmt::format(
         "  per env step (medians): {:.1f} physics steps = {:.2f} ms at the raw rate; {:.2f} observations = {:.2f} ms "

@@ -133,8 +133,7 @@ void AddBenchTrainTarget(CLI::App& bench, const GlobalOptions& global) {
         {"checkpoint_s", MedianOf(training, [](const auto& m) { return m.checkpoint_s; })}};
     int64_t evaluated = 0;
     for (const auto& m : training) evaluated += m.eval_s > 0;
-    const double bc_samples_per_s =
-        double(c.bc_steps) * c.bc.batch_size / std::max(1e-9, MedianOf(training, [](const auto& m) { return m.bc_s; }));
+    const double bc_samples_per_s = double(c.bc_steps) * c.bc.batch_size / std::max(1e-9, phases["bc_s"].get<double>());
     const Spread round_spread = ComputeSpread(round_s), rate_spread = ComputeSpread(loop_rate);
     // Scale: the learner alone (Infer, BC and the checkpoint of a round, as timed in the loop)
     // against one actor (its physics, rendering, embedding and policy seconds per episode): how

@@ -78,9 +78,10 @@ double OnThreadsAtOnce(int threads, Setup setup, Body body) {
 }
 
 // The random-action episodes of `work` on `env`; calls observe() after every reset and step.
+// Returns the resets (episodes begun).
 template <class Observe>
-void RunWorkload(StackEnv& env, const EnvWorkload& work, int64_t& resets, Observe observe) {
-  int64_t n = 0;
+int64_t RunWorkload(StackEnv& env, const EnvWorkload& work, Observe observe) {
+  int64_t n = 0, resets = 0;
   for (uint64_t episode = 0; n < work.steps; ++episode) {
     const uint64_t reset_seed = DeriveSeed(work.seed, episode);
     env.Reset(reset_seed);
@@ -93,6 +94,7 @@ void RunWorkload(StackEnv& env, const EnvWorkload& work, int64_t& resets, Observ
       ++n;
     }
   }
+  return resets;
 }
 
 struct EnvAndRenderer {
@@ -115,8 +117,7 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, const EnvWor
       },
       [&](int, EnvAndRenderer& s) {
         const int64_t p0 = s.env->total_physics_steps();
-        int64_t resets = 0;
-        RunWorkload(*s.env, work, resets, [&] {
+        const int64_t resets = RunWorkload(*s.env, work, [&] {
           if (s.renderer) s.renderer->Render(s.env->model(), s.env->data());
         });
         std::lock_guard<std::mutex> lock(mutex);
@@ -129,44 +130,42 @@ EnvThroughput RunRandomEnvs(const StackEnv& prototype, int threads, const EnvWor
 
 namespace {
 
-// The fields of mjData and mjModel that decide what mj_step computes from a state of this scene.
-struct StepInputs {
-  static size_t Size(const mjModel* m) {
-    return m->nq + 2 * m->nv + m->na + m->nu + 7 * m->nmocap + 1 + m->neq * (1 + mjNEQDATA);
-  }
-  static void Save(const mjModel* m, const mjData* d, std::vector<double>& out) {
-    out.clear();
-    out.reserve(Size(m));
-    auto put = [&](const mjtNum* p, int n) { out.insert(out.end(), p, p + n); };
-    put(d->qpos, m->nq);
-    put(d->qvel, m->nv);
-    put(d->act, m->na);
-    put(d->ctrl, m->nu);
-    put(d->mocap_pos, 3 * m->nmocap);
-    put(d->mocap_quat, 4 * m->nmocap);
-    put(d->qacc_warmstart, m->nv);
-    out.push_back(d->time);
-    for (int i = 0; i < m->neq; ++i) out.push_back(m->eq_active[i]);
-    put(m->eq_data, m->neq * mjNEQDATA);
-  }
-  static void Load(const std::vector<double>& in, mjModel* m, mjData* d) {
-    const double* p = in.data();
-    auto take = [&](mjtNum* dst, int n) {
-      std::copy(p, p + n, dst);
-      p += n;
-    };
-    take(d->qpos, m->nq);
-    take(d->qvel, m->nv);
-    take(d->act, m->na);
-    take(d->ctrl, m->nu);
-    take(d->mocap_pos, 3 * m->nmocap);
-    take(d->mocap_quat, 4 * m->nmocap);
-    take(d->qacc_warmstart, m->nv);
-    d->time = *p++;
-    for (int i = 0; i < m->neq; ++i) m->eq_active[i] = *p++ != 0.0 ? 1 : 0;
-    take(m->eq_data, m->neq * mjNEQDATA);
-  }
-};
+// The fields of mjData and mjModel that decide what mj_step computes from a state of this scene,
+// listed once for saving and loading: f(array, count) for each mjtNum array, flags(array, count)
+// for the grasp welds' on/off bytes.
+template <class Model, class Data, class F, class Flags>
+void VisitStepInputs(Model* m, Data* d, F f, Flags flags) {
+  f(d->qpos, m->nq);
+  f(d->qvel, m->nv);
+  f(d->act, m->na);
+  f(d->ctrl, m->nu);
+  f(d->mocap_pos, 3 * m->nmocap);
+  f(d->mocap_quat, 4 * m->nmocap);
+  f(d->qacc_warmstart, m->nv);
+  f(&d->time, 1);
+  flags(m->eq_active, m->neq);
+  f(m->eq_data, m->neq * mjNEQDATA);
+}
+
+void SaveStepInputs(const mjModel* m, const mjData* d, std::vector<double>& out) {
+  out.clear();
+  VisitStepInputs(
+      m, d, [&](const mjtNum* p, int n) { out.insert(out.end(), p, p + n); },
+      [&](const mjtByte* p, int n) { out.insert(out.end(), p, p + n); });
+}
+
+void LoadStepInputs(const std::vector<double>& in, mjModel* m, mjData* d) {
+  const double* p = in.data();
+  VisitStepInputs(
+      m, d,
+      [&](mjtNum* dst, int n) {
+        std::copy(p, p + n, dst);
+        p += n;
+      },
+      [&](mjtByte* dst, int n) {
+        for (int i = 0; i < n; ++i) dst[i] = *p++ != 0.0 ? 1 : 0;
+      });
+}
 
 }  // namespace
 
@@ -176,13 +175,12 @@ VisitedStates RecordVisitedStates(const StackEnv& prototype, const EnvWorkload& 
   std::vector<double> scratch;
   env.set_physics_observer(
       [&](const mjModel* m, const mjData* d) {
-        StepInputs::Save(m, d, scratch);
+        SaveStepInputs(m, d, scratch);
         out.physics.push_back(scratch);
       },
       std::max(1, physics_every));
   const int64_t p0 = env.total_physics_steps();
-  int64_t resets = 0;
-  RunWorkload(env, work, resets, [&] { out.observations.push_back(env.PhysicsState()); });
+  RunWorkload(env, work, [&] { out.observations.push_back(env.PhysicsState()); });
   out.env_steps = work.steps;
   out.physics_steps = env.total_physics_steps() - p0;
   return out;
@@ -227,7 +225,7 @@ TimedCalls RawStepOnStates(const StackEnv& prototype, const VisitedStates& state
         s->data = MakeData(s->model.get());
         return s;
       },
-      [&](size_t k, SceneCopy& s) { StepInputs::Load(states.physics[k], s.model.get(), s.data.get()); },
+      [&](size_t k, SceneCopy& s) { LoadStepInputs(states.physics[k], s.model.get(), s.data.get()); },
       [](SceneCopy& s) { mj_step(s.model.get(), s.data.get()); });
 }
 

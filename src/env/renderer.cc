@@ -40,36 +40,9 @@ std::string EglErrorName(EGLint e) {
   throw Error("rendering: " + call + " failed (" + EglErrorName(eglGetError()) + "); " + kEglFix);
 }
 
-// Picks a display: EGL_PLATFORM from the environment if set, else Mesa's surfaceless platform,
-// else the first EGL device (NVIDIA), else the default display.
-EGLDisplay OpenDisplay() {
-  // llvmpipe rasterises on a pool of its own threads by default; with one renderer per actor
-  // thread that pool fights the actors for the cores (README, "Speed", has the scaling measured
-  // both ways). Rendering in the calling thread is also faster for 128x128 frames. A user's value wins.
-  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
-  if (const char* p = std::getenv("EGL_PLATFORM"); p && *p) return eglGetDisplay(EGL_DEFAULT_DISPLAY);
-  auto get_platform_display =
-      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-  const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-  auto has = [&](const char* ext) { return client_ext && std::strstr(client_ext, ext); };
-  if (get_platform_display && has("EGL_MESA_platform_surfaceless")) {
-    EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    if (d != EGL_NO_DISPLAY) return d;
-  }
-  auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
-  if (get_platform_display && query_devices && has("EGL_EXT_platform_device")) {
-    EGLDeviceEXT devices[4];
-    EGLint n = 0;
-    if (query_devices(4, devices, &n) && n > 0) {
-      EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[0], nullptr);
-      if (d != EGL_NO_DISPLAY) return d;
-    }
-  }
-  return eglGetDisplay(EGL_DEFAULT_DISPLAY);
-}
-
-// The other displays a renderer may use: every EGL device's own display but `primary`.
-std::vector<EGLDisplay> OtherDisplays(EGLDisplay primary) {
+// Each EGL device's own display, in the devices' order (EGL_NO_DISPLAY where a device has none);
+// empty without the device platform.
+std::vector<EGLDisplay> DeviceDisplays() {
   std::vector<EGLDisplay> out;
   auto get_platform_display =
       reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
@@ -81,32 +54,63 @@ std::vector<EGLDisplay> OtherDisplays(EGLDisplay primary) {
   EGLDeviceEXT devices[8];
   EGLint n = 0;
   if (!query_devices(8, devices, &n)) return out;
-  for (EGLint i = 0; i < n; ++i) {
-    EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+  for (EGLint i = 0; i < n; ++i) out.push_back(get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr));
+  return out;
+}
+
+// Picks a display: EGL_PLATFORM from the environment if set, else Mesa's surfaceless platform,
+// else the first EGL device (NVIDIA), else the default display.
+EGLDisplay OpenDisplay() {
+  // llvmpipe rasterises on a pool of its own threads by default; with one renderer per actor
+  // thread that pool fights the actors for the cores (README, "Speed", has the scaling measured
+  // both ways). Rendering in the calling thread is also faster for 128x128 frames. A user's value wins.
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
+  if (const char* p = std::getenv("EGL_PLATFORM"); p && *p) return eglGetDisplay(EGL_DEFAULT_DISPLAY);
+  auto get_platform_display =
+      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  if (get_platform_display && client_ext && std::strstr(client_ext, "EGL_MESA_platform_surfaceless")) {
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (d != EGL_NO_DISPLAY) return d;
+  }
+  const std::vector<EGLDisplay> devices = DeviceDisplays();
+  if (!devices.empty() && devices[0] != EGL_NO_DISPLAY) return devices[0];
+  return eglGetDisplay(EGL_DEFAULT_DISPLAY);
+}
+
+// The other displays a renderer may use: every EGL device's own display but `primary`.
+std::vector<EGLDisplay> OtherDisplays(EGLDisplay primary) {
+  std::vector<EGLDisplay> out;
+  for (EGLDisplay d : DeviceDisplays()) {
     if (d != EGL_NO_DISPLAY && d != primary && std::find(out.begin(), out.end(), d) == out.end()) out.push_back(d);
   }
   return out;
 }
 
-constexpr EGLint kConfigAttribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                                     EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                                     EGL_DEPTH_SIZE, 24, EGL_NONE};
-
-// An OpenGL context on `display` (initialised here), or EGL_NO_CONTEXT.
-EGLContext CreateContext(EGLDisplay display) {
+// An OpenGL context on `display` (initialised here). A failing call throws lcagent::Error naming
+// it and the fix when `or_throw` is set, and otherwise gives EGL_NO_CONTEXT.
+EGLContext CreateContext(EGLDisplay display, bool or_throw) {
+  auto failed = [&](const char* call) {
+    if (or_throw) FailEgl(call);
+    return EGL_NO_CONTEXT;
+  };
+  constexpr EGLint kAttribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+                                 EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
+                                 EGL_DEPTH_SIZE, 24, EGL_NONE};
   EGLint major = 0, minor = 0;
-  if (!eglInitialize(display, &major, &minor)) return EGL_NO_CONTEXT;
+  if (!eglInitialize(display, &major, &minor)) return failed("eglInitialize");
   EGLConfig config;
   EGLint n = 0;
-  if (!eglChooseConfig(display, kConfigAttribs, &config, 1, &n) || n < 1) return EGL_NO_CONTEXT;
-  if (!eglBindAPI(EGL_OPENGL_API)) return EGL_NO_CONTEXT;
-  return eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr);
+  if (!eglChooseConfig(display, kAttribs, &config, 1, &n) || n < 1) return failed("eglChooseConfig");
+  if (!eglBindAPI(EGL_OPENGL_API)) return failed("eglBindAPI(EGL_OPENGL_API)");
+  const EGLContext c = eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr);
+  return c == EGL_NO_CONTEXT ? failed("eglCreateContext") : c;
 }
 
 // GL_RENDERER of a context on `display` ("" when none can be made), e.g. "llvmpipe (LLVM 15.0.6,
 // 256 bits)": two displays with the same string rasterise the same pixels.
 std::string GlRendererOf(EGLDisplay display) {
-  const EGLContext c = CreateContext(display);
+  const EGLContext c = CreateContext(display, /*or_throw=*/false);
   if (c == EGL_NO_CONTEXT) return "";
   std::string name;
   if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, c)) {
@@ -177,14 +181,7 @@ Renderer::Renderer(const mjModel* model, RenderConfig config, int slot)
       }
     }
   }
-  EGLint major = 0, minor = 0;
-  if (!eglInitialize(egl_->display, &major, &minor)) FailEgl("eglInitialize");
-  EGLConfig egl_config;
-  EGLint n = 0;
-  if (!eglChooseConfig(egl_->display, kConfigAttribs, &egl_config, 1, &n) || n < 1) FailEgl("eglChooseConfig");
-  if (!eglBindAPI(EGL_OPENGL_API)) FailEgl("eglBindAPI(EGL_OPENGL_API)");
-  egl_->context = eglCreateContext(egl_->display, egl_config, EGL_NO_CONTEXT, nullptr);
-  if (egl_->context == EGL_NO_CONTEXT) FailEgl("eglCreateContext");
+  egl_->context = CreateContext(egl_->display, /*or_throw=*/true);
   egl_->MakeCurrent();
 
   mjv_defaultScene(&scene_);

@@ -73,7 +73,7 @@ inline constexpr int kPolicyTokens = 5;
 // Height scale: z enters the tokens as z / kPolicyZScale.
 inline constexpr double kPolicyZScale = 0.1;
 
-// The mixture head's widths (m): at initialisation (out = 0) and the clamp's range.
+// The mixture head's widths (m): at initialisation (out = 0) and the range its sigmoid maps onto.
 inline constexpr double kMixtureInitSigma = 0.15;
 inline constexpr double kMixtureMinSigma = 0.004;
 inline constexpr double kMixtureMaxSigma = 0.3;

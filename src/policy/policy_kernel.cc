@@ -346,16 +346,15 @@ void PolicyKernel::MixtureLogits(const float* t0, std::vector<float>& logits, Sc
         logits[std::size_t(c)] = shift + std::log(sum);
         continue;
       }
+      float term[16];  // components <= 16 (PolicyConfig::Validate)
       float top = -INFINITY;
       for (int j = 0; j < m; ++j) {
         const float dx = mx[j] - cell_centres_[std::size_t(2 * c)], dy = my[j] - cell_centres_[std::size_t(2 * c + 1)];
-        top = std::max(top, logw[j] - (dx * dx + dy * dy) * inv[j]);
+        term[j] = logw[j] - (dx * dx + dy * dy) * inv[j];
+        top = std::max(top, term[j]);
       }
       float total = 0.0f;
-      for (int j = 0; j < m; ++j) {
-        const float dx = mx[j] - cell_centres_[std::size_t(2 * c)], dy = my[j] - cell_centres_[std::size_t(2 * c + 1)];
-        total += std::exp(logw[j] - (dx * dx + dy * dy) * inv[j] - top);
-      }
+      for (int j = 0; j < m; ++j) total += std::exp(term[j] - top);
       logits[std::size_t(c)] = top + std::log(total);
     }
   }
