@@ -134,6 +134,8 @@ TEST(PolicyNetTest, MixtureHeadHasNoObjectPriorAndStartsBroad) {
   EXPECT_TRUE(torch::allclose(lp, lp_want, 1e-5, 1e-5));
   EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"head", "mixture"}, {"components", 0}}, "c.json"); }),
               HasSubstr("components must lie in [1, 16]"));
+  EXPECT_THAT(ErrorOf([] { PolicyConfigFromJson({{"type_init", -0.5}}, "c.json"); }),
+              AllOf(HasSubstr("type_init must lie in [0, 10]"), HasSubstr("c.json")));
 }
 
 TEST(PolicyNetTest, ForwardShapesAndBadInputs) {
