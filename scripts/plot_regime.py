@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """Figures and tables of the paper's-regime experiment (issue 18) from scripts/regime_results.sh's runs.
 
-usage: plot_regime.py OUT_DIR [POINTER_SUMMARY_CSV]
-Reads OUT_DIR/grid/<task>/<rewards>_seed<S>/metrics.csv (grid-head runs), OUT_DIR/round0/<head>/<task>/
+usage: plot_regime.py OUT_DIR [POINTER_SUMMARY_CSV] [--head HEAD]
+Reads OUT_DIR/HEAD/<task>/<rewards>_seed<S>/metrics.csv (the training runs of HEAD, default grid), OUT_DIR/round0/<head>/<task>/
 seed<S>/metrics.csv (round 0: the untrained policy) and the pointer head's runs' summary
 (default docs/agent_summary.csv, written by plot_agent_results.py from scripts/agent_results.sh). Writes
-- OUT_DIR/grid/<task>.png, summary.{csv,md}, sparseness.png (plot_agent_results.py on the grid runs)
-- OUT_DIR/grid/<task>_runs.png: per run, success and the env rewards seen against env steps (each line ends
+- OUT_DIR/HEAD/<task>.png, summary.{csv,md}, sparseness.png (plot_agent_results.py on the runs)
+- OUT_DIR/HEAD/<task>_runs.png: per run, success and the env rewards seen against env steps (each line ends
   where its run stopped; dashed, and said in the title, only where some run is still in progress)
 - OUT_DIR/regime.md: round-0 greedy success per head, the two heads side by side, the verdicts
 - OUT_DIR/sparseness_heads.png: steps to 50% against random-policy sparseness, both heads, log-log
@@ -23,7 +23,8 @@ import runs  # noqa: E402
 plt = par.plt
 TASKS = ["grasp_red", "stack_red_on_blue", "triple_stack"]
 METHODS = ["vlm", "env", "oracle"]
-MARKERS = {"pointer": "o", "grid": "s"}
+MARKERS = {"pointer": "o", "grid": "s", "mixture": "D"}
+HEAD = "grid"  # the head of the training runs (--head)
 
 
 def read_summary(path):
@@ -126,7 +127,7 @@ def last10(rs):
 
 
 def curves(grid_dir, task, done):
-    """OUT_DIR/grid/<task>_runs.png: per run, greedy success (a 5-evaluation moving mean) and the env rewards
+    """OUT_DIR/HEAD/<task>_runs.png: per run, greedy success (a 5-evaluation moving mean) and the env rewards
     seen, against env steps; each run's line ends at its last row (where it stopped, at its target success
     or its budget, or where it is now); a run in progress is dashed, and the title says so only when one is
     drawn. The env-reward panel is what the paper's Triple Stack claim is about (the baseline "still has to
@@ -182,7 +183,7 @@ def curves(grid_dir, task, done):
         if any_running:
             a.plot([], [], "--", color="gray", lw=1, label="run still in progress")
         a.legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"{par.TITLES[task]}, grid policy head: one line per run (seed), ending where the run stopped"
+    fig.suptitle(f"{par.TITLES[task]}, {HEAD} policy head: one line per run (seed), ending where the run stopped"
                  + ("; dashed: still in progress" if any_running else ""), fontsize=10)
     fig.tight_layout(w_pad=3)
     fig.savefig(os.path.join(grid_dir, f"{task}_runs.png"), dpi=110)
@@ -190,7 +191,7 @@ def curves(grid_dir, task, done):
 
 
 def main(out, pointer_csv):
-    grid_dir = os.path.join(out, "grid")
+    grid_dir = os.path.join(out, HEAD)
     if os.path.isdir(grid_dir):
         par.main(grid_dir)
     grid, running = finished(read_summary(os.path.join(grid_dir, "summary.csv")), grid_dir)
@@ -217,27 +218,27 @@ def main(out, pointer_csv):
            "|---|---|---|---|---|---|---|---|---|---|"]
     for task in TASKS:
         for m in METHODS:
-            for head, rows in (("pointer", pointer), ("grid", grid)):
+            for head, rows in (("pointer", pointer), (HEAD, grid)):
                 rs = [r for r in rows if r["task"] == task and r["rewards"] == m]
                 if not rs:
                     continue
                 md.append(f"| {par.TITLES[task]} | {m} | {head} | {len(rs)} | {cell(rs, 'steps_to_50')} | "
                           f"{cell(rs, 'steps_to_90')} | {mean(rs, 'final_success'):.2f} | "
-                          f"{last10(rs) if head == 'grid' else '-'} | "
+                          f"{last10(rs) if head != 'pointer' else '-'} | "
                           f"{mean(rs, 'env_rewards'):,.0f} | "
                           f"{mean(rs, 'wall_s'):,.0f} |")
     md += ["", "Pointer-head rows: the runs of scripts/agent_results.sh (docs/agent_summary.csv), which stopped at their target "
-           "success or a budget of ~5k-16k steps; last 10 evaluations: grid-head runs, per seed."]
+           "success or a budget of ~5k-16k steps; last 10 evaluations: " + HEAD + "-head runs, per seed."]
     if running:
         md += ["", "Runs in progress (left out of the table and the verdicts; their curves are in the figures so far): "
                + "; ".join(f"{par.TITLES[r['task']]} {r['rewards']} seed {r['seed']} at {r['env_steps']:,} steps, "
                            f"success {r['final_success']:.2f}, {r['env_rewards']:,} env rewards" for r in running) + "."]
-    md += ["", "## Verdicts (grid head)", ""] + (verdicts(grid) or ["- no finished runs yet"])
+    md += ["", f"## Verdicts ({HEAD} head)", ""] + (verdicts(grid) or ["- no finished runs yet"])
     with open(os.path.join(out, "regime.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     # Sparseness figure with both heads: open markers where a seed did not reach 50% (plotted at its budget).
     fig, ax = plt.subplots(figsize=(6.4, 5.2))
-    for head, rows in (("pointer", pointer), ("grid", grid)):
+    for head, rows in (("pointer", pointer), (HEAD, grid)):
         for m in ("vlm", "env"):
             pts = []
             for task, sp in par.SPARSENESS.items():
@@ -248,7 +249,7 @@ def main(out, pointer_csv):
                 pts.append((sp, sum(v) / len(v), all(r["steps_to_50"] is not None for r in rs)))
             if not pts:
                 continue
-            ls = "-" if head == "grid" else "--"
+            ls = "-" if head != "pointer" else "--"
             ax.plot([p[0] for p in pts], [p[1] for p in pts], ls, color=par.COLORS[m], lw=1,
                     label=f"{par.LABELS[m]}, {head} head")
             for sp, y, reached in pts:
@@ -259,7 +260,7 @@ def main(out, pointer_csv):
     ax.plot([10, 1e6], [10, 1e6], "k:", lw=0.8, label="steps = sparseness")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.plot([], [], "o", color="gray", ls="none", label="filled: every seed reached 50% (pointer head: circle, grid: square)")
+    ax.plot([], [], "o", color="gray", ls="none", label=f"filled: every seed reached 50% (pointer head: circle, {HEAD}: {'square' if HEAD == 'grid' else 'diamond'})")
     ax.plot([], [], "^", color="gray", mfc="white", ls="none", label="open triangle: some seed never reached 50%")
     ax.set_xlabel("task sparseness (env steps per success of a random policy)")
     ax.set_ylabel("env steps to 50% greedy success (mean over seeds)")
@@ -275,6 +276,13 @@ def main(out, pointer_csv):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "out/regime",
-         sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs",
+    args = sys.argv[1:]
+    if "--head" in args:
+        i = args.index("--head")
+        if i + 1 >= len(args) or args[i + 1] not in MARKERS or args[i + 1] == "pointer":
+            sys.exit("plot_regime.py: --head takes grid or mixture (the head of the training runs)")
+        HEAD = args[i + 1]
+        del args[i:i + 2]
+    main(args[0] if len(args) > 0 else "out/regime",
+         args[1] if len(args) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs",
                                                              "agent_summary.csv"))

@@ -10,7 +10,9 @@
 # one skipped, so the script picks up where the last session stopped. Budgets, the head, the reward
 # sources and the evaluation schedule: env vars below (the issue's budgets: stack 1e5, Triple Stack
 # >= 3e5). E.g. the head search: HEAD=mixture REWARDS= ORACLE=all ONLY=stack STACK_STEPS=300000
-# scripts/regime_results.sh out/heads "0 1".
+# scripts/regime_results.sh out/heads "0 1". TRAIN_FLAGS go to every new training run (its
+# config.json records them; use one OUT_DIR per set of flags), e.g. the head that learns:
+# HEAD=mixture TRAIN_FLAGS="--bc-symmetry true --bc-shift 4" ONLY=train scripts/regime_results.sh OUT.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
@@ -21,14 +23,15 @@ GRASP_STEPS=${GRASP_STEPS:-20000}
 STACK_STEPS=${STACK_STEPS:-100000}
 TRIPLE_STEPS=${TRIPLE_STEPS:-300000}
 ROUND0_EPISODES=${ROUND0_EPISODES:-1000}
-ONLY=${ONLY:-all}  # all, round0, grasp, stack, triple
+ONLY=${ONLY:-all}  # all, train (every task, no round 0), round0, grasp, stack, triple
 HEAD=${HEAD:-grid}          # the policy head of the training runs (grid, mixture; round 0 measures pointer and grid)
 REWARDS=${REWARDS:-"vlm env"}  # reward sources run for every seed
 ORACLE=${ORACLE:-first}     # the oracle: first (the first seed), all (every seed) or none
 EVAL_EVERY=${EVAL_EVERY:-1} # --eval-every of new runs
+TRAIN_FLAGS=${TRAIN_FLAGS:-}  # more train flags for new runs
 
 lcagent_pin "$OUT"
-export OUT ROUND0_EPISODES EVAL_EVERY
+export OUT ROUND0_EPISODES EVAL_EVERY TRAIN_FLAGS
 
 # One training run: TASK_DIR HEAD REWARDS SEED STEPS TARGET TASK. Resumes or skips what exists.
 run_one() {
@@ -43,7 +46,7 @@ run_one() {
       "$LCAGENT_BIN" train --resume "$dir" --steps "$steps" --quiet --json > "$dir.json.tmp" && break
     else
       "$LCAGENT_BIN" train --task "$task" --policy-head "$head" --rewards "$rewards" --seed "$seed" \
-        --steps "$steps" --target-success "$target" --eval-every "$EVAL_EVERY" --out "$dir" --quiet --json \
+        --steps "$steps" --target-success "$target" --eval-every "$EVAL_EVERY" $TRAIN_FLAGS --out "$dir" --quiet --json \
         > "$dir.json.tmp" && break
     fi
     echo "$dir: attempt $attempt failed; resuming" >&2
@@ -84,7 +87,7 @@ fi
 # still compares the two; the oracle (one seed) last.
 for t in "${TASKS[@]}"; do
   IFS='|' read -r dir task target steps <<< "$t"
-  [[ $ONLY == all || $dir == *"$ONLY"* ]] || continue
+  [[ $ONLY == all || $ONLY == train || $dir == *"$ONLY"* ]] || continue
   for s in $SEEDS; do
     for r in $REWARDS; do add run_one "$dir" "$HEAD" "$r" "$s" "$steps" "$target" "$task"; done
     if [[ $ORACLE == all ]]; then add run_one "$dir" "$HEAD" oracle "$s" "$steps" "$target" "$task"; fi
@@ -94,4 +97,4 @@ done
 echo "regime_results: $(wc -l < "$jobs_file") jobs, $JOBS at a time, binary of $(head -1 "$OUT/bin/COMMIT")"
 # -d '\n': one job a line, the %q quoting left to bash.
 xargs -d '\n' -P "$JOBS" -I{} bash -c '{}' < "$jobs_file"
-"$PY" scripts/plot_regime.py "$OUT"
+"$PY" scripts/plot_regime.py "$OUT" --head "$HEAD"

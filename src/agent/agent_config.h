@@ -54,6 +54,12 @@ struct AgentConfig {
   double env_reward_share = 0.8;
   // Sub-goals earn rewards only in the plan's order (relabel.h FindRewards); false: any order (paper).
   bool plan_order = false;
+  // BC augmentation (policy/scene_symmetry.h): each minibatch sample turned by a random rotation or
+  // reflection of the square basket (bc_symmetry) and shifted by up to bc_shift cells along each
+  // axis, the action with it. Off by default: it changes what BC learns from (paper-regime.md:
+  // measured).
+  bool bc_symmetry = false;
+  int bc_shift = 0;
   bool async_bc = false;                    // BC runs while the actors collect the next round (one round of lag)
   int learner_threads = 1;                  // torch threads for BC (more fight the OS for 2 cores: measured slower)
   int eval_episodes = 100;                  // greedy episodes per evaluation, on fixed seeds
@@ -91,6 +97,8 @@ void VisitFields(AgentConfig& c, V&& v) {
   v("balance_rewards", c.balance_rewards, "BC minibatches draw each reward source equally often");
   v("env_reward_share", c.env_reward_share, "with balance_rewards: the env reward's share of each BC minibatch");
   v("plan_order", c.plan_order, "sub-goals earn rewards only in the plan's order");
+  v("bc_symmetry", c.bc_symmetry, "BC samples turned by a random rotation or reflection of the basket");
+  v("bc_shift", c.bc_shift, "BC samples shifted by up to this many cells along x and y");
   v("async_bc", c.async_bc, "BC while the actors collect the next round");
   v("learner_threads", c.learner_threads, "torch threads for BC");
   v("eval_episodes", c.eval_episodes, "greedy evaluation episodes per round (fixed seeds)");

@@ -20,6 +20,7 @@
 #include "core/rng.h"
 #include "io/sha256.h"
 #include "policy/policy_actor.h"
+#include "policy/scene_symmetry.h"
 #include "store/lifelong_store.h"
 #include "vlm/detector.h"
 
@@ -40,6 +41,10 @@ void CheckLoopConfig(const AgentConfig& c) {
   if (c.eval_episodes < 1) throw Error("evaluation episodes must be at least 1");
   if (c.eval_every < 1) throw Error("the evaluation interval (eval_every) must be at least 1 round, got " + std::to_string(c.eval_every));
   if (c.bc_steps < 0) throw Error("BC steps per round must not be negative");
+  if (c.bc_shift < 0 || c.bc_shift > c.policy.grid / 4) {
+    throw Error("bc_shift must lie in [0, " + std::to_string(c.policy.grid / 4) + "] cells (a quarter of the grid), got " +
+                std::to_string(c.bc_shift));
+  }
   if (c.async_bc && c.learner_threads != 1) {
     throw Error("async_bc needs learner_threads = 1 (the actors share libtorch's thread pool), got " +
                 std::to_string(c.learner_threads));
@@ -227,9 +232,12 @@ double RoundLoop::RunBc(int round, int steps) {
   // resize it under them (CheckLoopConfig keeps learner_threads at 1 then).
   if (!config_.async_bc) torch::set_num_threads(std::max(1, config_.learner_threads));
   std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), round));
+  const policy::SceneAugment augment{config_.bc_symmetry, config_.bc_shift};
+  const policy::ActionGrid grid{config_.policy.grid, config_.policy.workspace_half};
   double loss = 0;
   for (int s = 0; s < steps; ++s) {
-    const BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards, goals_.env_reward_share);
+    BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards, goals_.env_reward_share);
+    policy::AugmentBatch(b.states, b.cells, grid, augment, rng);
     loss += trainer_->Step(b.goals, b.states, b.cells);
   }
   return loss / steps;

@@ -25,6 +25,12 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
   sub.add_option("--balance-rewards", c.balance_rewards,
                  "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
       ->capture_default_str();
+  sub.add_option("--bc-symmetry", c.bc_symmetry,
+                 "Augment BC: turn each sample by a random one of the basket's 8 rotations and reflections, the action with it")
+      ->capture_default_str();
+  sub.add_option("--bc-shift", c.bc_shift,
+                 "Augment BC: shift each sample and its action by up to this many cells along x and y")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   if (task_flags) {
     sub.add_option("--env-share", c.env_reward_share,
                    "With --balance-rewards: the env reward's share of each BC minibatch, the sub-goals sharing the rest (0: equal shares)")

@@ -88,7 +88,7 @@ size_t JsonLeaves(const nlohmann::json& j) {
 
 TEST(AgentConfigFields, EveryStructListsEachOfItsFields) {
   // A new field must be added to its struct's VisitFields, and then to these counts, deliberately.
-  EXPECT_EQ(FieldCount<AgentConfig>(), 27u);
+  EXPECT_EQ(FieldCount<AgentConfig>(), 29u);
   EXPECT_EQ(FieldCount<policy::PolicyConfig>(), 11u);
   EXPECT_EQ(FieldCount<policy::BcConfig>(), 5u);
   EXPECT_EQ(FieldCount<policy::ActConfig>(), 3u);
@@ -100,7 +100,7 @@ TEST(AgentConfigFields, EveryStructListsEachOfItsFields) {
 TEST(AgentConfigFields, EveryFieldSurvivesConfigJson) {
   const AgentConfig c = NonDefault();
   const std::vector<std::string> flat = Flat(c), defaults = Flat(AgentConfig{});
-  ASSERT_EQ(flat.size(), 22u + 11u + 5u + 3u + 11u + 9u + 2u);
+  ASSERT_EQ(flat.size(), 24u + 11u + 5u + 3u + 11u + 9u + 2u);
   for (size_t i = 0; i < flat.size(); ++i) EXPECT_NE(flat[i], defaults[i]) << "not perturbed: " << flat[i];
   const nlohmann::json j = AgentConfigToJson(c);
   EXPECT_EQ(JsonLeaves(j), flat.size());  // config.json holds every field

@@ -1,6 +1,7 @@
 // `lcagent train` as a user runs it: refusals, and a kill -9 followed by --resume.
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -68,7 +69,7 @@ TEST(TrainCli, RefusedTaskAndBadRewardsAreOneLineErrors) {
 TEST(TrainCli, OutOfRangeEnvShareAndShardsAreRefused) {
   const TempDir tmp;
   const fs::path d = tmp / "ranges";
-  for (const char* bad : {"--env-share 1", "--env-share -0.1", "--bc-shards 0", "--bc-shards 65"}) {
+  for (const char* bad : {"--env-share 1", "--env-share -0.1", "--bc-shards 0", "--bc-shards 65", "--bc-shift -1"}) {
     const Result r = RunTrain(std::string(kSmallRun) + " " + bad + " --out " + d.string());
     EXPECT_NE(r.exit_code, 0) << bad << ": " << r.out;  // a CLI11 usage error (105)
     EXPECT_NE(r.out.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << r.out;
@@ -78,6 +79,41 @@ TEST(TrainCli, OutOfRangeEnvShareAndShardsAreRefused) {
   EXPECT_NE(v.exit_code, 0) << v.out;
   EXPECT_NE(v.out.find("--pos-weight"), std::string::npos) << v.out;
   EXPECT_FALSE(fs::exists(d));
+}
+
+TEST(TrainCli, ABcShiftBeyondAQuarterOfTheGridIsRefused) {
+  const TempDir tmp;
+  const Result r = RunTrain(std::string(kSmallRun) + " --bc-shift 9 --out " + fs::path(tmp / "shift").string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("bc_shift must lie in [0, 8] cells"), std::string::npos) << r.out;
+}
+
+// The honesty check on a head without an object prior: untrained, its greedy policy stacks
+// about as rarely as the grid head's (0.003 over 3,000 episodes; the pointer head's 0.20), so the
+// stacking task is as sparse for it as the task itself. 1,000 greedy episodes at round 0.
+TEST(TrainCli, TheUntrainedMixtureHeadRarelyStacks) {
+  const TempDir tmp;
+  const fs::path d = tmp / "round0";
+  const Result r = RunTrain(
+      "train --task 'Stack the red object on the blue object' --rewards env --policy-head mixture --steps 1 "
+      "--episodes-per-round 1 --eval-episodes 1000 --seed 0 --quiet --out " + d.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream f(d / "metrics.csv");
+  std::string header, row0;
+  std::getline(f, header);
+  std::getline(f, row0);
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  const std::vector<std::string> names = split(header), cells = split(row0);
+  const auto at = std::find(names.begin(), names.end(), "eval_success") - names.begin();
+  ASSERT_LT(std::size_t(at), cells.size()) << header;
+  const double success = std::stod(cells[at]);
+  std::printf("[ info ] untrained mixture head, stack red on blue: greedy success %.3f over 1,000 episodes\n", success);
+  EXPECT_LE(success, 0.05);
 }
 
 TEST(TrainCli, KillNineThenResumeContinuesTheSameCurve) {
