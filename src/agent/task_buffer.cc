@@ -91,6 +91,23 @@ BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng, bool balance_sources
   return b;
 }
 
+BcBatch TaskBuffer::All() const {
+  const int64_t n = size();
+  BcBatch b;
+  b.goals = torch::empty({n, goal_dim_});
+  b.states = torch::empty({n, kStateSize});
+  b.cells = torch::empty({n}, torch::kInt64);
+  float* g = b.goals.data_ptr<float>();
+  float* s = b.states.data_ptr<float>();
+  int64_t* c = b.cells.data_ptr<int64_t>();
+  for (int64_t k = 0; k < n; ++k) {
+    std::memcpy(g + k * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
+    std::memcpy(s + k * kStateSize, states_[k].data(), kStateSize * sizeof(float));
+    c[k] = cells_[k];
+  }
+  return b;
+}
+
 void TaskBuffer::Save(const std::string& path) const {
   const int64_t n = size();
   const int64_t goal_rows = static_cast<int64_t>(goal_table_.size());

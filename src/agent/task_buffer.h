@@ -51,6 +51,10 @@ class TaskBuffer {
   // `source0_share` in (0, 1) as well, source 0 (the agent's env reward), when present with others,
   // is picked with that probability and the other sources share the rest equally.
   BcBatch Sample(int batch, std::mt19937_64& rng, bool balance_sources = false, double source0_share = 0) const;
+  // Every sample in the order added (goal embedding, state, cell), and their BC weights: for tools
+  // that study the buffer itself (agent/bc_probe.h).
+  BcBatch All() const;
+  const std::vector<float>& weights() const { return weights_; }
   // Distinct reward sources present.
   int sources() const { return static_cast<int>(by_source_.size()); }
 

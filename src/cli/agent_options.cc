@@ -25,12 +25,7 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
   sub.add_option("--balance-rewards", c.balance_rewards,
                  "BC minibatches draw each reward source (the env reward, each sub-goal) equally often")
       ->capture_default_str();
-  sub.add_option("--bc-symmetry", c.bc_symmetry,
-                 "Augment BC: turn each sample by a random one of the basket's 8 rotations and reflections, the action with it")
-      ->capture_default_str();
-  sub.add_option("--bc-shift", c.bc_shift,
-                 "Augment BC: shift each sample and its action by up to this many cells along x and y")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  AddBcAugmentOptions(sub, c.bc_symmetry, c.bc_shift);
   if (task_flags) {
     sub.add_option("--env-share", c.env_reward_share,
                    "With --balance-rewards: the env reward's share of each BC minibatch, the sub-goals sharing the rest (0: equal shares)")
@@ -49,11 +44,7 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
   sub.add_option("--epsilon", c.act.epsilon, "Exploration: share of uniform random actions")->capture_default_str();
   sub.add_option("--temperature", c.act.temperature, "Exploration: softmax temperature")->capture_default_str();
   sub.add_option("--grid", c.policy.grid, "K of the K x K action grid")->capture_default_str();
-  AddFieldFlag(sub, c.policy, "head", "--policy-head")
-      ->capture_default_str()
-      ->check(CLI::IsMember(std::vector<std::string>(std::begin(policy::kPolicyHeads), std::end(policy::kPolicyHeads))));
-  AddFieldFlag(sub, c.policy, "components", "--mixture-components")->capture_default_str()->check(CLI::Range(1, 16));
-  AddFieldFlag(sub, c.policy, "type_init", "--type-init")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  AddPolicyHeadOptions(sub, c.policy);
   sub.add_option("--eval-episodes", c.eval_episodes, "Greedy evaluation episodes per round (fixed seeds)")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--eval-every", c.eval_every,
@@ -70,6 +61,22 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
   AddFieldFlag(sub, c, "store_images", "--store-images")->capture_default_str();
   AddFieldFlag(sub, c, "reuse_bc_steps", "--reuse-bc-steps")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub.add_option("--seed", c.seed, "Seed of the run")->capture_default_str();
+}
+
+void AddBcAugmentOptions(CLI::App& sub, bool& symmetry, int& shift) {
+  sub.add_option("--bc-symmetry", symmetry,
+                 "Augment BC: turn each sample by a random one of the basket's 8 rotations and reflections, the action with it")
+      ->capture_default_str();
+  sub.add_option("--bc-shift", shift, "Augment BC: shift each sample and its action by up to this many cells along x and y")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+}
+
+void AddPolicyHeadOptions(CLI::App& sub, policy::PolicyConfig& p) {
+  AddFieldFlag(sub, p, "head", "--policy-head")
+      ->capture_default_str()
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(policy::kPolicyHeads), std::end(policy::kPolicyHeads))));
+  AddFieldFlag(sub, p, "components", "--mixture-components")->capture_default_str()->check(CLI::Range(1, 16));
+  AddFieldFlag(sub, p, "type_init", "--type-init")->capture_default_str()->check(CLI::Range(0.0, 10.0));
 }
 
 CLI::Option* AddReuseOption(CLI::App& sub, bool& reuse, const char* help) {

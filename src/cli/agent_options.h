@@ -15,6 +15,11 @@ namespace lcagent::cli {
 // run uses (--env-share, --plan-order, --async-bc, --planner, --planner-model) are left out.
 void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags = true);
 
+// --bc-symmetry and --bc-shift (BC augmentation, policy/scene_symmetry.h), bound to the two fields.
+void AddBcAugmentOptions(CLI::App& sub, bool& symmetry, int& shift);
+// --policy-head, --mixture-components and --type-init, bound to `p`'s fields.
+void AddPolicyHeadOptions(CLI::App& sub, policy::PolicyConfig& p);
+
 // "42%" for 0.42, "-" for NaN (rates in progress lines and tables).
 std::string Percent(double v);
 

@@ -17,6 +17,7 @@ const std::vector<CommandEntry>& AllCommands() {
       {"train-skills", AddTrainSkillsCommand},
       {"run", AddRunCommand},
       {"eval", AddEvalCommand},
+      {"bc-probe", AddBcProbeCommand},
       {"demo-video", AddDemoVideoCommand},
       {"imitate", AddImitateCommand},
       {"store", AddStoreCommand},

@@ -25,6 +25,7 @@ void AddCurriculumCommand(CLI::App& app, const GlobalOptions& global);
 void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global);
 void AddRunCommand(CLI::App& app, const GlobalOptions& global);
 void AddEvalCommand(CLI::App& app, const GlobalOptions& global);
+void AddBcProbeCommand(CLI::App& app, const GlobalOptions& global);
 void AddDemoVideoCommand(CLI::App& app, const GlobalOptions& global);
 void AddImitateCommand(CLI::App& app, const GlobalOptions& global);
 void AddStoreCommand(CLI::App& app, const GlobalOptions& global);
