@@ -69,30 +69,26 @@ BcBatch TaskBuffer::Sample(int batch, std::mt19937_64& rng, bool balance_sources
     return std::min<int64_t>(static_cast<int64_t>(cum.size()) - 1,
                              std::upper_bound(cum.begin(), cum.end(), x) - cum.begin());
   };
-  BcBatch b;
-  b.goals = torch::empty({batch, goal_dim_});
-  b.states = torch::empty({batch, kStateSize});
-  b.cells = torch::empty({batch}, torch::kInt64);
-  float* g = b.goals.data_ptr<float>();
-  float* s = b.states.data_ptr<float>();
-  int64_t* c = b.cells.data_ptr<int64_t>();
-  for (int i = 0; i < batch; ++i) {
-    int64_t k;
+  std::vector<int64_t> rows(static_cast<std::size_t>(batch));
+  for (int64_t& k : rows) {
     if (balance_sources) {
       const Source& src = *sources[!share0 ? pick_source(rng) : u(rng) < source0_share ? 0 : pick_other(rng)];
       k = src.samples[draw(src.cumulative)];
     } else {
       k = draw(cumulative_);
     }
-    std::memcpy(g + i * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
-    std::memcpy(s + i * kStateSize, states_[k].data(), kStateSize * sizeof(float));
-    c[i] = cells_[k];
   }
-  return b;
+  return Gather(rows);
 }
 
 BcBatch TaskBuffer::All() const {
-  const int64_t n = size();
+  std::vector<int64_t> rows(static_cast<std::size_t>(size()));
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = static_cast<int64_t>(k);
+  return Gather(rows);
+}
+
+BcBatch TaskBuffer::Gather(const std::vector<int64_t>& rows) const {
+  const int64_t n = static_cast<int64_t>(rows.size());
   BcBatch b;
   b.goals = torch::empty({n, goal_dim_});
   b.states = torch::empty({n, kStateSize});
@@ -100,10 +96,11 @@ BcBatch TaskBuffer::All() const {
   float* g = b.goals.data_ptr<float>();
   float* s = b.states.data_ptr<float>();
   int64_t* c = b.cells.data_ptr<int64_t>();
-  for (int64_t k = 0; k < n; ++k) {
-    std::memcpy(g + k * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
-    std::memcpy(s + k * kStateSize, states_[k].data(), kStateSize * sizeof(float));
-    c[k] = cells_[k];
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t k = rows[static_cast<std::size_t>(i)];
+    std::memcpy(g + i * goal_dim_, goal_table_[goal_ids_[k]].data(), goal_dim_ * sizeof(float));
+    std::memcpy(s + i * kStateSize, states_[k].data(), kStateSize * sizeof(float));
+    c[i] = cells_[k];
   }
   return b;
 }

@@ -79,6 +79,7 @@ class TaskBuffer {
   };
   std::map<int32_t, Source> by_source_;
   void Index(int64_t sample);  // appends sample to cumulative_ and by_source_
+  BcBatch Gather(const std::vector<int64_t>& rows) const;  // the samples at `rows`, in that order
 };
 
 }  // namespace lcagent::agent

@@ -45,9 +45,12 @@ void WritePickBuffer(const std::string& path, int scenes, bool held = false) {
   b.Save(path);
 }
 
-policy::PolicyConfig Small() {
-  policy::PolicyConfig c;
-  c.goal_dim = 8, c.width = 32, c.heads = 2, c.head = "mixture";
+// A probe of a small mixture policy: `steps` BC steps of 32 samples.
+BcProbeConfig SmallProbe(int steps) {
+  BcProbeConfig c;
+  c.policy.goal_dim = 8, c.policy.width = 32, c.policy.heads = 2, c.policy.head = "mixture";
+  c.steps = steps;
+  c.bc.batch_size = 32;
   return c;
 }
 
@@ -55,10 +58,7 @@ TEST(BcProbeTest, SplitsByPositionAndJudgesPicks) {
   const TempDir tmp;
   const std::string path = tmp / "buffer.safetensors";
   WritePickBuffer(path, 300);
-  BcProbeConfig c;
-  c.policy = Small();
-  c.steps = 8;
-  c.bc.batch_size = 32;
+  BcProbeConfig c = SmallProbe(8);
   int calls = 0;
   const BcProbeResult r = RunBcProbe(path, c, [&](int step, const BcProbeResult&) { calls += step > 0; });
   EXPECT_EQ(r.samples, 300);
@@ -85,9 +85,7 @@ TEST(BcProbeTest, RefusesBadInput) {
   const TempDir tmp;
   const std::string path = tmp / "buffer.safetensors";
   WritePickBuffer(path, 40);
-  BcProbeConfig c;
-  c.policy = Small();
-  c.steps = 2;
+  BcProbeConfig c = SmallProbe(2);
   c.labels = "nonsense";
   EXPECT_THAT(ErrorOf([&] { RunBcProbe(path, c); }), HasSubstr("labels must be buffer, centre or spread"));
   c.labels = "buffer";
