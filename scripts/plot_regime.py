@@ -88,7 +88,7 @@ def finished(rows, grid_dir):
     return [r for r in rows if done(r)], [r for r in rows if not done(r)]
 
 
-def verdicts(grid):
+def verdicts(grid, grid_dir):
     lines = []
     by = lambda task, m: [r for r in grid if r["task"] == task and r["rewards"] == m]  # noqa: E731
     ours, base = by("stack_red_on_blue", "vlm"), by("stack_red_on_blue", "env")
@@ -113,12 +113,28 @@ def verdicts(grid):
         lines.append(f"- Stack red on blue, ours at 90% in at most a third of the baseline's steps: **{v}**: {why}.")
     ours, base = by("triple_stack", "vlm"), by("triple_stack", "env")
     if ours and base:
+        # The paper's measure made countable (the issue's): when ours reaches 50%, the baseline of the
+        # same seed has seen at most 10 env rewards at that env-step count.
         reached = [r for r in ours if r["steps_to_50"] is not None]
-        rewards = [r["env_rewards"] for r in base]
-        near_zero = max(rewards) <= 10
-        v = "holds" if len(reached) == len(ours) and near_zero else ("partly" if reached or near_zero else "does not hold")
-        lines.append(f"- Triple Stack, ours reaches 50% while the baseline's env rewards stay near zero: **{v}**: ours reached "
-                     f"50% in {len(reached)} of {len(ours)} seeds; at the budget ours {at_budget(ours)}, the baseline {at_budget(base)}.")
+        pairs = []
+        for r in reached:
+            b = next((x for x in base if x["seed"] == r["seed"]), None)
+            if b is None:
+                continue
+            rows = par.read_run(os.path.join(run_dir(grid_dir, b), "metrics.csv"))
+            at = next((x for x in rows if x["env_steps"] >= r["steps_to_50"]), rows[-1])
+            pairs.append((r, b, at["env_rewards"]))
+        few = [p for p in pairs if p[2] <= 10]
+        v = ("holds" if len(reached) == len(ours) and pairs and len(few) == len(pairs) else
+             "partly" if few else "does not hold")
+        detail = "; ".join(
+            f"seed {r['seed']}: ours at 50% after {r['steps_to_50']:,.0f} steps, the baseline then at {n} env rewards"
+            + (f" (it reached 50% itself after {b['steps_to_50']:,.0f})" if b["steps_to_50"] is not None else "")
+            for r, b, n in pairs)
+        lines.append(f"- Triple Stack, ours reaches 50% while the baseline has seen at most 10 env rewards at that env-step "
+                     f"count: **{v}**: ours reached 50% in {len(reached)} of {len(ours)} seeds"
+                     + (f"; {detail}" if detail else "") + f"; at the budget ours {at_budget(ours)}, the baseline "
+                     f"{at_budget(base)}.")
     return lines
 
 
@@ -233,7 +249,7 @@ def main(out, pointer_csv):
         md += ["", "Runs in progress (left out of the table and the verdicts; their curves are in the figures so far): "
                + "; ".join(f"{par.TITLES[r['task']]} {r['rewards']} seed {r['seed']} at {r['env_steps']:,} steps, "
                            f"success {r['final_success']:.2f}, {r['env_rewards']:,} env rewards" for r in running) + "."]
-    md += ["", f"## Verdicts ({HEAD} head)", ""] + (verdicts(grid) or ["- no finished runs yet"])
+    md += ["", f"## Verdicts ({HEAD} head)", ""] + (verdicts(grid, grid_dir) or ["- no finished runs yet"])
     with open(os.path.join(out, "regime.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     # Sparseness figure with both heads: open markers where a seed did not reach 50% (plotted at its budget).
