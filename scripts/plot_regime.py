@@ -12,6 +12,7 @@ seed<S>/metrics.csv (round 0: the untrained policy) and the pointer head's runs'
 - OUT_DIR/sparseness_heads.png: steps to 50% against random-policy sparseness, both heads, log-log
 """
 import csv
+import datetime
 import glob
 import os
 import sys
@@ -221,15 +222,20 @@ def main(out, pointer_csv):
     for task in TASKS:
         curves(grid_dir, task, done)
     r0 = round0(out)
-    md = ["## Round 0: greedy success of the untrained policy", "",
-          "| task | pointer head | grid head |", "|---|---|---|"]
-    for task in TASKS:
-        row = [par.TITLES[task]]
-        for head in ("pointer", "grid"):
-            v = r0.get((head, task), [])
-            row.append(f"{sum(v) / len(v):.3f} ({', '.join(f'{x:.3f}' for x in v)}; {len(v)} seeds)" if v else "-")
-        md.append("| " + " | ".join(row) + " |")
-    md += ["", "## Both heads side by side (steps to 50% / 90% greedy success; env rewards seen)", "",
+    md = [f"# The paper's regime, {HEAD} head: runs of scripts/regime_results.sh", "",
+          f"Made by `scripts/plot_regime.py {out} --head {HEAD}` on {datetime.date.today().isoformat()} from the "
+          f"runs in `{out}` (their commands: each run's config.json; the binary: `{out}/bin/COMMIT`).", ""]
+    if r0:
+        md += ["## Round 0: greedy success of the untrained policy", "",
+               "| task | pointer head | grid head |", "|---|---|---|"]
+        for task in TASKS:
+            row = [par.TITLES[task]]
+            for head in ("pointer", "grid"):
+                v = r0.get((head, task), [])
+                row.append(f"{sum(v) / len(v):.3f} ({', '.join(f'{x:.3f}' for x in v)}; {len(v)} seeds)" if v else "-")
+            md.append("| " + " | ".join(row) + " |")
+        md.append("")
+    md += ["## Both heads side by side (steps to 50% / 90% greedy success; env rewards seen)", "",
            "| task | rewards | head | seeds | steps to 50% | steps to 90% | final success | last 10 evaluations | env rewards | wall s |",
            "|---|---|---|---|---|---|---|---|---|---|"]
     for task in TASKS:
