@@ -139,6 +139,12 @@ def verdicts(grid, grid_dir):
     return lines
 
 
+def precision(rs):
+    """Per run, the share of its sub-goal rewards the annotator agrees with; '-' where none were given."""
+    v = [r.get("precision") for r in rs]
+    return ", ".join(f"{x:.3f}" for x in v if x is not None) or "-"
+
+
 def last10(rs):
     return ", ".join(f"{r['last10']:.2f}" for r in rs)
 
@@ -217,6 +223,9 @@ def main(out, pointer_csv):
         # 10 evaluations says where a run ended more steadily than its final one.
         rows = par.read_run(os.path.join(run_dir(grid_dir, r), "metrics.csv"))
         r["last10"] = sum(x["eval_success"] for x in rows[-10:]) / len(rows[-10:])
+        # Sub-goal reward precision over the whole run (the counters are cumulative); none for the env reward.
+        given = rows[-1].get("subgoal_rewards", 0)
+        r["precision"] = rows[-1].get("subgoal_rewards_true", 0) / given if given else None
     pointer = read_summary(pointer_csv)
     done = {(r["task"], r["rewards"], r["seed"]) for r in grid}
     for task in TASKS:
@@ -236,8 +245,9 @@ def main(out, pointer_csv):
             md.append("| " + " | ".join(row) + " |")
         md.append("")
     md += ["## Both heads side by side (steps to 50% / 90% greedy success; env rewards seen)", "",
-           "| task | rewards | head | seeds | steps to 50% | steps to 90% | final success | last 10 evaluations | env rewards | wall s |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "| task | rewards | head | seeds | steps to 50% | steps to 90% | final success | last 10 evaluations | env rewards | "
+           "sub-goal reward precision | wall s |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for task in TASKS:
         for m in METHODS:
             for head, rows in (("pointer", pointer), (HEAD, grid)):
@@ -248,6 +258,7 @@ def main(out, pointer_csv):
                           f"{cell(rs, 'steps_to_90')} | {mean(rs, 'final_success'):.2f} | "
                           f"{last10(rs) if head != 'pointer' else '-'} | "
                           f"{mean(rs, 'env_rewards'):,.0f} | "
+                          f"{precision(rs)} | "
                           f"{mean(rs, 'wall_s'):,.0f} |")
     md += ["", "Pointer-head rows: the runs of scripts/agent_results.sh (docs/agent_summary.csv), which stopped at their target "
            "success or a budget of ~5k-16k steps; last 10 evaluations: " + HEAD + "-head runs, per seed."]
