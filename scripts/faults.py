@@ -3,13 +3,15 @@
 
 usage: scripts/faults.py [--kills N] [--seed S] [--bin LCAGENT] [--only KIND,...] OUT_DIR
 
-For each kind of long-running command (KINDS below: `train`, `train-skills`, `curriculum`), a small
+For each kind of long-running command (KINDS below: `train`, `train-skills`, `curriculum`,
+`vlm-train`), a small
 run goes once without interruption (the reference), then once more killed with SIGKILL N times
 (default 20: kills that landed while it ran; continues that finished first do not count) at random
 moments, each time continued the way a user continues it (`--resume DIR`, or
 the same command again for a curriculum; a run killed before it wrote its config starts afresh),
 and finally left to finish. Checked:
-- the finished run's metrics (every metrics.csv, timing columns left out) equal the reference's;
+- the finished run's metrics (every metrics.csv, timing columns left out) and its listed output
+  files (vlm-train's model, byte for byte) equal the reference's;
 - every row a killed run had written is still there, the same, in the finished run (nothing
   finished before a kill is lost or changed);
 - no file is left under a temporary name (*.tmp*) in the run directory.
@@ -17,6 +19,7 @@ Prints a table per kind and exits 1 if any check fails. The same --seed gives th
 """
 import argparse
 import glob
+import hashlib
 import os
 import random
 import shutil
@@ -28,21 +31,33 @@ import time
 TASK = "Stack the red object on the blue object"
 SMALL = ["--rewards", "oracle", "--episodes-per-round", "40", "--eval-episodes", "8", "--bc-steps", "8", "--quiet"]
 
-# name -> (start argv, continue argv, whether the directory must exist to continue). DIR is the run
-# directory. Budgets are small: a reference run takes ~10-30 s on 2 cores.
+# name -> how to run it: `start` (argv; DIR is the run directory, OUT the harness's directory),
+# `cont` (the argv that continues it; None: the same command again), `marker` (a path under DIR,
+# glob allowed, whose presence means there is something to continue), `files` (outputs compared
+# byte for byte besides every metrics.csv) and `prepare` (argv run once before, or None). Budgets
+# are small: a reference run takes ~10-40 s on 2 cores.
 KINDS = {
-    "train": (["train", "--task", TASK, "--steps", "20000", "--seed", "4", *SMALL, "--out", "DIR"],
-              ["train", "--resume", "DIR", "--steps", "20000", "--quiet"], True),
-    "train-skills": (["train-skills", "--steps", "1500", "--seed", "2", *SMALL, "--out", "DIR"],
-                     ["train-skills", "--resume", "DIR", "--steps", "1500", "--quiet"], True),
-    "curriculum": (["curriculum", "--tasks", TASK + ";Stack the blue object on the green object", "--steps", "2000",
-                    "--seed", "3", *SMALL, "--store", "DIR.store", "--out", "DIR"],
-                   None, False),  # None: the same command continues it
+    "train": dict(start=["train", "--task", TASK, "--steps", "20000", "--seed", "4", *SMALL, "--out", "DIR"],
+                  cont=["train", "--resume", "DIR", "--steps", "20000", "--quiet"], marker="config.json",
+                  files=[], prepare=None),
+    "train-skills": dict(start=["train-skills", "--steps", "1500", "--seed", "2", *SMALL, "--out", "DIR"],
+                         cont=["train-skills", "--resume", "DIR", "--steps", "1500", "--quiet"], marker="config.json",
+                         files=[], prepare=None),
+    "curriculum": dict(start=["curriculum", "--tasks", TASK + ";Stack the blue object on the green object", "--steps",
+                              "2000", "--seed", "3", *SMALL, "--store", "DIR.store", "--out", "DIR"],
+                       cont=None, marker="*/config.json", files=[], prepare=None),
+    # vlm-train's resume takes the same options again; its output is the model, compared byte for byte.
+    "vlm-train": dict(start=["vlm-train", "--data", "OUT/faults_vlm.h5", "--epochs", "40", "--threads", "1", "--quiet",
+                             "--out", "DIR"],
+                      cont=["vlm-train", "--data", "OUT/faults_vlm.h5", "--epochs", "40", "--threads", "1", "--quiet",
+                            "--out", "DIR", "--resume", "DIR"],
+                      marker="checkpoint", files=["model.safetensors"],
+                      prepare=["vlm-data", "--pairs", "300", "--seed", "1", "--quiet", "--out", "OUT/faults_vlm.h5"]),
 }
 
 
-def argv_for(template, d):
-    return [a.replace("DIR", d) for a in template]
+def argv_for(template, d, out):
+    return [a.replace("DIR", d).replace("OUT", out) for a in template]
 
 
 def metrics_rows(d):
@@ -65,15 +80,24 @@ def metrics_rows(d):
     return out
 
 
-def finished(d, want):
-    """Whether the run in d has written every metrics row the reference has."""
+def finished(d, want, files):
+    """Whether the run in d has written every metrics row the reference has, and its output files."""
     got = metrics_rows(d)
-    return all(len(got.get(path, [])) >= len(rows) for path, rows in want.items())
+    return (all(len(got.get(path, [])) >= len(rows) for path, rows in want.items()) and
+            all(os.path.exists(os.path.join(d, f)) for f in files))
 
 
-def started(template, d):
-    """Whether a run directory exists far enough to be continued (its config is written)."""
-    return os.path.exists(os.path.join(d, "config.json")) or glob.glob(os.path.join(d, "*", "config.json"))
+def started(kind, d):
+    """Whether a run directory exists far enough to be continued."""
+    return bool(glob.glob(os.path.join(d, kind["marker"])))
+
+
+def digests(d, files):
+    out = {}
+    for name in files:
+        path = os.path.join(d, name)
+        out[name] = hashlib.sha256(open(path, "rb").read()).hexdigest() if os.path.exists(path) else None
+    return out
 
 
 def run(binary, argv, timeout=None):
@@ -82,16 +106,20 @@ def run(binary, argv, timeout=None):
 
 
 def one_kind(name, binary, out, kills, rng):
-    start, cont, needs_dir = KINDS[name]
+    kind = KINDS[name]
+    start, cont = kind["start"], kind["cont"]
+    if kind["prepare"] and run(binary, argv_for(kind["prepare"], "", out)).returncode != 0:
+        sys.exit(f"faults.py: preparing {name} failed: {' '.join(kind['prepare'])}")
     ref, victim = os.path.join(out, name + "_reference"), os.path.join(out, name + "_killed")
     for d in (ref, victim, ref + ".store", victim + ".store"):
         shutil.rmtree(d, ignore_errors=True)
     t0 = time.time()
-    r = run(binary, argv_for(start, ref))
+    r = run(binary, argv_for(start, ref, out))
     ref_s = time.time() - t0
     if r.returncode != 0:
         sys.exit(f"faults.py: the reference run of {name} failed: {r.stderr.strip()}")
     want = metrics_rows(ref)
+    want_files = digests(ref, kind["files"])
     seen = {}  # rows each killed process had written, to be found unchanged at the end
     landed = restarts = errors = 0
     first_error = ""
@@ -102,16 +130,16 @@ def one_kind(name, binary, out, kills, rng):
     top = 2.0 * (1.0 + ref_s / (2 * kills))
     while landed < kills and attempts < 4 * kills:
         attempts += 1
-        if started(start, victim) and finished(victim, want):
+        if started(kind, victim) and finished(victim, want, kind["files"]):
             break  # done before every kill landed: report what landed
-        if started(start, victim) and cont is not None:
-            argv = argv_for(cont, victim)
+        if started(kind, victim) and cont is not None:
+            argv = argv_for(cont, victim, out)
         else:
-            if not started(start, victim):
+            if not started(kind, victim):
                 shutil.rmtree(victim, ignore_errors=True)
                 shutil.rmtree(victim + ".store", ignore_errors=True)
                 restarts += 1
-            argv = argv_for(start, victim)
+            argv = argv_for(start, victim, out)
         p = subprocess.Popen([binary, *argv], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         time.sleep(rng.uniform(0.3, top))
         if p.poll() is None:
@@ -124,12 +152,12 @@ def one_kind(name, binary, out, kills, rng):
         for path, rows in metrics_rows(victim).items():
             seen.setdefault(path, set()).update(enumerate(rows))
     # Finish without interruption.
-    argv = argv_for(cont, victim) if (cont is not None and started(start, victim)) else argv_for(start, victim)
-    if not started(start, victim):
+    argv = argv_for(cont, victim, out) if (cont is not None and started(kind, victim)) else argv_for(start, victim, out)
+    if not started(kind, victim):
         shutil.rmtree(victim, ignore_errors=True)
     r = run(binary, argv)
     got = metrics_rows(victim)
-    same = r.returncode == 0 and got == want
+    same = r.returncode == 0 and got == want and digests(victim, kind["files"]) == want_files
     lost = sum(1 for path, rows in seen.items() for i, row in rows
                if path not in got or i >= len(got[path]) or got[path][i] != row)
     temps = [p for p in glob.glob(os.path.join(victim, "**", "*.tmp*"), recursive=True)]
