@@ -100,14 +100,24 @@ def digests(d, files):
     return out
 
 
-def run(binary, argv, timeout=None):
-    return subprocess.run([binary, *argv], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                          timeout=timeout)
+def continue_argv(kind, victim, out):
+    """The argv that carries the killed run on, as a user would, and whether it starts afresh: the
+    continue command where there is something to continue, else the start command on a clean
+    directory (a partial one removed)."""
+    if started(kind, victim):
+        return argv_for(kind["cont"] or kind["start"], victim, out), False
+    shutil.rmtree(victim, ignore_errors=True)
+    shutil.rmtree(victim + ".store", ignore_errors=True)
+    return argv_for(kind["start"], victim, out), True
+
+
+def run(binary, argv):
+    return subprocess.run([binary, *argv], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
 def one_kind(name, binary, out, kills, rng):
     kind = KINDS[name]
-    start, cont = kind["start"], kind["cont"]
+    start = kind["start"]
     if kind["prepare"] and run(binary, argv_for(kind["prepare"], "", out)).returncode != 0:
         sys.exit(f"faults.py: preparing {name} failed: {' '.join(kind['prepare'])}")
     ref, victim = os.path.join(out, name + "_reference"), os.path.join(out, name + "_killed")
@@ -129,17 +139,11 @@ def one_kind(name, binary, out, kills, rng):
     # that finishes before its kill does not count, and the loop goes on until `kills` have landed.
     top = 2.0 * (1.0 + ref_s / (2 * kills))
     while landed < kills and attempts < 4 * kills:
-        attempts += 1
         if started(kind, victim) and finished(victim, want, kind["files"]):
             break  # done before every kill landed: report what landed
-        if started(kind, victim) and cont is not None:
-            argv = argv_for(cont, victim, out)
-        else:
-            if not started(kind, victim):
-                shutil.rmtree(victim, ignore_errors=True)
-                shutil.rmtree(victim + ".store", ignore_errors=True)
-                restarts += 1
-            argv = argv_for(start, victim, out)
+        attempts += 1
+        argv, fresh = continue_argv(kind, victim, out)
+        restarts += fresh
         p = subprocess.Popen([binary, *argv], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         time.sleep(rng.uniform(0.3, top))
         if p.poll() is None:
@@ -148,13 +152,12 @@ def one_kind(name, binary, out, kills, rng):
         _, err = p.communicate()
         if p.returncode not in (0, -signal.SIGKILL):
             errors += 1
-            first_error = first_error or err.strip().splitlines()[-1] if err.strip() else first_error
+            if not first_error and err.strip():
+                first_error = err.strip().splitlines()[-1]
         for path, rows in metrics_rows(victim).items():
             seen.setdefault(path, set()).update(enumerate(rows))
     # Finish without interruption.
-    argv = argv_for(cont, victim, out) if (cont is not None and started(kind, victim)) else argv_for(start, victim, out)
-    if not started(kind, victim):
-        shutil.rmtree(victim, ignore_errors=True)
+    argv, _ = continue_argv(kind, victim, out)
     r = run(binary, argv)
     got = metrics_rows(victim)
     same = r.returncode == 0 and got == want and digests(victim, kind["files"]) == want_files

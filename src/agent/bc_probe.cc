@@ -79,12 +79,12 @@ BcProbeResult RunBcProbe(const std::string& buffer_path, const BcProbeConfig& c,
     const double sq = std::floor(si[3 * obj] / c.square) + std::floor(si[3 * obj + 1] / c.square);
     const bool in_train = std::fmod(std::fabs(sq), 2.0) < 0.5;
     if (in_train) {
+      const double w = buffer.weights()[i];
       train.push_back(i);
-      train_weights.push_back(buffer.weights()[i]);
+      train_weights.push_back(w);
       if (free) {
         train_free.push_back(i);
         const auto centre = grid.CenterOf(static_cast<int>(lab[i]));
-        const double w = buffer.weights()[i];
         free_w += w;
         if (std::hypot(centre[0] - si[3 * obj], centre[1] - si[3 * obj + 1]) < c.grasp_radius) on_w += w;
       }

@@ -123,8 +123,7 @@ RoundLoop::RoundLoop(AgentConfig config, GoalSet goals, std::shared_ptr<const vl
   if (factory_) {
     collector_ = factory_(prototype_->model(), config_, detector_);
   } else {
-    const policy::ActionGrid grid{config_.policy.grid, config_.env.workspace_half};
-    collector_ = std::make_unique<ThreadCollector>(prototype_->model(), config_.env, grid, config_.actors,
+    collector_ = std::make_unique<ThreadCollector>(prototype_->model(), config_.env, Grid(), config_.actors,
                                                    NeedsImages(config_.rewards) ? detector_ : nullptr);
   }
 }
@@ -193,7 +192,7 @@ void RoundLoop::ExtractAndTransfer(RoundMetrics& m) {
   ctx.detector = detector_.get();
   ctx.vlm_sha256 = vlm_sha256_;
   ctx.env = &env;
-  ctx.grid = policy::ActionGrid{config_.policy.grid, config_.env.workspace_half};
+  ctx.grid = Grid();
   ctx.write_cache = true;
   const int own_goal = goals_.captions_are_goals ? -1 : 0;
   extraction_ = ExtractFromStore(*store_, prototype_->task(), goals_.detect, goals_.infer, ctx,
@@ -216,7 +215,7 @@ void RoundLoop::ExtractAndTransfer(RoundMetrics& m) {
 void RoundLoop::AppendToStore(const std::vector<Episode>& episodes, int round, int goal) {
   if (!store_) return;
   const RunGoal& g = goals_.goals[goal];
-  const policy::ActionGrid grid{config_.policy.grid, config_.env.workspace_half};
+  const policy::ActionGrid grid = Grid();
   std::vector<store::StoredEpisode> stored;
   stored.reserve(episodes.size());
   for (const Episode& e : episodes) stored.push_back(ToStoredEpisode(e, g.store_task, run_id_, grid));
@@ -233,7 +232,7 @@ double RoundLoop::RunBc(int round, int steps) {
   if (!config_.async_bc) torch::set_num_threads(std::max(1, config_.learner_threads));
   std::mt19937_64 rng(DeriveSeed(DeriveSeed(config_.seed, kBcStream), round));
   const policy::SceneAugment augment{config_.bc_symmetry, config_.bc_shift};
-  const policy::ActionGrid grid{config_.policy.grid, config_.policy.workspace_half};
+  const policy::ActionGrid grid = Grid();
   double loss = 0;
   for (int s = 0; s < steps; ++s) {
     BcBatch b = buffer_->Sample(config_.bc.batch_size, rng, config_.balance_rewards, goals_.env_reward_share);

@@ -44,6 +44,7 @@
 #include "agent/task_buffer.h"
 #include "core/run_directory.h"
 #include "env/stack_env.h"
+#include "policy/action_grid.h"
 #include "policy/bc_trainer.h"
 
 namespace lcagent::vlm {
@@ -123,6 +124,8 @@ class RoundLoop {
 
  private:
   void Evaluate(RoundMetrics& m);
+  // The action grid the run's cells live on (the policy's K over the env's workspace).
+  policy::ActionGrid Grid() const { return {config_.policy.grid, config_.env.workspace_half}; }
   double RunBc(int round, int steps);
   // Adds an Infer outcome's prefixes; `own_goal` is the goal the episodes were collected for (-1:
   // none, as for stored episodes with captions_are_goals).

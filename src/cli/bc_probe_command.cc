@@ -12,6 +12,7 @@
 #include "agent/bc_probe.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
+#include "core/color.h"
 
 namespace lcagent::cli {
 
@@ -32,8 +33,10 @@ void AddBcProbeCommand(CLI::App& app, const GlobalOptions& global) {
                   "cell) or spread (the centre plus a random offset within --grasp-radius)")
       ->capture_default_str()
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(agent::kBcProbeLabels), std::end(agent::kBcProbeLabels))));
+  std::vector<std::string> colors;
+  for (Color col : kAllColors) colors.emplace_back(ColorName(col));
   sub->add_option("--object", opt->object, "The object the picks are judged against")
-      ->capture_default_str()->check(CLI::IsMember({"red", "green", "blue"}));
+      ->capture_default_str()->check(CLI::IsMember(colors));
   sub->add_option("--steps", opt->probe.steps, "BC steps")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--square", opt->probe.square, "Side (m) of the checkerboard that splits train from test by the object's xy")
       ->capture_default_str()->check(CLI::PositiveNumber);
