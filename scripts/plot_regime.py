@@ -114,7 +114,7 @@ def verdicts(grid, grid_dir):
         lines.append(f"- Stack red on blue, ours at 90% in at most a third of the baseline's steps: **{v}**: {why}.")
     ours, base = by("triple_stack", "vlm"), by("triple_stack", "env")
     if ours and base:
-        # The paper's measure made countable (the issue's): when ours reaches 50%, the baseline of the
+        # The paper's statement made countable: when ours reaches 50%, the baseline of the
         # same seed has seen at most 10 env rewards at that env-step count.
         reached = [r for r in ours if r["steps_to_50"] is not None]
         pairs = []
