@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <condition_variable>
 #include <cstdlib>
+#include <mutex>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -60,7 +62,57 @@ void SetTimeout(httplib::Client& c, double seconds) {
   c.set_write_timeout(us);
 }
 
+// Ends the client's request once `seconds` have passed: httplib's timeouts bound each read, not the
+// response, so a server that sends a byte a second would otherwise hold a plan for ever. stop() is
+// httplib's way to end a request from another thread (it shuts the socket the request reads).
+class Deadline {
+ public:
+  Deadline(httplib::Client& client, double seconds)
+      : thread_([this, &client, seconds] {
+          std::unique_lock<std::mutex> lock(mu_);
+          if (!cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) {
+            expired_ = true;
+            client.stop();
+          }
+        }) {}
+  ~Deadline() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  bool Expired() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return expired_;
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  bool expired_ = false;
+  std::thread thread_;  // last: it starts once the members it reads exist
+};
+
 }  // namespace
+
+std::string ParseCompletionBody(const std::string& body, bool chat, const std::string& secret) {
+  nlohmann::json parsed;
+  try {
+    parsed = nlohmann::json::parse(body);
+  } catch (const nlohmann::json::exception&) {
+    throw Error("the response is not JSON: \"" + Redact(Snippet(body), secret) + "\"");
+  }
+  try {
+    const nlohmann::json& choice = parsed.at("choices").at(0);
+    return chat ? choice.at("message").at("content").get<std::string>() : choice.at("text").get<std::string>();
+  } catch (const nlohmann::json::exception&) {
+    throw Error(std::string("the response has no ") + (chat ? "choices[0].message.content" : "choices[0].text") +
+                " string: \"" + Redact(Snippet(body), secret) + "\"");
+  }
+}
 
 HttpEndpoint ResolveEndpoint(const std::string& url, const std::string& api) {
   const size_t sep = url.find("://");
@@ -120,33 +172,49 @@ std::string HttpPlanner::Complete(const std::string& prompt) {
     }
     httplib::Client client(endpoint_.scheme_host_port);
     SetTimeout(client, options_.timeout_s);
-    const httplib::Result res = client.Post(endpoint_.path, headers, req.dump(), "application/json");
+    httplib::Request request;
+    request.method = "POST";
+    request.path = endpoint_.path;
+    request.headers = headers;
+    request.headers.emplace("Content-Type", "application/json");
+    request.body = req.dump();
+    std::string body;
+    bool too_large = false;
+    request.content_receiver = [&](const char* data, size_t n, uint64_t, uint64_t) {
+      if (body.size() + n > kMaxResponseBytes) return !(too_large = true);
+      body.append(data, n);
+      return true;
+    };
+    bool expired = false;
+    httplib::Result res = [&] {
+      Deadline deadline(client, options_.timeout_s);
+      httplib::Result r = client.send(request);
+      expired = deadline.Expired();
+      return r;
+    }();
+    if (too_large) {
+      throw Error(where + ": the response is larger than " + std::to_string(kMaxResponseBytes >> 20) +
+                  " MiB, far more than a plan; check --url and --api");
+    }
     if (!res) {
-      last = DescribeError(res.error());
-      continue;  // transport failures are retried
+      last = expired ? "no complete response in time (" + Seconds(options_.timeout_s) + " s for the whole response)"
+                     : DescribeError(res.error());
+      continue;  // transport failures and timeouts are retried
     }
     if (res->status == 429 || res->status >= 500) {
-      last = "HTTP " + std::to_string(res->status) + ": " + Redact(Snippet(res->body), key);
+      last = "HTTP " + std::to_string(res->status) + ": " + Redact(Snippet(body), key);
       continue;
     }
     if (res->status != 200) {
-      throw Error(where + ": HTTP " + std::to_string(res->status) + ": " + Redact(Snippet(res->body), key) +
+      throw Error(where + ": HTTP " + std::to_string(res->status) + ": " + Redact(Snippet(body), key) +
                   (res->status == 401 || res->status == 403
                        ? " (set the API key in $" + options_.api_key_env + ")"
                        : res->status == 404 ? " (check --url and --api)" : ""));
     }
-    nlohmann::json body;
     try {
-      body = nlohmann::json::parse(res->body);
-    } catch (const nlohmann::json::exception&) {
-      throw Error(where + ": the response is not JSON: \"" + Redact(Snippet(res->body), key) + "\"");
-    }
-    try {
-      const nlohmann::json& choice = body.at("choices").at(0);
-      return chat ? choice.at("message").at("content").get<std::string>() : choice.at("text").get<std::string>();
-    } catch (const nlohmann::json::exception&) {
-      throw Error(where + ": the response has no " + (chat ? "choices[0].message.content" : "choices[0].text") +
-                  " string: \"" + Redact(Snippet(res->body), key) + "\"");
+      return ParseCompletionBody(body, chat, key);
+    } catch (const Error& e) {
+      throw Error(where + ": " + e.what());
     }
   }
   throw Error(where + ": " + last + " after " + std::to_string(attempts) + " attempt" + (attempts > 1 ? "s" : "") +

@@ -2,6 +2,7 @@
 // few-shot template through /v1/completions or /v1/chat/completions.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "planner/planner.h"
@@ -21,10 +22,22 @@ struct HttpEndpoint {
 // Throws lcagent::Error on a URL that is not http:// or https://.
 HttpEndpoint ResolveEndpoint(const std::string& url, const std::string& api);
 
+// The most bytes a response body may have: a plan of max_new_tokens tokens is a few kilobytes, so a
+// larger body is a wrong endpoint or a hostile server, refused before it fills memory.
+inline constexpr std::size_t kMaxResponseBytes = std::size_t{1} << 20;
+
+// The model's text in a response body: choices[0].text, or choices[0].message.content when `chat`.
+// Throws lcagent::Error quoting the start of the body (every occurrence of `secret` shown as ***)
+// on a body that is not JSON or has no such string. Pure: what the fuzz target drives.
+std::string ParseCompletionBody(const std::string& body, bool chat, const std::string& secret = "");
+
 // Planner over HTTP. Each Plan() is one POST with bounded retries: attempts = 1 + retries, each
-// with options.timeout_s for connecting and for reading; only timeouts, connection errors, 429
-// and 5xx are retried (with 0.2 s, 0.4 s, ... backoff, at most 2 s). The API key comes only from
-// the environment variable options.api_key_env and never appears in errors or logs.
+// bounded by options.timeout_s as a whole (connecting, sending and the full response: a server that
+// trickles bytes cannot hold it longer) and by kMaxResponseBytes; only timeouts, connection errors,
+// 429 and 5xx are retried (with 0.2 s, 0.4 s, ... backoff, at most 2 s). https:// URLs verify the
+// server's certificate against the system's CAs (OpenSSL's default paths: SSL_CERT_FILE or
+// SSL_CERT_DIR point them at a private CA); there is no switch to turn verification off. The API key
+// comes only from the environment variable options.api_key_env and never appears in errors or logs.
 class HttpPlanner : public Planner {
  public:
   // Validates options and loads the prompt template; throws lcagent::Error.

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <functional>
+#include <memory>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -19,28 +20,37 @@ namespace {
 
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
-// An httplib::Server on a free loopback port, running in its own thread for one test.
+// The self-signed certificate of tests/fixtures/tls/ (for 127.0.0.1).
+const std::string kTlsDir = std::string(LCAGENT_FIXTURE_DIR) + "/tls/";
+
+// An httplib::Server on a free loopback port, running in its own thread for one test; with `tls`
+// an SSLServer presenting the fixture's self-signed certificate.
 class LoopbackServer {
  public:
-  explicit LoopbackServer(Handler h) : handler_(std::move(h)) {
+  explicit LoopbackServer(Handler h, bool tls = false)
+      : handler_(std::move(h)),
+        tls_(tls),
+        server_(tls ? std::make_unique<httplib::SSLServer>((kTlsDir + "loopback.crt").c_str(),
+                                                           (kTlsDir + "loopback.key").c_str())
+                    : std::make_unique<httplib::Server>()) {
     auto wrap = [this](const httplib::Request& req, httplib::Response& res) {
       ++requests_;
       last_body_ = req.body;
       last_auth_ = req.get_header_value("Authorization");
       handler_(req, res);
     };
-    server_.Post("/v1/completions", wrap);
-    server_.Post("/v1/chat/completions", wrap);
-    port_ = server_.bind_to_any_port("127.0.0.1");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-    for (int i = 0; i < 200 && !server_.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    server_->Post("/v1/completions", wrap);
+    server_->Post("/v1/chat/completions", wrap);
+    port_ = server_->bind_to_any_port("127.0.0.1");
+    thread_ = std::thread([this] { server_->listen_after_bind(); });
+    for (int i = 0; i < 200 && !server_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ~LoopbackServer() {
     stopping_ = true;
-    server_.stop();
+    server_->stop();
     thread_.join();
   }
-  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
+  std::string url() const { return std::string(tls_ ? "https" : "http") + "://127.0.0.1:" + std::to_string(port_) + "/v1"; }
   int requests() const { return requests_; }
   nlohmann::json last_request() const { return nlohmann::json::parse(last_body_); }
   const std::string& last_auth() const { return last_auth_; }
@@ -51,7 +61,8 @@ class LoopbackServer {
 
  private:
   Handler handler_;
-  httplib::Server server_;
+  bool tls_;
+  std::unique_ptr<httplib::Server> server_;
   int port_ = 0;
   std::thread thread_;
   std::atomic<int> requests_{0};
@@ -203,6 +214,73 @@ TEST(HttpPlannerTest, NoServerIsAConnectionError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot connect"), std::string::npos) << e.what();
   }
+}
+
+TEST(HttpPlannerTest, AServerThatTricklesItsAnswerIsCutAtTheTimeout) {
+  // A valid answer sent a few bytes every 50 ms: every read succeeds within the read timeout, so
+  // only a bound on the whole response stops it (it would take ~4 s; the timeout is 0.5 s).
+  LoopbackServer* self = nullptr;
+  LoopbackServer srv([&self](const httplib::Request&, httplib::Response& res) {
+    const std::string answer = nlohmann::json{{"choices", {{{"text", kGoodText}}}}}.dump();
+    res.set_chunked_content_provider("application/json", [answer, &self](size_t at, httplib::DataSink& sink) {
+      if (at >= answer.size()) {
+        sink.done();
+        return true;
+      }
+      self->Sleep(50);
+      const std::string piece = answer.substr(at, 4);
+      return sink.write(piece.data(), piece.size());
+    });
+  });
+  self = &srv;
+  PlannerOptions o = Options(srv.url());
+  o.timeout_s = 0.5;
+  try {
+    HttpPlanner(o).Plan("Stack the red object on the blue object");
+    FAIL() << "expected the trickle to be cut";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("in time (0.5 s for the whole response)"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HttpPlannerTest, AResponseLargerThanTheBoundIsRefusedAndNotRetried) {
+  LoopbackServer srv([](const httplib::Request&, httplib::Response& res) {
+    // Valid JSON, padded past the bound: refused for its size, not its content.
+    const std::string padded = std::string(kMaxResponseBytes, ' ') + nlohmann::json{{"choices", {{{"text", kGoodText}}}}}.dump();
+    res.set_content(padded, "application/json");
+  });
+  PlannerOptions o = Options(srv.url());
+  o.retries = 2;
+  try {
+    HttpPlanner(o).Plan("Stack the red object on the blue object");
+    FAIL() << "expected the size bound";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than 1 MiB"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(srv.requests(), 1);
+}
+
+TEST(HttpPlannerTest, TlsVerifiesTheServerCertificateByDefault) {
+  LoopbackServer srv([](const httplib::Request&, httplib::Response& res) {
+    Reply(res, {{"choices", {{{"text", kGoodText}}}}});
+  }, /*tls=*/true);
+  PlannerOptions o = Options(srv.url());
+  // OpenSSL reads SSL_CERT_FILE for its default CA paths: pointed at an empty file, no CA is
+  // trusted (the machine's own CAs never signed the fixture's certificate either).
+  ::setenv("SSL_CERT_FILE", (kTlsDir + "README.md").c_str(), 1);
+  try {
+    HttpPlanner(o).Plan("Stack the red object on the blue object");
+    FAIL() << "a self-signed certificate was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("did not verify"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(srv.requests(), 0);  // nothing was sent to the unverified server
+  // Trusting the certificate (a private CA, the way a self-hosted server is reached) is the only
+  // way in: there is no option that turns verification off.
+  ::setenv("SSL_CERT_FILE", (kTlsDir + "loopback.crt").c_str(), 1);
+  EXPECT_EQ(HttpPlanner(o).Plan("Stack the red object on the blue object").subgoals.size(), 2u);
+  ::unsetenv("SSL_CERT_FILE");
+  EXPECT_EQ(srv.requests(), 1);
 }
 
 TEST(HttpPlannerTest, EndpointsAndBadOptions) {
