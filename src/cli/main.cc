@@ -16,6 +16,7 @@
 #include "cli/commands.h"
 #include "cli/logging.h"
 #include "core/text.h"
+#include "io/hdf5_file.h"
 
 namespace {
 
@@ -35,6 +36,7 @@ void KeepFreedMemoryForReuse() {
 int main(int argc, char** argv) {
   using namespace lcagent::cli;
   KeepFreedMemoryForReuse();
+  lcagent::SkipHdf5ExitCleanup();  // a full disk is then one error line and exit 1, not a crash at exit
   CLI::App app{"lcagent: a language-centric agent (LLM planner + VLM rewards + Transformer policy) "
                "for robotic stacking in MuJoCo"};
   app.require_subcommand(1);

@@ -48,19 +48,26 @@ nlohmann::json ReadJsonFile(const std::string& path) {
   }
 }
 
-void WriteTextFile(const std::string& path, const std::string& text) {
+void WriteBytesFile(const std::string& path, const void* data, std::size_t size) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw Error("cannot open '" + path + "' for writing: " + std::strerror(errno));
-  out << text;
+  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
   out.flush();
-  if (!out) throw Error("cannot write '" + path + "' (" + std::to_string(text.size()) + " bytes): " + std::strerror(errno));
+  if (!out) throw Error("cannot write '" + path + "' (" + std::to_string(size) + " bytes): " + std::strerror(errno));
   out.close();
   if (out.fail()) throw Error("cannot close '" + path + "': " + std::strerror(errno));
 }
 
+void WriteTextFile(const std::string& path, const std::string& text) { WriteBytesFile(path, text.data(), text.size()); }
+
 void WriteFileAtomically(const std::string& path, const std::string& text, Durability durability) {
   const std::string tmp = path + ".tmp";
-  WriteTextFile(tmp, text);
+  try {
+    WriteTextFile(tmp, text);
+  } catch (const Error&) {
+    std::remove(tmp.c_str());  // a full disk leaves no half-written temporary behind
+    throw;
+  }
   if (durability == Durability::kFsync) {
     PublishFile(tmp, path);
     return;

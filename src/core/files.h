@@ -6,6 +6,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -20,6 +21,8 @@ nlohmann::json ReadJsonFile(const std::string& path);
 
 // Writes `text` to `path` (truncating it) in place; throws lcagent::Error naming the path.
 void WriteTextFile(const std::string& path, const std::string& text);
+// The same for `size` bytes at `data`: the open, the write, the flush and the close checked.
+void WriteBytesFile(const std::string& path, const void* data, std::size_t size);
 
 // How WriteFileAtomically makes the new file visible.
 enum class Durability {

@@ -17,6 +17,19 @@ namespace lcagent {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// Whether `name` is what CheckpointName writes ("round_" and at least six digits). LATEST is read
+// from a run directory a user may have been given: a name like "../.." or "/" would otherwise
+// make resume read, and the next checkpoint remove_all, a directory outside the run.
+bool IsCheckpointName(const std::string& name) {
+  const std::string prefix = "round_";
+  if (name.size() < prefix.size() + 6 || name.compare(0, prefix.size(), prefix) != 0) return false;
+  return name.find_first_not_of("0123456789", prefix.size()) == std::string::npos;
+}
+
+}  // namespace
+
 RunDirectory::RunDirectory(std::string dir, RunKind kind) : dir_(std::move(dir)), kind_(std::move(kind)) {}
 
 void RunDirectory::CheckNew() const {
@@ -109,25 +122,44 @@ void RunDirectory::CommitCheckpoint(int round, const std::function<void(const st
   const fs::path tmp = ckpts / (name + ".tmp");
   fs::remove_all(tmp);
   fs::create_directories(tmp);
-  fill(tmp.string());
+  try {
+    fill(tmp.string());
+  } catch (...) {
+    // A full disk mid-checkpoint: the half-filled directory goes, LATEST still names the last one.
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
   fs::remove_all(ckpts / name);
   fs::rename(tmp, ckpts / name);
   const fs::path latest = ckpts / run_file::kLatest;
   const std::string previous = fs::exists(latest) ? ReadTextFile(latest.string()) : "";
   WriteFileAtomically(latest.string(), name);
-  if (!previous.empty() && previous != name) fs::remove_all(ckpts / previous);
+  // Only a checkpoint of this run is removed, never what a damaged LATEST happens to name.
+  if (IsCheckpointName(previous) && previous != name) fs::remove_all(ckpts / previous);
 }
 
 std::string RunDirectory::LatestCheckpoint() const {
   const fs::path ckpts = fs::path(dir_) / run_file::kCheckpoints;
   const fs::path latest = ckpts / run_file::kLatest;
   if (!fs::exists(latest)) return "";
-  return (ckpts / ReadTextFile(latest.string())).string();
+  const std::string name = ReadTextFile(latest.string());
+  if (!IsCheckpointName(name)) {
+    throw Error(latest.string() + " names '" + name.substr(0, 80) + "', not a checkpoint (round_NNNNNN); the " +
+                kind_.noun + " is corrupt: start afresh with " + kind_.start_command + " --out NEW_DIR");
+  }
+  return (ckpts / name).string();
 }
 
 void RunDirectory::Publish(const std::string& name, const std::function<void(const std::string&)>& write) const {
   const std::string final_path = path(name), tmp = final_path + ".tmp";
-  write(tmp);
+  try {
+    write(tmp);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);  // the file under final_path stays as it was
+    throw;
+  }
   fs::rename(tmp, final_path);
 }
 

@@ -98,12 +98,14 @@ class RunDirectory {
 
   // Writes DIR/checkpoints/round_NNNNNN: `fill` writes the files into a temporary directory,
   // which is renamed into place, then LATEST names it (replaced atomically) and the previous one
-  // is removed.
+  // is removed. When `fill` throws (a full disk), the temporary directory is removed and the
+  // previous checkpoint stays the latest.
   void CommitCheckpoint(int round, const std::function<void(const std::string& tmp_dir)>& fill) const;
   // DIR/checkpoints/<LATEST>, or "" when no checkpoint was committed yet.
   std::string LatestCheckpoint() const;
 
-  // Replaces DIR/name by what `write` writes to the temporary path it is given (then renamed).
+  // Replaces DIR/name by what `write` writes to the temporary path it is given (then renamed); when
+  // `write` throws, the temporary is removed and DIR/name stays as it was.
   void Publish(const std::string& name, const std::function<void(const std::string& tmp_path)>& write) const;
 
  private:

@@ -207,6 +207,8 @@ const char* H5TypeName(H5Type type) {
   return "?";
 }
 
+void SkipHdf5ExitCleanup() { H5dont_atexit(); }
+
 // ---- file lifetime ---------------------------------------------------------------------------
 
 H5File H5File::Create(const std::string& path, const H5FileOptions& options) {

@@ -61,6 +61,12 @@ struct H5Array {
   std::vector<T> data;
 };
 
+// Tells HDF5 not to close its open files from an atexit handler; for programs, called before any
+// other HDF5 use. Why: after a write fails (a full disk), HDF5 1.10 keeps the file it could not
+// close in its tables, and closing it again at exit crashes (SIGSEGV in H5F__close_cb) after the
+// program has reported the error; every file lcagent writes is closed by its owner before exit.
+void SkipHdf5ExitCleanup();
+
 // How a dataset is stored.
 struct H5DatasetOptions {
   int gzip_level = 4;            // 0 (off) .. 9; a middle setting: most of the size gain, far less time than 9

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/text.h"
 
 namespace lcagent {
@@ -258,11 +259,11 @@ void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>&
                       const std::map<std::string, std::string>& metadata) {
   const std::vector<std::uint8_t> bytes = SerializeSafetensors(tensors, metadata);
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(Prefix(path) + "cannot open '" + tmp + "' for writing (does the directory exist?)");
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw Error(Prefix(path) + "write failed (disk full?)");
+  try {
+    WriteBytesFile(tmp, bytes.data(), bytes.size());  // also checks the final flush and close
+  } catch (const Error& e) {
+    std::remove(tmp.c_str());
+    throw Error(Prefix(path) + e.what());
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

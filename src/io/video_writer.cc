@@ -42,6 +42,8 @@ struct FormatContextDeleter {
 
 struct VideoWriter::Impl {
   std::string path;
+  std::string tmp;  // path + ".tmp": the file grows here and is renamed to `path` once complete
+  bool published = false;
   int width = 0;
   int height = 0;
   int fps = 0;
@@ -67,6 +69,17 @@ struct VideoWriter::Impl {
     codec.reset();
     stream = nullptr;
     format.reset();
+  }
+
+  // Release() and remove the unfinished file: a failed video leaves nothing under its name.
+  void Abandon() {
+    Release();
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+  }
+  // A writer that never finished (its constructor threw) leaves no file either.
+  ~Impl() {
+    if (!published && !tmp.empty()) Abandon();
   }
 
   // Opens encoder `name` configured for this video, or returns null and sets `why`.
@@ -130,6 +143,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.path = path;
+  m.tmp = path + ".tmp";
   m.width = width;
   m.height = height;
   m.fps = fps;
@@ -169,7 +183,8 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
   if (r < 0) throw Error(m.Where() + "cannot copy codec parameters: " + AvError(r));
 
   if (!(m.format->oformat->flags & AVFMT_NOFILE)) {
-    r = avio_open(&m.format->pb, path.c_str(), AVIO_FLAG_WRITE);
+    // The muxer was chosen by the final name's extension; the bytes go to the temporary name.
+    r = avio_open(&m.format->pb, m.tmp.c_str(), AVIO_FLAG_WRITE);
     if (r < 0) {
       const std::filesystem::path parent = std::filesystem::path(path).parent_path();
       std::error_code ec;
@@ -240,7 +255,7 @@ void VideoWriter::AddFrame(const RgbImage& frame) {
     if (r < 0) throw Error(m.Where() + "encoding frame " + std::to_string(m.frames) + " failed: " + AvError(r));
     m.Drain();
   } catch (...) {
-    m.Release();
+    m.Abandon();
     throw;
   }
   ++m.frames;
@@ -259,11 +274,15 @@ void VideoWriter::Close() {
       r = avio_closep(&m.format->pb);
       if (r < 0) throw Error(m.Where() + "closing the file failed: " + AvError(r));
     }
-  } catch (...) {
     m.Release();
+    std::error_code ec;
+    std::filesystem::rename(m.tmp, m.path, ec);
+    if (ec) throw Error(m.Where() + "cannot rename '" + m.tmp + "' into place: " + ec.message());
+    m.published = true;
+  } catch (...) {
+    m.Abandon();
     throw;
   }
-  m.Release();
 }
 
 const std::string& VideoWriter::encoder() const {

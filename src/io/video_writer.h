@@ -21,7 +21,9 @@ enum class VideoCodec {
 };
 
 // Streams frames into a video file; the container follows the extension (.mp4, .mkv, .avi; MP4
-// when unknown). Not thread-safe; one writer per file.
+// when unknown). The file grows as PATH.tmp and is renamed to PATH once Close() (or the
+// destructor) has written its trailer; a failure (a full disk) removes it, so PATH is only ever a
+// complete video. Not thread-safe; one writer per file.
 class VideoWriter {
  public:
   // Opens `path` for writing (overwriting) a width x height video at `fps` frames per second;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/text.h"
 
 namespace lcagent {
@@ -95,15 +96,10 @@ void PlanCache::SaveLocked() const {
   }
   const nlohmann::json j = {{"format", kFormat}, {"version", kVersion}, {"plans", plans}};
   // Write a sibling file and rename it over the old one, so a crash never leaves half a cache.
-  const std::string tmp = path_ + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw Error("plan cache: cannot write '" + tmp + "'; check that the folder exists and is writable");
-    out << j.dump(2) << "\n";
-    if (!out.flush()) throw Error("plan cache: write to '" + tmp + "' failed (disk full?)");
-  }
-  if (std::rename(tmp.c_str(), path_.c_str()) != 0) {
-    throw Error("plan cache: cannot replace '" + path_ + "' with '" + tmp + "'");
+  try {
+    WriteFileAtomically(path_, j.dump(2) + "\n");
+  } catch (const Error& e) {
+    throw Error(std::string("plan cache: ") + e.what() + "; check that the folder exists and is writable");
   }
 }
 

@@ -8,6 +8,7 @@
 #include <zlib.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "io/sha256.h"
 
 namespace lcagent::vlm {
@@ -413,11 +414,11 @@ std::string ClipTokenizer::Decode(const std::vector<std::int64_t>& ids) const {
 
 void ClipTokenizer::Save(const std::string& dir) const {
   const std::string dest = dir + "/" + FileName();
-  std::ifstream in(path_, std::ios::binary);
-  std::ofstream out(dest, std::ios::binary | std::ios::trunc);
-  if (!in || !out) throw Error("CLIP tokenizer: cannot copy '" + path_ + "' to '" + dest + "'");
-  out << in.rdbuf();
-  if (!out) throw Error("CLIP tokenizer: write failed for '" + dest + "'");
+  try {
+    WriteTextFile(dest, ReadTextFile(path_));
+  } catch (const Error& e) {
+    throw Error(std::string("CLIP tokenizer: cannot copy its merges file: ") + e.what());
+  }
 }
 
 }  // namespace lcagent::vlm

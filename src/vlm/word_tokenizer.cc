@@ -4,6 +4,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/text.h"
 
 namespace lcagent::vlm {
@@ -77,10 +78,13 @@ std::vector<std::int64_t> WordTokenizer::Encode(std::string_view text) const {
 
 void WordTokenizer::Save(const std::string& dir) const {
   const std::string path = dir + "/" + FileName();
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw Error("word vocabulary '" + path + "': cannot open for writing");
-  for (const std::string& t : tokens_) out << t << '\n';
-  if (!out) throw Error("word vocabulary '" + path + "': write failed");
+  std::string text;
+  for (const std::string& t : tokens_) text += t + '\n';
+  try {
+    WriteTextFile(path, text);
+  } catch (const Error& e) {
+    throw Error(std::string("word vocabulary: ") + e.what());
+  }
 }
 
 }  // namespace lcagent::vlm

@@ -1,6 +1,9 @@
 #include "core/run_directory.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,6 +12,7 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "error_of.h"
+#include "file_size_limit.h"
 #include "temp_dir.h"
 
 namespace lcagent {
@@ -105,6 +109,35 @@ TEST(RunDirectoryTest, CheckpointsSwitchByLatestAndThePreviousGoes) {
   // A fill that throws leaves the committed checkpoint in place.
   EXPECT_THROW(dir.CommitCheckpoint(3, [](const std::string&) { throw Error("disk full"); }), Error);
   EXPECT_EQ(ReadJsonFile(dir.LatestCheckpoint() + "/state.json")["round"], 2);
+  EXPECT_FALSE(fs::exists(tmp / ("run/checkpoints/" + CheckpointName(3) + ".tmp")));
+}
+
+// A real failed write (the file size limit standing in for a full disk) while checkpointing and
+// while publishing: the error names the file and the reason, the previous checkpoint and the
+// previous published file are intact, and nothing half-written is left under any name.
+TEST(RunDirectoryTest, AFullDiskLeavesThePreviousCheckpointAndFile) {
+  const TempDir tmp;
+  const RunDirectory dir(tmp / "run", kKind);
+  dir.Create();
+  dir.CommitCheckpoint(1, [](const std::string& d) { WriteTextFile(d + "/state.json", "{\"round\": 1}"); });
+  dir.Publish(run_file::kPolicy, [](const std::string& p) { WriteTextFile(p, "v1"); });
+  const std::string big(100000, 'x');
+  const std::string ckpt_msg = testing::ErrorUnderFileSizeLimit(10000, [&] {
+    dir.CommitCheckpoint(2, [&](const std::string& d) { WriteTextFile(d + "/buffer.safetensors", big); });
+  });
+  EXPECT_THAT(ckpt_msg, HasSubstr(CheckpointName(2) + ".tmp/buffer.safetensors"));
+  EXPECT_THAT(ckpt_msg, HasSubstr("File too large"));
+  EXPECT_EQ(ReadJsonFile(dir.LatestCheckpoint() + "/state.json")["round"], 1);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp / "run/checkpoints")) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_THAT(left, ElementsAre("LATEST", CheckpointName(1)));
+  const std::string publish_msg = testing::ErrorUnderFileSizeLimit(10000, [&] {
+    dir.Publish(run_file::kPolicy, [&](const std::string& p) { WriteTextFile(p, big); });
+  });
+  EXPECT_THAT(publish_msg, HasSubstr(std::string(run_file::kPolicy) + ".tmp"));
+  EXPECT_EQ(ReadTextFile(dir.path(run_file::kPolicy)), "v1");
+  EXPECT_FALSE(fs::exists(dir.path(run_file::kPolicy) + ".tmp"));
 }
 
 TEST(RunDirectoryTest, PublishReplacesTheFileWhole) {

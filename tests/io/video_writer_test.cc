@@ -20,6 +20,7 @@ extern "C" {
 
 #include "core/error.h"
 #include "error_of.h"
+#include "file_size_limit.h"
 #include "temp_dir.h"
 
 namespace lcagent {
@@ -185,6 +186,33 @@ TEST(VideoWriterErrorsTest, WrongFrameSizeAndUseAfterCloseAreErrors) {
   w.Close();  // idempotent
   EXPECT_THAT(ErrorOf([&] { w.AddFrame(Solid(64, 64, 1, 2, 3)); }), HasSubstr("after Close"));
   EXPECT_EQ(Decode(path).centres.size(), 1u);
+}
+
+// A full disk mid-video: the error names the file and the reason, the video that was there before
+// is untouched, and no temporary is left.
+TEST(VideoWriterErrorsTest, AFullDiskNamesTheFileAndLeavesTheEarlierVideo) {
+  const lcagent::testing::TempDir tmp;
+  const std::string path = tmp / "full.mp4";
+  {
+    VideoWriter w(path, 64, 64, 10, VideoCodec::kMpeg4);
+    w.AddFrame(Solid(64, 64, 1, 2, 3));
+  }
+  const auto before = std::filesystem::file_size(path);
+  const std::string msg = lcagent::testing::ErrorUnderFileSizeLimit(30000, [&] {
+    VideoWriter w(path, 256, 256, 10, VideoCodec::kMpeg4);
+    std::uint32_t state = 1;
+    for (int i = 0; i < 40; ++i) {  // noise: ~40 KB a frame, so the limit is hit within a frame or two
+      RgbImage noise = Solid(256, 256, 0, 0, 0);
+      for (auto& p : noise.pixels) p = static_cast<std::uint8_t>((state = state * 1664525u + 1013904223u) >> 24);
+      w.AddFrame(noise);
+    }
+    w.Close();
+  });
+  EXPECT_THAT(msg, HasSubstr("VideoWriter '" + path + "'"));
+  EXPECT_THAT(msg, HasSubstr("File too large"));
+  EXPECT_EQ(std::filesystem::file_size(path), before);
+  EXPECT_EQ(Decode(path).centres.size(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <random>
 #include <set>
 #include <string>
@@ -23,6 +24,7 @@
 
 #include "core/error.h"
 #include "error_of.h"
+#include "file_size_limit.h"
 #include "io/hdf5_file.h"
 #include "io/sha256.h"
 #include "store/shard_layout.h"
@@ -34,6 +36,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using lcagent::testing::ErrorOf;
+using lcagent::testing::ErrorUnderFileSizeLimit;
 using lcagent::testing::ExpectSameEpisode;
 using lcagent::testing::TestEpisode;
 using lcagent::testing::TestMeta;
@@ -573,31 +576,11 @@ TEST_F(LifelongStoreTest, FailedWriteNamesThePathAndReasonAndLeavesEarlierShards
   const StoreMeta meta = TestMeta(true);
   const std::vector<StoredEpisode> first = Episodes(1, 2, meta);
   LifelongStore::OpenForAppend(Dir(), meta).Append(first, "k0", "");
-  int pipefd[2];
-  ASSERT_EQ(pipe(pipefd), 0);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    close(pipefd[0]);
-    signal(SIGXFSZ, SIG_IGN);  // write(2) then fails with EFBIG instead of killing the process
-    std::string msg = "Append returned";
-    try {
-      LifelongStore store = LifelongStore::OpenForAppend(Dir(), meta);
-      const rlimit limit = {20000, 20000};  // bytes per file: well below the shard
-      setrlimit(RLIMIT_FSIZE, &limit);
-      store.Append(Episodes(10, 6, meta), "k1", "");
-    } catch (const std::exception& e) {
-      msg = e.what();
-    }
-    if (write(pipefd[1], msg.data(), msg.size()) < 0) _exit(2);
-    _exit(0);
-  }
-  close(pipefd[1]);
-  std::string msg;
-  char buf[4096];
-  for (ssize_t n; (n = read(pipefd[0], buf, sizeof(buf))) > 0;) msg.append(buf, static_cast<size_t>(n));
-  close(pipefd[0]);
-  waitpid(child, nullptr, 0);
+  std::optional<LifelongStore> writer;
+  const std::string msg = ErrorUnderFileSizeLimit(
+      20000,  // bytes per file: well below the shard
+      [&] { writer->Append(Episodes(10, 6, meta), "k1", ""); },
+      [&] { writer.emplace(LifelongStore::OpenForAppend(Dir(), meta)); });
   std::printf("[ message  ] %s\n", msg.c_str());
   EXPECT_THAT(msg, HasSubstr("cannot write shard '" + Dir() + "/shards/000001_k1.hdf5'"));
   EXPECT_THAT(msg, HasSubstr("File too large"));
