@@ -1,8 +1,13 @@
 #include "agent/mpi_collector.h"
 
 #include <mpi.h>  // C API only: CMakeLists.txt sets OMPI_SKIP_MPICXX (no libmpi_cxx)
+#include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <climits>
 #include <cstdlib>
 #include <cstring>
@@ -177,9 +182,92 @@ struct ActorRankState {
   }
 };
 
+// ---- a rank that dies ----
+//
+// When a rank dies (kill -9, a crash), OpenMPI's mpirun ends the job: it sends SIGTERM to every
+// other rank and SIGKILL a moment later. Rank 0 then says which actor rank died and how to go on.
+// It learns the actors' pids and hosts when the session starts; on SIGTERM it asks the kernel
+// which of those on its own host are gone. The actor ranks ignore SIGTERM so that the living ones
+// are still there when rank 0 looks (mpirun's SIGKILL ends them).
+
+constexpr int kMaxWatchedRanks = 256;
+
+// What rank 0's SIGTERM handler reads. A signal handler can reach nothing but globals and may call
+// only async-signal-safe functions, so everything is formatted before it is installed: this is the
+// one piece of global state, written only while no handler is installed.
+struct DeathWatch {
+  int ranks = 0;                        // actor ranks watched: 1..ranks
+  pid_t pid[kMaxWatchedRanks + 1] = {};
+  bool local[kMaxWatchedRanks + 1] = {};  // on rank 0's host: the kernel can tell whether it lives
+  char name[kMaxWatchedRanks + 1][128] = {};
+  char prefix[64] = {};
+  char hint[1024] = {};
+};
+DeathWatch g_watch;
+
+void WriteAll(const char* text) {
+  for (size_t n = std::strlen(text); n > 0;) {
+    const ssize_t w = ::write(STDERR_FILENO, text, n);
+    if (w <= 0) return;
+    text += w;
+    n -= static_cast<size_t>(w);
+  }
+}
+
+void OnJobEnded(int) {
+  WriteAll(g_watch.prefix);
+  int dead = 0;
+  for (int r = 1; r <= g_watch.ranks; ++r) {
+    if (g_watch.local[r] && ::kill(g_watch.pid[r], 0) != 0 && errno == ESRCH) {
+      WriteAll(dead++ ? ", " : "");
+      WriteAll(g_watch.name[r]);
+    }
+  }
+  WriteAll(dead ? " died" : "an MPI rank ended (mpirun names it below)");
+  WriteAll(", and mpirun is ending the job. ");
+  WriteAll(g_watch.hint);
+  WriteAll("\n");
+  ::_exit(1);
+}
+
+// Who a rank is, for the watch: sent once to rank 0.
+struct RankIdentity {
+  int32_t pid = 0;
+  char host[64] = {};
+};
+
+RankIdentity ThisRank() {
+  RankIdentity me;
+  me.pid = static_cast<int32_t>(::getpid());
+  ::gethostname(me.host, sizeof(me.host) - 1);
+  return me;
+}
+
+// Rank 0: fills the watch from every rank's identity and installs the handler.
+void WatchActorRanks(const std::vector<RankIdentity>& all) {
+  g_watch.ranks = std::min(static_cast<int>(all.size()) - 1, kMaxWatchedRanks);
+  for (int r = 1; r <= g_watch.ranks; ++r) {
+    g_watch.pid[r] = all[r].pid;
+    g_watch.local[r] = std::strncmp(all[r].host, all[0].host, sizeof(all[r].host)) == 0;
+    std::snprintf(g_watch.name[r], sizeof(g_watch.name[r]), "MPI actor rank %d (pid %d on %s)", r,
+                  static_cast<int>(all[r].pid), all[r].host);
+  }
+  std::snprintf(g_watch.prefix, sizeof(g_watch.prefix), "lcagent: error: ");
+  std::snprintf(g_watch.hint, sizeof(g_watch.hint), "Nothing the run finished is lost.");
+  ::signal(SIGTERM, OnJobEnded);
+}
+
 }  // namespace
 
 // ---- MpiSession ----
+
+void MpiSession::SetDeathMessage(const std::string& command, const std::string& hint) {
+  if (!active_ || rank_ != 0 || size_ < 2) return;
+  ::signal(SIGTERM, SIG_DFL);  // not while the handler could read it
+  std::snprintf(g_watch.prefix, sizeof(g_watch.prefix), "lcagent %s: error: ", command.c_str());
+  std::snprintf(g_watch.hint, sizeof(g_watch.hint), "%s", hint.c_str());
+  ::signal(SIGTERM, OnJobEnded);
+}
 
 bool MpiSession::LaunchedByMpirun() {
   for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"}) {
@@ -200,10 +288,20 @@ MpiSession::MpiSession() : uncaught_(std::uncaught_exceptions()) {
   active_ = true;
   rank_ = WorldRank();
   size_ = WorldSize();
+  if (size_ < 2) return;
+  const RankIdentity me = ThisRank();
+  std::vector<RankIdentity> all(rank_ == 0 ? static_cast<size_t>(size_) : 0);
+  MPI_Gather(&me, sizeof(me), MPI_BYTE, all.data(), sizeof(me), MPI_BYTE, 0, MPI_COMM_WORLD);
+  if (rank_ == 0) {
+    WatchActorRanks(all);
+  } else {
+    ::signal(SIGTERM, SIG_IGN);  // see DeathWatch: alive until mpirun's SIGKILL
+  }
 }
 
 MpiSession::~MpiSession() {
   if (!active_) return;
+  if (rank_ == 0 && size_ > 1) ::signal(SIGTERM, SIG_DFL);  // what follows is no rank's death
   if (std::uncaught_exceptions() > uncaught_ && size_ > 1) {
     // The command failed: main prints the error on the way out, then this aborts every rank (the
     // others may be waiting for a message that will never come).

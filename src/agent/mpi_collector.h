@@ -41,6 +41,10 @@ class MpiSession {
   // True when the environment says mpirun started this process.
   static bool LaunchedByMpirun();
   bool active() const { return active_; }
+  // On rank 0 of a multi-rank job: when an actor rank dies, mpirun ends the job, and rank 0 then
+  // prints one line "lcagent <command>: error: MPI actor rank R (pid P on HOST) died, and mpirun is
+  // ending the job. <hint>" (the hint says how to continue) and exits 1. A no-op elsewhere.
+  void SetDeathMessage(const std::string& command, const std::string& hint);
   int rank() const { return rank_; }
   int size() const { return size_; }
 

@@ -72,6 +72,9 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
       if (opt->steps > 0) opt->config.max_env_steps = opt->steps;
       run = agent::CollectInferRun::Create(opt->config, opt->out, factory);
     }
+    mpi.SetDeathMessage("train", "Nothing the run finished is lost: continue the same curve with the same mpirun "
+                                 "options and `lcagent train --resume " + run->dir() +
+                                 "` (the round in flight is collected again).");
     const agent::AgentConfig& cfg = run->config();
     std::string plan;
     for (const auto& s : run->subgoals().captions) plan += "\n  - " + CaptionText(s);

@@ -1,6 +1,7 @@
 // `mpirun -n 3 lcagent train` (rank 0 learns, ranks 1-2 collect) against a thread run of the same
 // config: episodes depend only on the policy snapshot and their index, so the curves must be equal
 // (all metrics.csv columns but the five timing ones). Skipped only where mpirun is not installed.
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -92,6 +93,62 @@ TEST(CliMpiTest, ErrorOnAnActorRankNamesTheRank) {
   EXPECT_NE(r.exit_code, 124) << "the job hung: " << r.out;
   EXPECT_NE(r.out.find("lcagent train: error: MPI actor rank 1: cannot load the VLM from vlm"), std::string::npos)
       << r.out;
+}
+
+// The pid of the process whose environment says OpenMPI rank `rank` and whose command line names
+// `marker` (the run directory: this test's job only); 0 when there is none.
+int PidOfRank(int rank, const std::string& marker) {
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream cmd(e.path() / "cmdline"), env(e.path() / "environ");
+    const std::string c((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+    const std::string v((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
+    if (c.find("lcagent") != std::string::npos && c.find(marker) != std::string::npos &&
+        v.find(std::string("OMPI_COMM_WORLD_RANK=") + std::to_string(rank) + '\0') != std::string::npos) {
+      return std::stoi(name);
+    }
+  }
+  return 0;
+}
+
+int Lines(const std::string& path) {
+  std::ifstream f(path);
+  int n = 0;
+  for (std::string line; std::getline(f, line);) n += !line.empty();
+  return n;
+}
+
+TEST(CliMpiTest, ADeadActorRankIsNamedAndResumeContinuesTheCurve) {
+  if (!HaveMpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin, scripts/install-deps.sh)";
+  const TempDir tmp;
+  const std::string dir = tmp / "killed", out = tmp / "job.out", rc = tmp / "job.rc";
+  const std::string train = std::string(LCAGENT_BINARY) +
+                            " train --task 'Grasp the red object' --rewards oracle --steps 800 --episodes-per-round 50 "
+                            "--eval-episodes 5 --actors 1 --seed 6 --quiet";
+  ASSERT_EQ(std::system(("(timeout 300 " + Mpirun(3) + train + " --out " + dir + " >" + out + " 2>&1; echo $? >" + rc +
+                         ") &").c_str()), 0);
+  // Kill actor rank 1 once the run has finished a round (header, round 0, round 1).
+  for (int i = 0; i < 1200 && Lines(dir + "/metrics.csv") < 3 && !std::filesystem::exists(rc); ++i) usleep(100000);
+  const int victim = PidOfRank(1, dir);
+  ASSERT_GT(victim, 0) << "no rank 1 of this job is running";
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  for (int i = 0; i < 600 && Lines(rc) == 0; ++i) usleep(100000);
+  std::ifstream f(out);
+  const std::string said((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(said.find("lcagent train: error: MPI actor rank 1 (pid " + std::to_string(victim) + " on "),
+            std::string::npos) << said;
+  EXPECT_EQ(said.find("MPI actor rank 2 (pid"), std::string::npos) << "only the dead rank is named: " << said;
+  EXPECT_NE(said.find("`lcagent train --resume " + dir + "`"), std::string::npos) << said;
+  // As the line says: the same mpirun options and --resume continue the same curve.
+  const Result resumed = RunShell("timeout 300 " + Mpirun(3) + std::string(LCAGENT_BINARY) + " train --resume " + dir +
+                                  " --steps 800 --quiet");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.out;
+  const Result reference = RunShell(train + " --out " + (tmp / "reference"));
+  ASSERT_EQ(reference.exit_code, 0) << reference.out;
+  const auto a = lcagent::testing::MetricsCurve(dir), b = lcagent::testing::MetricsCurve(tmp / "reference");
+  ASSERT_GE(a.size(), 4u);
+  EXPECT_EQ(a, b);
 }
 
 }  // namespace
