@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "agent/checkpoint_state.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/rng.h"
@@ -428,27 +429,13 @@ void RoundLoop::Restore() {
   *buffer_ = TaskBuffer::Load(latest + "/" + run_file::kBuffer);
   goal_ids_.clear();
   for (const RunGoal& g : goals_.goals) goal_ids_.push_back(buffer_->AddGoal(g.embedding));
-  const int round = state.at("round").get<int>();
-  // Per-goal counters under their name since runs share this loop; a skill run's before, a task
-  // run's (one goal) before: its episode count.
-  std::vector<int64_t> counts;
-  if (state.contains("goal_episodes")) {
-    counts = state.at("goal_episodes").get<std::vector<int64_t>>();
-  } else if (state.contains("skill_episodes")) {
-    counts = state.at("skill_episodes").get<std::vector<int64_t>>();
-  } else {
-    counts = {state.at("episodes").get<int64_t>()};
-  }
-  if (counts.size() != goals_.goals.size()) {
-    throw Error(state_path + " counts episodes of " + std::to_string(counts.size()) + " goals, the config lists " +
-                std::to_string(goals_.goals.size()) + "; the " + dir_.kind().noun + " is corrupt");
-  }
-  goal_episodes_ = counts;
-  next_reset_ = state.value("next_reset", goals_.reset_samples);
-  resets_ = state.value("resets", 0);
-  if (state.contains("rewards_per_subgoal")) {
-    for (const auto& [k, v] : state.at("rewards_per_subgoal").items()) per_subgoal_[k] = v.get<int64_t>();
-  }
+  const CheckpointCounters counters =
+      ParseCheckpointState(state, CheckpointExpectation{goals_.goals.size(), goals_.reset_samples}, state_path);
+  const int round = counters.round;
+  goal_episodes_ = counters.goal_episodes;
+  next_reset_ = counters.next_reset;
+  resets_ = counters.resets;
+  for (const auto& [k, n] : counters.rewards_per_subgoal) per_subgoal_[k] = n;
   const std::string source = dir_.path(run_file::kMetrics);
   // A run written before the newer timing columns reads under its own header; resuming it
   // rewrites metrics.csv under the whole one (NaN in the columns it lacked).

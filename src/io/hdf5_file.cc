@@ -448,7 +448,26 @@ H5DatasetInfo H5File::Info(const std::string& name) const {
   std::vector<hsize_t> dims(static_cast<size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
   info.shape.assign(dims.begin(), dims.end());
+  info.stored_bytes = H5Dget_storage_size(ds.get());
+  // In double: a crafted shape's byte count may overflow 64 bits.
+  double bytes = static_cast<double>(TypeSize(info.type));
+  for (const hsize_t d : dims) bytes *= static_cast<double>(d);
+  if (bytes > static_cast<double>(H5MaxDatasetBytes(info.stored_bytes))) {
+    char need[32];
+    std::snprintf(need, sizeof need, "%.0f", bytes);
+    throw Error(where + "dataset '" + name + "' claims shape " + ShapeText(info.shape) + " (" + need +
+                " bytes) but holds only " + std::to_string(info.stored_bytes) +
+                " bytes in the file, more than any compression expands to: the file is damaged or crafted");
+  }
   return info;
+}
+
+std::uint64_t H5MaxDatasetBytes(std::uint64_t stored_bytes) {
+  constexpr std::uint64_t kDeflateCeiling = 1032, kSlack = std::uint64_t{1} << 20;
+  if (stored_bytes > (std::numeric_limits<std::uint64_t>::max() - kSlack) / kDeflateCeiling) {
+    return std::numeric_limits<std::uint64_t>::max();
+  }
+  return stored_bytes * kDeflateCeiling + kSlack;
 }
 
 bool H5File::HasDataset(const std::string& name) const {
@@ -674,11 +693,16 @@ std::string H5File::GetStringAttribute(const std::string& object, const std::str
   if (H5Tget_class(type.get()) != H5T_STRING) throw Error(what + " is " + DescribeFileType(type.get()) + ", not a string");
   if (H5Sget_simple_extent_npoints(space.get()) != 1) throw Error(what + " is not a single string");
   if (H5Tis_variable_str(type.get()) > 0) {
-    char* text = nullptr;
+    char* text = nullptr;  // HDF5 allocates it from the stored string
     if (H5Aread(attr.get(), type.get(), &text) < 0) Fail(what + ": cannot read");
     std::string out = text != nullptr ? text : "";
     H5free_memory(text);
     return out;
+  }
+  // A fixed-length string's size is a header field: allocate it only when the file holds it.
+  if (H5Tget_size(type.get()) > H5Aget_storage_size(attr.get())) {
+    throw Error(what + " claims " + std::to_string(H5Tget_size(type.get())) + " bytes but the file holds " +
+                std::to_string(H5Aget_storage_size(attr.get())) + ": the file is damaged or crafted");
   }
   std::string out(H5Tget_size(type.get()), '\0');
   if (H5Aread(attr.get(), type.get(), out.data()) < 0) Fail(what + ": cannot read");
@@ -732,6 +756,12 @@ std::vector<double> H5File::GetDoublesAttribute(const std::string& object, const
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw Error(what + " is " + DescribeFileType(type.get()) + ", not numeric");
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
   if (n < 0) Fail(what + ": cannot read its size");
+  // The element count is a header field: allocate for it only when the file holds that many.
+  const double claimed = static_cast<double>(n) * static_cast<double>(H5Tget_size(type.get()));
+  if (claimed > static_cast<double>(H5Aget_storage_size(attr.get()))) {
+    throw Error(what + " claims " + std::to_string(n) + " values but the file holds " +
+                std::to_string(H5Aget_storage_size(attr.get())) + " bytes of them: the file is damaged or crafted");
+  }
   std::vector<double> values(static_cast<size_t>(n));
   if (n > 0 && H5Aread(attr.get(), H5T_NATIVE_DOUBLE, values.data()) < 0) Fail(what + ": cannot read");
   return values;

@@ -87,7 +87,14 @@ struct H5FileOptions {
 struct H5DatasetInfo {
   H5Type type = H5Type::kUInt8;
   std::vector<std::int64_t> shape;
+  std::uint64_t stored_bytes = 0;  // what its chunks take in the file (after compression)
 };
+
+// The most bytes a dataset of `stored_bytes` in the file can hold: deflate's ceiling (1032:1)
+// plus 1 MiB for the smallest datasets. A shape that needs more is not backed by data (its chunks
+// were never written, and HDF5 would read them as zeros): only a damaged or crafted file has one,
+// and Info refuses it, so that no reader allocates what a header merely claims.
+std::uint64_t H5MaxDatasetBytes(std::uint64_t stored_bytes);
 
 // An open HDF5 file; closes it on destruction. Move-only.
 class H5File {
@@ -157,7 +164,8 @@ class H5File {
     ReadRaw(name, H5TypeOf<T>::kType, first, count, out, capacity);  // checks the type and the range
   }
 
-  // Element type and shape of dataset `name`; throws naming the dataset (and the ones that exist) if missing.
+  // Element type and shape of dataset `name`; throws naming the dataset (and the ones that exist) if
+  // missing, or when its shape needs more bytes than its file storage can hold (H5MaxDatasetBytes).
   H5DatasetInfo Info(const std::string& name) const;
   // Whether dataset `name` exists.
   bool HasDataset(const std::string& name) const;

@@ -1,5 +1,8 @@
 #include "io/video_reader.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 
@@ -7,6 +10,7 @@ extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
+#include <libavutil/mem.h>
 #include <libswscale/swscale.h>
 }
 
@@ -22,6 +26,56 @@ struct InputDeleter {
   void operator()(AVFormatContext* f) const { avformat_close_input(&f); }
 };
 
+// A video in memory as FFmpeg's custom I/O reads it: a cursor over the caller's bytes.
+struct MemoryInput {
+  const std::uint8_t* data = nullptr;
+  std::int64_t size = 0, pos = 0;
+
+  static int Read(void* opaque, std::uint8_t* buf, int n) {
+    auto* m = static_cast<MemoryInput*>(opaque);
+    const std::int64_t left = m->size - m->pos;
+    if (left <= 0) return AVERROR_EOF;
+    const int k = static_cast<int>(std::min<std::int64_t>(n, left));
+    std::memcpy(buf, m->data + m->pos, static_cast<std::size_t>(k));
+    m->pos += k;
+    return k;
+  }
+  static std::int64_t Seek(void* opaque, std::int64_t offset, int whence) {
+    auto* m = static_cast<MemoryInput*>(opaque);
+    if (whence & AVSEEK_SIZE) return m->size;
+    std::int64_t to = 0;
+    switch (whence & ~AVSEEK_FORCE) {
+      case SEEK_SET: to = offset; break;
+      case SEEK_CUR: to = m->pos + offset; break;
+      case SEEK_END: to = m->size + offset; break;
+      default: return AVERROR(EINVAL);
+    }
+    if (to < 0 || to > m->size) return AVERROR(EINVAL);
+    m->pos = to;
+    return to;
+  }
+};
+
+// The custom I/O context and its buffer (FFmpeg may have replaced the buffer it was given).
+struct AvioDeleter {
+  void operator()(AVIOContext* c) const {
+    av_freep(&c->buffer);
+    avio_context_free(&c);
+  }
+};
+
+// The frames a stream's header announces: its frame count, else its duration times its rate
+// (-1 when it says neither). Computed in double: a crafted header's numbers may be anything.
+double AnnouncedFrames(const AVFormatContext* format, const AVStream* st, double fps) {
+  if (st->nb_frames > 0) return static_cast<double>(st->nb_frames);
+  if (fps <= 0) return -1;
+  if (st->duration > 0 && st->time_base.num > 0 && st->time_base.den > 0) return st->duration * av_q2d(st->time_base) * fps;
+  if (format->duration > 0) return format->duration / static_cast<double>(AV_TIME_BASE) * fps;
+  return -1;
+}
+
+std::string PixelsText(std::int64_t w, std::int64_t h) { return std::to_string(w) + " x " + std::to_string(h); }
+
 }  // namespace
 
 struct VideoReader::Impl {
@@ -31,7 +85,11 @@ struct VideoReader::Impl {
   std::int64_t frames = 0;
   int stream = -1;
   bool flushing = false, finished = false;
-  // Declaration order = reverse destruction order: the demuxer (and file) goes last.
+  VideoLimits limits;
+  // Declaration order = reverse destruction order: the demuxer (and file) goes after the decoder,
+  // and the memory input after the demuxer that reads it (avformat_close_input leaves custom I/O).
+  MemoryInput memory;
+  std::unique_ptr<AVIOContext, AvioDeleter> avio;
   std::unique_ptr<AVFormatContext, InputDeleter> format;
   ffmpeg::CodecContextPtr codec;
   ffmpeg::FramePtr frame;
@@ -41,6 +99,10 @@ struct VideoReader::Impl {
   ~Impl() { sws_freeContext(sws); }
 
   std::string Where() const { return "video '" + path + "': "; }
+
+  // Opens the demuxer on `url`, or on `avio` when it is set; then the stream, the decoder and the
+  // checks every video gets, wherever its bytes come from.
+  void Open(const char* url, int want_width, int want_height);
 
   // Converts the decoded frame into `out` (RGB24, out size).
   void Convert(RgbImage& out) {
@@ -54,14 +116,15 @@ struct VideoReader::Impl {
   }
 };
 
-VideoReader::VideoReader(const std::string& path, int out_width, int out_height) : impl_(std::make_unique<Impl>()) {
-  Impl& m = *impl_;
-  m.path = path;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(m.Where() + "no such file");
-  if (std::filesystem::file_size(path, ec) == 0) throw Error(m.Where() + "the file is empty, not a video");
+void VideoReader::Impl::Open(const char* url, int want_width, int want_height) {
+  Impl& m = *this;
   AVFormatContext* raw = nullptr;
-  int r = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
+  if (m.avio) {
+    raw = avformat_alloc_context();
+    if (!raw) throw Error(m.Where() + "out of memory allocating the demuxer");
+    raw->pb = m.avio.get();
+  }
+  int r = avformat_open_input(&raw, url, nullptr, nullptr);  // frees `raw` itself on failure
   if (r < 0) throw Error(m.Where() + "not a video FFmpeg can read (" + AvError(r) + ")");
   m.format.reset(raw);
   // FFmpeg shows any text file as ANSI art ("tty"): that is a text file, not a video.
@@ -81,19 +144,68 @@ VideoReader::VideoReader(const std::string& path, int out_width, int out_height)
   r = avcodec_parameters_to_context(m.codec.get(), st->codecpar);
   if (r < 0) throw Error(m.Where() + "cannot copy the stream's codec parameters: " + AvError(r));
   m.codec->thread_count = 1;
-  r = avcodec_open2(m.codec.get(), decoder, nullptr);
-  if (r < 0) throw Error(m.Where() + "cannot open the " + decoder->name + " decoder: " + AvError(r));
-  m.codec_name = decoder->name;
+  // The decoder refuses, before allocating, any frame above the limit: a stream may change its
+  // size after the header, so the check at open below is not enough on its own.
+  m.codec->max_pixels = m.limits.max_pixels;
   m.width = m.codec->width;
   m.height = m.codec->height;
   if (m.width <= 0 || m.height <= 0) throw Error(m.Where() + "its video stream has no frame size");
-  m.out_width = out_width > 0 ? out_width : m.width;
-  m.out_height = out_height > 0 ? out_height : m.height;
+  const std::string most = " (at most " + std::to_string(m.limits.max_pixels) + " pixels a frame, e.g. 4096 x 4096)";
+  if (std::int64_t{m.width} * m.height > m.limits.max_pixels) {
+    throw Error(m.Where() + "frames of " + PixelsText(m.width, m.height) + " pixels, more than a video may have" + most +
+                "; scale it down first, e.g. ffmpeg -i IN -vf scale=1280:-2 OUT");
+  }
+  m.out_width = want_width > 0 ? want_width : m.width;
+  m.out_height = want_height > 0 ? want_height : m.height;
+  if (std::int64_t{m.out_width} * m.out_height > m.limits.max_pixels) {
+    throw Error(m.Where() + "cannot deliver frames of " + PixelsText(m.out_width, m.out_height) + " pixels" + most);
+  }
   const AVRational rate = st->avg_frame_rate.num > 0 ? st->avg_frame_rate : st->r_frame_rate;
   m.fps = rate.num > 0 && rate.den > 0 ? av_q2d(rate) : 0.0;
+  const double announced = AnnouncedFrames(m.format.get(), st, m.fps);
+  if (announced > static_cast<double>(m.limits.max_frames)) {
+    char count[32];
+    std::snprintf(count, sizeof count, "%.0f", announced);
+    throw Error(m.Where() + "announces " + count + " frames, more than the " + std::to_string(m.limits.max_frames) +
+                " a video may have (a demonstration lasts seconds); cut it, e.g. ffmpeg -i IN -frames:v " +
+                std::to_string(m.limits.max_frames) + " OUT");
+  }
+  r = avcodec_open2(m.codec.get(), decoder, nullptr);
+  if (r < 0) throw Error(m.Where() + "cannot open the " + decoder->name + " decoder: " + AvError(r));
+  m.codec_name = decoder->name;
   m.frame.reset(av_frame_alloc());
   m.packet.reset(av_packet_alloc());
   if (!m.frame || !m.packet) throw Error(m.Where() + "out of memory allocating frame/packet");
+}
+
+VideoReader::VideoReader(const std::string& path, int out_width, int out_height, const VideoLimits& limits)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = path;
+  m.limits = limits;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(m.Where() + "no such file");
+  if (std::filesystem::file_size(path, ec) == 0) throw Error(m.Where() + "the file is empty, not a video");
+  m.Open(path.c_str(), out_width, out_height);
+}
+
+VideoReader::VideoReader(const VideoBytes& bytes, int out_width, int out_height, const VideoLimits& limits)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = bytes.label;
+  m.limits = limits;
+  if (bytes.size == 0 || bytes.data == nullptr) throw Error(m.Where() + "empty, not a video");
+  m.memory = MemoryInput{bytes.data, static_cast<std::int64_t>(bytes.size), 0};
+  constexpr int kBufferBytes = 1 << 16;
+  auto* buffer = static_cast<std::uint8_t*>(av_malloc(kBufferBytes));
+  if (!buffer) throw Error(m.Where() + "out of memory allocating the input buffer");
+  m.avio.reset(avio_alloc_context(buffer, kBufferBytes, /*write_flag=*/0, &m.memory, MemoryInput::Read, nullptr,
+                                  MemoryInput::Seek));
+  if (!m.avio) {
+    av_free(buffer);
+    throw Error(m.Where() + "out of memory allocating the input");
+  }
+  m.Open(nullptr, out_width, out_height);
 }
 
 VideoReader::~VideoReader() = default;
@@ -103,6 +215,11 @@ bool VideoReader::Next(RgbImage& out) {
   while (!m.finished) {
     int r = avcodec_receive_frame(m.codec.get(), m.frame.get());
     if (r == 0) {
+      if (m.frames >= m.limits.max_frames) {
+        throw Error(m.Where() + "has more than " + std::to_string(m.limits.max_frames) +
+                    " frames, the most a video may have (a demonstration lasts seconds); cut it, e.g. ffmpeg -i IN "
+                    "-frames:v " + std::to_string(m.limits.max_frames) + " OUT");
+      }
       m.Convert(out);
       av_frame_unref(m.frame.get());
       ++m.frames;

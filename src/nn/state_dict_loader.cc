@@ -82,6 +82,16 @@ StateDictLoadReport LoadStateDict(torch::nn::Module& module, const TensorMap& te
                          : ""));
       }
     }
+    // A weight file is outside input: NaN or infinite weights would load silently and make every
+    // output NaN (a diverged training run, a damaged or crafted file); refuse them here, by name.
+    if (torch::isFloatingType(v.scalar_type()) && v.numel() > 0) {
+      const int64_t bad = torch::logical_not(torch::isfinite(v)).sum().item<int64_t>();
+      if (bad > 0) {
+        throw Error(pre + who + " holds " + std::to_string(bad) + " NaN or infinite value(s) of " +
+                    std::to_string(v.numel()) + "; the file is damaged or was written by a training run that "
+                    "diverged: use another weights file");
+      }
+    }
     consumed.insert(used);
     plan.push_back({module_name, used, target, &v});
   }

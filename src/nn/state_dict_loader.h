@@ -1,8 +1,8 @@
 // Checked loading of a safetensors state dict into a torch::nn::Module (and saving one).
 //
 // Every module parameter and buffer is looked up under a file name (the module name mapped by
-// `map_name`); shape and dtype must match exactly; every file tensor must be consumed and every
-// parameter found. Errors name the source, the file tensor and the module parameter, and say how
+// `map_name`); shape and dtype must match exactly; every value must be finite (no NaN, no
+// infinity); every file tensor must be consumed and every parameter found. Errors name the source, the file tensor and the module parameter, and say how
 // to fix it (wrong config, wrong file). Aliases cover checkpoints that store one tensor for
 // several parameters (T5's tied embeddings: "encoder.embed_tokens.weight" -> "shared.weight").
 #pragma once
@@ -39,7 +39,7 @@ struct StateDictLoadReport {
 };
 
 // Copies `tensors` into `module`'s parameters and buffers (no grad); throws lcagent::Error naming
-// `source` and the culprit on any missing, unused, mis-shaped or mis-typed tensor. Nothing is
+// `source` and the culprit on any missing, unused, mis-shaped, mis-typed or non-finite tensor. Nothing is
 // written unless every check passes.
 StateDictLoadReport LoadStateDict(torch::nn::Module& module, const TensorMap& tensors, const std::string& source,
                                   const StateDictLoadOptions& options = {});

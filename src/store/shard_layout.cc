@@ -216,6 +216,12 @@ StoredEpisode ReadDemo(const H5File& f, int64_t index, const StoreMeta& meta, bo
     const std::vector<int64_t> shape = {t, meta.image_height, meta.image_width, 3};
     const size_t frame = static_cast<size_t>(meta.image_height) * meta.image_width * 3;
     const size_t cams = meta.cameras.size();
+    // Every camera's datasets checked before the buffer is sized: t is an attribute and the image
+    // size store.json's, so only datasets that hold that many frames may justify the allocation.
+    for (const std::string& camera : meta.cameras) {
+      ExpectDataset(f, g + "/obs/" + ImageKey(camera), H5Type::kUInt8, shape);
+      ExpectDataset(f, g + "/next_obs/" + ImageKey(camera), H5Type::kUInt8, shape);
+    }
     e.images.resize(static_cast<size_t>(t + 1) * cams * frame);
     for (size_t c = 0; c < cams; ++c) {
       const std::vector<uint8_t> frames = ReadExactly<uint8_t>(f, g + "/obs/" + ImageKey(meta.cameras[c]), shape);

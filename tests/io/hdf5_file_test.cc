@@ -360,5 +360,36 @@ TEST_F(H5FileTest, CorruptChunkFailsTheReadNamingTheDataset) {
   std::printf("[ message  ] %s\n", msg.c_str());
 }
 
+// A dataset's shape is a header field: a file can claim 10^12 rows and hold none of them (the
+// extent grown, no chunk written; HDF5 would read zeros). Every reader sizes its buffer from
+// Info's shape, so Info refuses a shape its stored bytes cannot hold (H5MaxDatasetBytes) before
+// anyone allocates it: naming the dataset, the claim and what the file holds.
+TEST_F(H5FileTest, ADatasetClaimingRowsItDoesNotHoldIsRefusedBeforeReading) {
+  {
+    H5File f = H5File::Create(Path("claims.h5"));
+    const std::vector<float> rows(2 * 9, 0.5f);
+    f.Write<float>("labels", {2, 9}, rows.data());
+    f.Close();
+  }
+  {
+    const hid_t file = H5Fopen(Path("claims.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(file, "labels", H5P_DEFAULT);
+    const hsize_t dims[2] = {hsize_t{1} << 40, 9};  // every H5File dataset has unlimited rows
+    ASSERT_GE(H5Dset_extent(ds, dims), 0);
+    H5Dclose(ds);
+    H5Fclose(file);
+  }
+  const H5File f = H5File::Open(Path("claims.h5"));
+  for (const std::function<void()>& read : std::vector<std::function<void()>>{
+           [&] { f.Info("labels"); }, [&] { f.Read<float>("labels"); }, [&] { f.ReadRows<float>("labels", 0, 2); }}) {
+    const std::string msg = ErrorOf(read);
+    EXPECT_THAT(msg, HasSubstr("dataset 'labels' claims shape [1099511627776, 9]"));
+    EXPECT_THAT(msg, HasSubstr("damaged or crafted"));
+  }
+  // What a file holds may be far smaller than its data (compression), never 1000 times smaller.
+  EXPECT_EQ(H5MaxDatasetBytes(0), std::uint64_t{1} << 20);
+  EXPECT_EQ(H5MaxDatasetBytes(1000), 1032000 + (std::uint64_t{1} << 20));
+}
+
 }  // namespace
 }  // namespace lcagent

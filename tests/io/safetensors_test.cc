@@ -150,6 +150,26 @@ TEST(SafetensorsTest, OverlapsGapsAndTrailingBytesAreRejected) {
   EXPECT_THAT(ParseError(Raw(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", 8)), HasSubstr("trailing"));
 }
 
+// A weights file is outside input: what its header claims must be refused before any allocation
+// of that size. A header claiming 10^12 float32 elements (4 TB) in a file of a few bytes fails on
+// the data section's end, with the claimed range in the message; nothing of that size is made
+// (the test would abort under the sanitizer builds' allocation limits if it were).
+TEST(SafetensorsTest, AHeaderClaimingTenToTheTwelveElementsIsRefusedBeforeAllocating) {
+  const std::string msg =
+      ParseError(Raw(R"({"w":{"dtype":"F32","shape":[1000000,1000000],"data_offsets":[0,4000000000000]}})", 16));
+  EXPECT_THAT(msg, HasSubstr("tensor 'w'"));
+  EXPECT_THAT(msg, HasSubstr("run past the end of the data section (16 bytes"));
+}
+
+// A shape whose element count overflows 64 bits (2^32 x 2^32 x 2) cannot be checked against the
+// byte range by multiplying: it is refused as such, naming the tensor.
+TEST(SafetensorsTest, AShapeWhoseProductOverflowsSixtyFourBitsIsRefused) {
+  const std::string msg =
+      ParseError(Raw(R"({"w":{"dtype":"F32","shape":[4294967296,4294967296,2],"data_offsets":[0,8]}})", 8));
+  EXPECT_THAT(msg, HasSubstr("tensor 'w'"));
+  EXPECT_THAT(msg, HasSubstr("overflows 64 bits"));
+}
+
 TEST(SafetensorsTest, WriterRejectsBadTensors) {
   const float x[2] = {1, 2};
   EXPECT_THROW(SerializeSafetensors({{"x", TensorDtype::kF32, {3}, x, 8}}), Error);

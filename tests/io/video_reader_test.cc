@@ -5,7 +5,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
+
+#include <stb_image_write.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -109,6 +113,91 @@ TEST_F(VideoReaderTest, RefusesWhatIsNotAVideo) {
   }
   EXPECT_THAT(ErrorOf([&] { VideoReader r(noise); }), HasSubstr(noise));
   EXPECT_THAT(ErrorOf([&] { VideoReader r((dir_ / "missing.mp4").string()); }), HasSubstr("no such file"));
+}
+
+// The memory constructor (FFmpeg's custom I/O on the caller's bytes) reads what the file
+// constructor reads: the same size, rate, frame count and pixels.
+TEST_F(VideoReaderTest, ReadsAVideoInMemoryAsItsFile) {
+  const std::string path = Write("m.mp4", 64, 32, 15, 5);
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  VideoReader file(path), memory(VideoBytes{bytes.data(), bytes.size(), "m.mp4 in memory"});
+  EXPECT_EQ(memory.width(), 64);
+  EXPECT_EQ(memory.height(), 32);
+  EXPECT_NEAR(memory.fps(), file.fps(), 1e-9);
+  EXPECT_EQ(memory.codec(), file.codec());
+  RgbImage a, b;
+  int n = 0;
+  while (file.Next(a)) {
+    ASSERT_TRUE(memory.Next(b)) << "frame " << n;
+    EXPECT_EQ(a.pixels, b.pixels) << "frame " << n;
+    ++n;
+  }
+  EXPECT_EQ(n, 5);
+  EXPECT_FALSE(memory.Next(b));
+  EXPECT_THAT(ErrorOf([] { VideoReader r(VideoBytes{nullptr, 0, "nothing"}); }), HasSubstr("video 'nothing': empty"));
+}
+
+// A video cut short (a download or a copy that stopped half-way): MP4 keeps its index at the
+// end, so the first half is refused at open; either way an lcagent::Error naming the file, never
+// a crash or a frame of garbage past the cut.
+TEST_F(VideoReaderTest, ATruncatedMp4IsAnErrorNamingTheFile) {
+  const std::string path = Write("cut.mp4", 64, 32, 15, 12);
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  const std::string msg = ErrorOf([&] {
+    VideoReader reader(path);
+    RgbImage f;
+    while (reader.Next(f)) {
+    }
+  });
+  EXPECT_THAT(msg, HasSubstr("video '" + path + "'"));
+}
+
+// A header may claim any frame size. A YUV4MPEG2 file is a text header ("W10000 H10000") and raw
+// frames, so a few bytes claim 10^8 pixels a frame (300 MB as RGB, more for the decoder): refused
+// when opened, before the decoder allocates a frame, with the size and the fix in the message.
+// 100000 x 100000 is past FFmpeg's own bound and refused by its demuxer: an error naming the
+// file either way.
+TEST_F(VideoReaderTest, AVideoClaimingAbsurdDimensionsIsRefusedBeforeDecoding) {
+  for (const int side : {10000, 100000}) {
+    const std::string path = (dir_ / ("huge" + std::to_string(side) + ".y4m")).string();
+    std::ofstream(path, std::ios::binary) << "YUV4MPEG2 W" << side << " H" << side << " F30:1 Ip A1:1 C420jpeg\nFRAME\n"
+                                          << std::string(64, '\x80');
+    const std::string msg = ErrorOf([&] { VideoReader r(path); });
+    EXPECT_THAT(msg, HasSubstr("video '" + path + "'"));
+    if (side == 10000) {
+      EXPECT_THAT(msg, HasSubstr("frames of 10000 x 10000 pixels"));
+      EXPECT_THAT(msg, HasSubstr("scale it down"));
+    }
+  }
+}
+
+// The frame count is bounded too: a video announcing more frames than VideoLimits allows is
+// refused when opened, before any frame is decoded; one that announces no count (a stream of
+// concatenated JPEGs) is stopped at the first frame over the limit.
+TEST_F(VideoReaderTest, AVideoWithMoreFramesThanTheLimitIsRefused) {
+  VideoLimits limits;
+  limits.max_frames = 5;
+  const std::string mp4 = Write("long.mp4", 32, 16, 10, 8);
+  EXPECT_THAT(ErrorOf([&] { VideoReader r(mp4, 0, 0, limits); }), HasSubstr("announces 8 frames, more than the 5"));
+  const std::string pipe = (dir_ / "frames.mjpeg").string();
+  {
+    std::ofstream out(pipe, std::ios::binary);
+    for (int i = 0; i < 8; ++i) {
+      const RgbImage frame = Frame(16, 8, i);
+      stbi_write_jpg_to_func(
+          [](void* s, void* data, int n) { static_cast<std::ofstream*>(s)->write(static_cast<const char*>(data), n); },
+          &out, frame.width, frame.height, 3, frame.pixels.data(), 90);
+    }
+  }
+  VideoReader reader(pipe, 0, 0, limits);
+  RgbImage f;
+  int frames = 0;
+  const std::string stopped = ErrorOf([&] {
+    while (reader.Next(f)) ++frames;
+  });
+  EXPECT_EQ(frames, 5);
+  EXPECT_THAT(stopped, HasSubstr("has more than 5 frames"));
 }
 
 }  // namespace

@@ -163,6 +163,33 @@ TEST(StateDictLoaderTest, FailedLoadLeavesTheModuleUntouched) {
   EXPECT_TRUE(torch::equal(before, m->fc->weight));
 }
 
+// Weights are outside input: a NaN or an infinity (a diverged run's checkpoint, a damaged or
+// crafted file) is refused at load, naming the file, the tensor and how many values are bad, and
+// nothing is written into the module; a 0-d parameter is checked too. A weights file that goes
+// through the file reader (safetensors bytes -> tensors -> module) is refused the same way.
+TEST(StateDictLoaderTest, NanOrInfiniteWeightsAreRefusedNamingTheTensor) {
+  TensorMap t = GoodTensors();
+  t["fc.weight"][1][2] = std::nanf("");
+  t["fc.weight"][0][0] = INFINITY;
+  const std::string msg = LoadError(t);
+  EXPECT_THAT(msg, HasSubstr("w.safetensors"));
+  EXPECT_THAT(msg, HasSubstr("tensor 'fc.weight'"));
+  EXPECT_THAT(msg, HasSubstr("2 NaN or infinite value(s) of 6"));
+  TensorMap scalar = GoodTensors();
+  scalar["scale"] = torch::tensor(-INFINITY);
+  EXPECT_THAT(LoadError(scalar), HasSubstr("tensor 'scale'"));
+  Tiny m;
+  const torch::Tensor before = m->fc->weight.clone();
+  EXPECT_THROW(LoadStateDict(*m, t, "mem"), Error);
+  EXPECT_TRUE(torch::equal(before, m->fc->weight));
+
+  const testing::TempDir dir;
+  const std::string path = dir / "nan.safetensors";
+  SaveTensorFile(path, {{"fc.weight", t["fc.weight"]}, {"fc.bias", t["fc.bias"]}, {"scale", t["scale"]},
+                        {"count", t["count"]}});
+  EXPECT_THROW(LoadStateDictFile(*m, path), Error);
+}
+
 TEST(TensorFileTest, ReadsTheClipFixture) {
   const TensorMap t = LoadTensorFile(std::string(LCAGENT_FIXTURE_DIR) + "/clip/model.safetensors");
   EXPECT_EQ(t.size(), 62u);
