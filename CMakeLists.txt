@@ -13,6 +13,7 @@ option(LCAGENT_SANITIZE "Build with address and undefined-behaviour sanitizers" 
 option(LCAGENT_BENCH "Build Google Benchmark micro-benchmarks" ON)
 option(LCAGENT_MPI "Build MPI actor support" ON)
 option(LCAGENT_UNITY "Compile the CLI's and the tests' torch-free sources in batches (cmake/torch_pch.cmake)" ON)
+option(LCAGENT_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang only; scripts/fuzz.sh runs them)" OFF)
 
 # ccache, set up so that another clone of the tree (CI's, a second worktree) hits the same cache:
 # paths under the source tree hashed relative to it, the working directory left out (debug info
@@ -27,6 +28,10 @@ endif()
 if(LCAGENT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+# The fuzz build: every target instrumented for libFuzzer, ASan and UBSan (cmake/fuzz.cmake).
+if(LCAGENT_FUZZ)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/fuzz.cmake)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -193,6 +198,11 @@ foreach(layer nn vlm planner policy agent skills)
     lcagent_tests(${layer} lcagent_${layer})
   endif()
 endforeach()
+
+# The fuzz targets, one per reader of outside input (tests/fuzz/README.md): `ninja fuzz_targets`.
+if(LCAGENT_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(LCAGENT_BENCH)
   find_package(benchmark REQUIRED)
