@@ -140,6 +140,8 @@ SafetensorsFile ParseSafetensors(const std::uint8_t* bytes, std::size_t size, co
       continue;
     }
     const std::string tp = TensorPrefix(source, name);
+    // The writer refuses an empty name too: a file that parses must be one that can be written back.
+    if (name.empty()) throw Error(pre + "a tensor has an empty name (corrupt header)");
     if (!v.is_object()) throw Error(tp + "header entry must be an object, got " + v.dump());
     for (auto f = v.begin(); f != v.end(); ++f) {
       if (f.key() != "dtype" && f.key() != "shape" && f.key() != "data_offsets") {

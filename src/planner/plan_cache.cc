@@ -62,7 +62,9 @@ void PlanCache::Load() {
     if (!j.is_object() || j.value("format", "") != kFormat) {
       throw Error(where + ": not a plan cache (missing \"format\": \"" + kFormat + "\")" + fix);
     }
-    if (j.at("version").get<int>() != kVersion) {
+    // is_number_integer first: get<int> of a float casts it, undefined behaviour out of range.
+    const nlohmann::json& version = j.at("version");
+    if (!version.is_number_integer() || version.get<int64_t>() != kVersion) {
       throw Error(where + ": version " + j.at("version").dump() + ", expected " +
                   std::to_string(kVersion) + fix);
     }

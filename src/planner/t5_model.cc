@@ -62,6 +62,9 @@ int64_t Int(const nlohmann::json& j, const char* key, int64_t def, const std::st
   return j[key].get<int64_t>();
 }
 
+// ReadT5Config's reading of the parsed file.
+T5Config T5ConfigFromJson(const nlohmann::json& j, const std::string& path);
+
 }  // namespace
 
 T5Config ReadT5Config(const std::string& path) {
@@ -73,6 +76,18 @@ T5Config ReadT5Config(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw Error("T5 config '" + path + "': not valid JSON (" + e.what() + ")");
   }
+  // The value() and get() reads below throw nlohmann's type_error for a key of another type (a
+  // string for layer_norm_epsilon, a number for feed_forward_proj): reported as this file's error.
+  try {
+    return T5ConfigFromJson(j, path);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error("T5 config '" + path + "': a key holds a value of the wrong type (" + e.what() + ")");
+  }
+}
+
+namespace {
+
+T5Config T5ConfigFromJson(const nlohmann::json& j, const std::string& path) {
   T5Config c;
   c.vocab_size = Int(j, "vocab_size", 0, path, true);
   c.d_model = Int(j, "d_model", 0, path, true);
@@ -115,6 +130,8 @@ T5Config ReadT5Config(const std::string& path) {
   }
   return c;
 }
+
+}  // namespace
 
 double T5EncodeFlops(const T5Config& c, int64_t s) {
   const double inner = static_cast<double>(c.num_heads * c.d_kv), d = c.d_model;

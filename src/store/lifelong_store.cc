@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -192,12 +193,23 @@ StoreMeta ParseMeta(const std::string& path, const std::string& where) {
                 std::to_string(kStoreVersion) + " only: use the lcagent that made it, or another --store");
   }
   StoreMeta m;
+  // A size is an int: checked here, since get<int> of a float (1e30) is a cast whose result is
+  // undefined behaviour out of range, and of a large integer a silent cut.
+  auto size = [&](const char* key) {
+    const nlohmann::json& v = j.at(key);
+    if (!v.is_number_integer() || (v.is_number_unsigned() ? v.get<uint64_t>() > uint64_t{INT32_MAX}
+                                                          : v.get<int64_t>() < 0 || v.get<int64_t>() > INT32_MAX)) {
+      throw Error(where + ": '" + path + "': " + key + " must be a whole number in 0.." + std::to_string(INT32_MAX) +
+                  ", got " + v.dump());
+    }
+    return static_cast<int>(v.get<int64_t>());
+  };
   try {
     m.env_args = j.at("env_args");
-    m.physics_size = j.at("physics_size").get<int>();
+    m.physics_size = size("physics_size");
     m.cameras = j.at("cameras").get<std::vector<std::string>>();
-    m.image_height = j.at("image_height").get<int>();
-    m.image_width = j.at("image_width").get<int>();
+    m.image_height = size("image_height");
+    m.image_width = size("image_width");
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": '" + path + "' lacks a field or holds one of the wrong type (" + e.what() + ")");
   }

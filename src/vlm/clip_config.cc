@@ -1,6 +1,9 @@
 #include "vlm/clip_config.h"
 
+#include <cstdint>
+#include <limits>
 #include <string>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -12,10 +15,26 @@ namespace {
 template <typename T>
 void Read(const nlohmann::json& j, const char* key, T& out, const std::string& source) {
   if (!j.contains(key)) return;
-  try {
-    out = j.at(key).get<T>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error("VLM config " + source + ": key '" + key + "' has the wrong type: " + e.what());
+  const nlohmann::json& v = j.at(key);
+  auto wrong = [&](const std::string& kind) {
+    throw Error("VLM config " + source + ": key '" + key + "' must be " + kind + ", got " + v.dump());
+  };
+  if constexpr (std::is_same_v<T, int>) {
+    // Checked here, not by nlohmann's get<int>: a float there is converted with a cast that is
+    // undefined behaviour out of int's range (1e30), and a large integer would be cut silently.
+    if (!v.is_number_integer()) wrong("an integer");
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                          : v.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                                v.get<std::int64_t>() <= std::numeric_limits<int>::max();
+    if (!fits) wrong("an integer in int's range");
+    out = static_cast<int>(v.get<std::int64_t>());
+  } else {
+    try {
+      out = v.get<T>();
+    } catch (const nlohmann::json::exception& e) {
+      throw Error("VLM config " + source + ": key '" + key + "' has the wrong type: " + e.what());
+    }
   }
 }
 

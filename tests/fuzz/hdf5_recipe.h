@@ -62,7 +62,7 @@ inline void WriteDataset(H5File& f, FuzzedDataProvider& in, const std::string& n
     using T = decltype(zero);
     std::vector<T> v(n, zero);
     const std::vector<uint8_t> bytes = in.ConsumeBytes<uint8_t>(n * sizeof(T));
-    std::memcpy(v.data(), bytes.data(), bytes.size());
+    if (!bytes.empty()) std::memcpy(v.data(), bytes.data(), bytes.size());
     f.Write<T>(name, shape, v.data());
   };
   switch (in.ConsumeIntegralInRange<int>(0, 3)) {

@@ -170,6 +170,13 @@ TEST(SafetensorsTest, AShapeWhoseProductOverflowsSixtyFourBitsIsRefused) {
   EXPECT_THAT(msg, HasSubstr("overflows 64 bits"));
 }
 
+// Found by the fuzz target's round trip (tests/fuzz/safetensors_fuzz.cc): the reader took a
+// tensor named "" that the writer refuses, so a parsed file could not be written back.
+TEST(SafetensorsTest, ATensorWithAnEmptyNameIsRefusedAsTheWriterRefusesIt) {
+  EXPECT_THAT(ParseError(Raw(R"({"":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", 4)),
+              HasSubstr("a tensor has an empty name"));
+}
+
 TEST(SafetensorsTest, WriterRejectsBadTensors) {
   const float x[2] = {1, 2};
   EXPECT_THROW(SerializeSafetensors({{"x", TensorDtype::kF32, {3}, x, 8}}), Error);

@@ -111,6 +111,22 @@ TEST(PlanCacheTest, CorruptFileIsAClearError) {
   EXPECT_THROW(PlanCache c(path), Error);
 }
 
+// The version must be the integer the cache writes: a float went through get<int>, a cast that
+// is undefined behaviour out of range (1e30) and silently accepted 1.0.
+TEST(PlanCacheTest, AVersionThatIsNotTheIntegerOneIsRefused) {
+  const testing::TempDir tmp;
+  const std::string path = (fs::path(tmp.path()) / "plans.json").string();
+  for (const char* version : {"1.0", "1e30", "\"1\""}) {
+    std::ofstream(path, std::ios::trunc) << R"({"format":"lcagent-plan-cache","version":)" << version << R"(,"plans":[]})";
+    try {
+      PlanCache c(path);
+      ADD_FAILURE() << "accepted version " << version;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), AllOf(HasSubstr(path + "': version "), HasSubstr(", expected 1"))) << version;
+    }
+  }
+}
+
 TEST(PlannerRegistryTest, MakesBackendsByNameAndListsThemWhenUnknown) {
   PlannerOptions o;
   EXPECT_EQ(MakePlanner(o)->Backend(), "template");

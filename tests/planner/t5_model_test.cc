@@ -123,6 +123,25 @@ TEST(T5ConfigTest, MissingKeysAndUnsupportedActivationsAreErrors) {
   EXPECT_THROW(ReadT5Config(path), Error);
 }
 
+// A key of another type than the one read (a string epsilon, a number for the activation, a
+// string flag) escaped as nlohmann's type_error, not as the file's lcagent::Error.
+TEST(T5ConfigTest, AKeyOfTheWrongTypeIsAnErrorNamingTheFile) {
+  const testing::TempDir tmp;
+  const std::string path = (fs::path(tmp.path()) / "config.json").string();
+  const std::string sizes = R"("vocab_size": 10, "d_model": 8, "d_kv": 2, "d_ff": 8, "num_layers": 1, "num_heads": 4)";
+  for (const char* bad : {R"("layer_norm_epsilon": "small")", R"("feed_forward_proj": 3)", R"("tie_word_embeddings": "yes")"}) {
+    std::ofstream(path, std::ios::trunc) << "{" << sizes << ", " << bad << "}";
+    try {
+      ReadT5Config(path);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("T5 config '" + path + "': a key holds a value of the wrong type"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(T5ConfigTest, FlopsModelOfFlanT5Base) {
   const T5Config base;  // defaults are flan-t5-base
   // flan-t5-base has about 248M parameters.

@@ -106,5 +106,23 @@ TEST(CraftedShardTest, AStoreJsonClaimingHugeImagesCannotSizeAnAllocation) {
               HasSubstr("expected uint8 [2, 100000, 100000, 3]"));
 }
 
+// Found by reading store.json's sizes as the fuzz target does: they went through get<int>, so a
+// float (1e30) was a cast with undefined behaviour and 7.0 passed as 7; each is now refused by key.
+TEST(CraftedShardTest, AStoreJsonWithSizesThatAreNotWholeNumbersIsRefusedNamingTheKey) {
+  const lcagent::testing::TempDir tmp;
+  OneShard(tmp / "store");
+  const nlohmann::json good = ReadJsonFile(tmp / "store/store.json");
+  for (const char* key : {"physics_size", "image_height", "image_width"}) {
+    for (const nlohmann::json bad : {nlohmann::json(1e30), nlohmann::json(7.0), nlohmann::json(-1), nlohmann::json(int64_t{1} << 40)}) {
+      nlohmann::json meta = good;
+      meta[key] = bad;
+      WriteTextFile(tmp / "store/store.json", meta.dump(2));
+      EXPECT_THAT(ErrorOf([&] { LifelongStore::OpenReadOnly(tmp / "store"); }),
+                  HasSubstr(std::string(key) + " must be a whole number"))
+          << key << " = " << bad.dump();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lcagent::store

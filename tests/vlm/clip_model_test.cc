@@ -170,6 +170,24 @@ TEST(ClipModelTest, InvalidConfigsAreRejected) {
   EXPECT_THROW(ClipConfigFromJson(nlohmann::json::object(), "x"), Error);
 }
 
+// Found by the config fuzz target (tests/fuzz/config_json_fuzz.cc, under UBSan): an integer key
+// given as a float (1e30) went through nlohmann's get<int>, a cast that is undefined behaviour out
+// of int's range; a float or an integer beyond int is now refused, naming the key.
+TEST(ClipModelTest, AFloatOrAnOutOfRangeIntegerForAnIntegerKeyIsRefusedByName) {
+  std::ifstream in(kClip + "/config.json");
+  const nlohmann::json good = nlohmann::json::parse(in);
+  for (const nlohmann::json bad : {nlohmann::json(1e30), nlohmann::json(64.0), nlohmann::json(int64_t{1} << 40)}) {
+    nlohmann::json j = good;
+    j["constructor_args"]["embed_dim"] = bad;
+    try {
+      ClipConfigFromJson(j, "config.json");
+      ADD_FAILURE() << "accepted embed_dim " << bad.dump();
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("key 'embed_dim' must be an integer")) << bad.dump();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lcagent::vlm
 
