@@ -40,11 +40,18 @@ const ShimApi& Shim() {
     // RTLD_DEEPBIND: sentencepiece binds its bundled protobuf-lite before the process's
     // libprotobuf; RTLD_LOCAL: its symbols never interpose anyone else's.
 #if defined(__SANITIZE_ADDRESS__)
-    // AddressSanitizer refuses RTLD_DEEPBIND; sanitizer builds fall back to a plain local load.
-    void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    constexpr bool kCanDeepBind = false;
 #else
-    void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_DEEPBIND);
+    constexpr bool kCanDeepBind = true;
 #endif
+    if (!kCanDeepBind) {
+      // AddressSanitizer refuses RTLD_DEEPBIND, and without it sentencepiece binds libtorch's
+      // protobuf and crashes in its first parse (measured: SEGV in protobuf's arena): refuse instead.
+      a.error = "the SentencePiece tokenizer cannot load in an AddressSanitizer build (it needs RTLD_DEEPBIND, "
+                "which AddressSanitizer refuses); use the ordinary build for --planner t5";
+      return a;
+    }
+    void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_DEEPBIND);
     if (!lib) {
       const char* e = dlerror();
       a.error = "cannot load the SentencePiece shim '" + path + "' (" + (e ? e : "?") +

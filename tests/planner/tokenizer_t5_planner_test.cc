@@ -41,7 +41,13 @@ class TinySpm : public ::testing::Test {
     status_ = std::system(cmd.c_str());
   }
   static void TearDownTestSuite() { tmp_.reset(); }
-  void SetUp() override { ASSERT_EQ(status_, 0) << "spm_train failed, see " << (dir_ / "spm_train.log"); }
+  void SetUp() override {
+#if defined(__SANITIZE_ADDRESS__)
+    // The tokenizer refuses to load in AddressSanitizer builds (src/planner/sentencepiece_tokenizer.cc).
+    GTEST_SKIP() << "SentencePiece needs RTLD_DEEPBIND, which AddressSanitizer refuses";
+#endif
+    ASSERT_EQ(status_, 0) << "spm_train failed, see " << (dir_ / "spm_train.log");
+  }
   static std::string Model() { return (dir_ / "spiece.model").string(); }
   static std::unique_ptr<testing::TempDir> tmp_;
   static fs::path dir_;

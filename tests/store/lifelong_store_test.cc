@@ -345,6 +345,9 @@ TEST_F(LifelongStoreTest, KillNineAtAnyMomentLosesNoReturnedShard) {
       kills_during_write += name.size() > 4 && name.substr(name.size() - 4) == ".tmp";
     }
 
+    // A writer killed before it made the store leaves nothing to read (the next one makes it from
+    // the leftovers); with slow start-ups (a sanitizer build) the first kills can land there.
+    if (!std::filesystem::exists(Dir() + "/store.json")) continue;
     const LifelongStore reader = LifelongStore::OpenReadOnly(Dir());
     EXPECT_THAT(reader.Verify(), IsEmpty()) << "after kill " << round;
   }
