@@ -24,8 +24,6 @@ supp=$PWD/tests/sanitizers
 jobs=$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 export EGL_PLATFORM=surfaceless OMP_NUM_THREADS=1
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
-# OpenMPI unloads its components at MPI_Finalize: kept loaded, their leaks are named (lsan.supp).
-export OMPI_MCA_mca_base_component_disable_dlclose=1
 export UBSAN_OPTIONS="suppressions=$supp/ubsan.supp:print_stacktrace=1:halt_on_error=1"
 
 case $mode in
@@ -40,9 +38,6 @@ case $mode in
       cmake --build "$dir" -j"$jobs" --target test_core test_env test_io test_store
       exec ctest --test-dir "$dir" --output-on-failure -j"$jobs" --timeout 900 -L fast -R '^(core|env|io|store)[.]' "$@"
     fi
-    # Full stacks for every allocation: OpenMPI and Mesa have no frame pointers, and a leak's stack
-    # cut at their first frame would not name the library its suppression names (slower).
-    export ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0"
     cmake --build "$dir" -j"$jobs"
     exec ctest --test-dir "$dir" --output-on-failure -j"$jobs" --timeout 1800 "$@"
     ;;

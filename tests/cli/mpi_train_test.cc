@@ -28,7 +28,15 @@ using Result = lcagent::testing::RunResult;
 // The mpirun prefix that works here: as root OpenMPI needs --allow-run-as-root; --oversubscribe
 // lets 3 ranks share fewer cores.
 std::string Mpirun(int ranks) {
-  return std::string("mpirun ") + (geteuid() == 0 ? "--allow-run-as-root " : "") + "--oversubscribe -n " +
+#if defined(__SANITIZE_ADDRESS__)
+  // OpenMPI's components, loaded with dlopen and unloaded at MPI_Finalize, leave blocks that
+  // LeakSanitizer reports against "<unknown module>", where no suppression can name them; the
+  // same code runs without MPI in the thread runs, whose leaks are checked.
+  const std::string env = "env ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" ";
+#else
+  const std::string env;
+#endif
+  return env + "mpirun " + (geteuid() == 0 ? "--allow-run-as-root " : "") + "--oversubscribe -n " +
          std::to_string(ranks) + " ";
 }
 
