@@ -18,7 +18,8 @@ usage: scripts/fuzz.sh [--seconds N] [--jobs J] [--keep-going] [--work DIR] [--b
 Fuzzes every reader of outside input with libFuzzer (one target per reader: tests/fuzz/README.md).
 Configures and builds the fuzz build first when needed (clang, -DLCAGENT_FUZZ=ON, into
 build-fuzz/), then runs each TARGET (default: all of them, one after the other) for N seconds on
-a copy of its seed corpus tests/fuzz/corpus/TARGET/. Nothing is written into the source tree.
+a copy of its seed corpus tests/fuzz/corpus/TARGET/ (with the dictionary tests/fuzz/dict/TARGET.dict
+when there is one). Nothing is written into the source tree.
 
   --seconds N   how long each target runs (default 60)
   --jobs J      parallel fuzzing processes per target (libFuzzer's -fork=J; default 1)
@@ -99,6 +100,7 @@ for t in "${targets[@]}"; do
   fi
   args=(-max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=25
         -artifact_prefix="$dir/artifacts/")
+  [[ -f "$root/tests/fuzz/dict/$t.dict" ]] && args+=(-dict="$root/tests/fuzz/dict/$t.dict")
   if [[ "$jobs" -gt 1 || $keep_going -eq 1 ]]; then
     args+=(-fork="$jobs")
     [[ $keep_going -eq 1 ]] && args+=(-ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
