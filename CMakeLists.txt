@@ -110,8 +110,13 @@ function(lcagent_tests name)
   endif()
   lcagent_executable(test_${name} SOURCES ${srcs} LIBS ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock
                      INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  add_dependencies(test_${name} lcagent)  # the CLI tests run the binary
   foreach(src ${srcs})
+    file(STRINGS ${src} runs_binary REGEX "LCAGENT_BINARY|run_lcagent[.]h")
+    if(runs_binary)
+      # A test that runs the binary needs it built first; the others do not wait for it (the
+      # sanitizer CI step builds the torch-free layers' tests only).
+      add_dependencies(test_${name} lcagent)
+    endif()
     file(STRINGS ${src} uses REGEX "LCAGENT_(ASSET_DIR|FIXTURE_DIR|BINARY)|run_lcagent[.]h")
     if(uses)
       set_source_files_properties(${src} TARGET_DIRECTORY test_${name} PROPERTIES COMPILE_DEFINITIONS
