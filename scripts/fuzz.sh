@@ -118,7 +118,7 @@ for t in "${targets[@]}"; do
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$status")
   if [[ -z "$execs" ]]; then  # fork mode prints no final stats: its last status line's
     execs=$(sed -n 's/^#\([0-9]*\).*/\1/p' <<<"$status")
-    rate=$(sed -n 's/.* exec\/s: \([0-9]*\).*/\1/p' <<<"$status")
+    rate=$(sed -n 's/.* exec\/s:\{0,1\} \([0-9]*\).*/\1/p' <<<"$status")
   fi
   files=$(find "$dir/corpus" -type f | wc -l)
   findings=$(find "$dir/artifacts" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'oom-*' -o -name 'timeout-*' \) | wc -l)
