@@ -40,7 +40,8 @@ the input under WORK/TARGET/artifacts/ (reproduce: build-fuzz/tests/fuzz/fuzz_TA
 Output, one line per target:
   TARGET  execs  exec/s  cov  ft  corpus SEEDS->FILES  findings N  [artifacts DIR]
 where cov/ft are libFuzzer's edge coverage and features at the end, and FILES the corpus size
-after the run (the seeds plus the inputs libFuzzer added). Exit status 1 if any target had a finding.
+after the run (the seeds plus the inputs libFuzzer added). Fork mode (--jobs > 1, --keep-going)
+counts cov/ft its own way: compare them only between runs of the same mode. Exit status 1 if any target had a finding.
 
 Examples:
   scripts/fuzz.sh --seconds 600                        every target for 10 minutes
@@ -116,9 +117,10 @@ for t in "${targets[@]}"; do
   status=$(grep -E '^#[0-9]+.* cov: ' "$log" | tail -1 || true)
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$status")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$status")
-  if [[ -z "$execs" ]]; then  # fork mode prints no final stats: its last status line's
+  if [[ -z "$execs" ]]; then  # fork mode prints no final stats: its last status line's count and time
     execs=$(sed -n 's/^#\([0-9]*\).*/\1/p' <<<"$status")
-    rate=$(sed -n 's/.* exec\/s:\{0,1\} \([0-9]*\).*/\1/p' <<<"$status")
+    secs=$(sed -n 's/.* time: \([0-9]*\)s.*/\1/p' <<<"$status")
+    [[ -n "$execs" && -n "$secs" && "$secs" -gt 0 ]] && rate=$((execs / secs))
   fi
   files=$(find "$dir/corpus" -type f | wc -l)
   findings=$(find "$dir/artifacts" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'oom-*' -o -name 'timeout-*' \) | wc -l)
