@@ -9,6 +9,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "io/hdf5_file.h"
 #include "vlm/synthetic_data.h"
 #include "temp_dir.h"
 
@@ -112,6 +113,31 @@ TEST(VlmDatasetTest, EmptyMissingAndForeignFilesAreClearErrors) {
   EXPECT_THAT(LoadError(dir + "/does_not_exist.h5"), HasSubstr("cannot open"));
   std::ofstream(dir + "/vlm_text.h5") << "not hdf5";
   EXPECT_THAT(LoadError(dir + "/vlm_text.h5"), HasSubstr("not an HDF5 file"));
+}
+
+// A dataset is outside input: a label other than 0/1 (a 2 written over a valid file's labels)
+// would train on a target the loss does not expect; the reader refuses it, naming the file. With a
+// limit that leaves the bad row out, the rest still loads.
+TEST(VlmDatasetTest, LabelsOutOfRangeAreRefused) {
+  const TempDir tmp;
+  const std::string path = tmp / "vlm_labels.h5";
+  {
+    VlmDatasetWriter w(path, {"a", "b"}, 1, 4, 4);
+    std::vector<uint8_t> px(4 * 4 * 3, 7);
+    w.Append(px.data(), {1, 0});
+    w.Append(px.data(), {0, 1});
+    w.Close();
+  }
+  {
+    H5File f = H5File::OpenReadWrite(path);
+    const std::vector<uint8_t> labels = {1, 0, 0, 2};
+    f.Write<uint8_t>("labels", {2, 2}, labels.data());
+    f.Close();
+  }
+  const std::string msg = LoadError(path);
+  EXPECT_THAT(msg, HasSubstr("VLM dataset '" + path + "'"));
+  EXPECT_THAT(msg, HasSubstr("labels must be 0 or 1"));
+  EXPECT_EQ(LoadVlmDataset(path, 1).size(), 1);
 }
 
 TEST(VlmDatasetTest, WriterRejectsMismatchedSamples) {
