@@ -30,7 +30,8 @@ std::string Snippet(const std::string& body, size_t n = 200) {
   return body.size() > n ? s + "..." : s;
 }
 
-// Removes every occurrence of the key from text a server sent back (some echo the request).
+// Removes every occurrence of the key from text a server sent back (some echo the request). Applied
+// before Snippet cuts the text: a key straddling the cut would otherwise show its first part.
 std::string Redact(std::string text, const std::string& key) {
   if (key.empty()) return text;
   for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at)) text.replace(at, key.size(), "***");
@@ -103,14 +104,14 @@ std::string ParseCompletionBody(const std::string& body, bool chat, const std::s
   try {
     parsed = nlohmann::json::parse(body);
   } catch (const nlohmann::json::exception&) {
-    throw Error("the response is not JSON: \"" + Redact(Snippet(body), secret) + "\"");
+    throw Error("the response is not JSON: \"" + Snippet(Redact(body, secret)) + "\"");
   }
   try {
     const nlohmann::json& choice = parsed.at("choices").at(0);
     return chat ? choice.at("message").at("content").get<std::string>() : choice.at("text").get<std::string>();
   } catch (const nlohmann::json::exception&) {
     throw Error(std::string("the response has no ") + (chat ? "choices[0].message.content" : "choices[0].text") +
-                " string: \"" + Redact(Snippet(body), secret) + "\"");
+                " string: \"" + Snippet(Redact(body, secret)) + "\"");
   }
 }
 
@@ -202,11 +203,11 @@ std::string HttpPlanner::Complete(const std::string& prompt) {
       continue;  // transport failures and timeouts are retried
     }
     if (res->status == 429 || res->status >= 500) {
-      last = "HTTP " + std::to_string(res->status) + ": " + Redact(Snippet(body), key);
+      last = "HTTP " + std::to_string(res->status) + ": " + Snippet(Redact(body, key));
       continue;
     }
     if (res->status != 200) {
-      throw Error(where + ": HTTP " + std::to_string(res->status) + ": " + Redact(Snippet(body), key) +
+      throw Error(where + ": HTTP " + std::to_string(res->status) + ": " + Snippet(Redact(body, key)) +
                   (res->status == 401 || res->status == 403
                        ? " (set the API key in $" + options_.api_key_env + ")"
                        : res->status == 404 ? " (check --url and --api)" : ""));

@@ -200,6 +200,23 @@ TEST(HttpPlannerTest, ClientErrorsAreNotRetriedAndNeverShowTheKey) {
   EXPECT_EQ(srv.requests(), 1);
 }
 
+// A key that straddles the 200-character cut of the quoted body must not show its first part.
+TEST(HttpPlannerTest, AKeyAcrossTheSnippetCutIsRedactedWhole) {
+  const std::string key = "sk-0123456789abcdefghij";
+  for (size_t pad : {180u, 190u, 195u, 199u}) {
+    const std::string body = std::string(pad, 'x') + key + " tail";  // not JSON: the error quotes it
+    try {
+      ParseCompletionBody(body, /*chat=*/false, key);
+      FAIL() << pad;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("not JSON"), std::string::npos) << what;
+      EXPECT_EQ(what.find(key.substr(0, 4)), std::string::npos) << pad << ": " << what;
+      EXPECT_NE(what.find('*'), std::string::npos) << pad << ": " << what;  // the mark, maybe cut
+    }
+  }
+}
+
 TEST(HttpPlannerTest, NoServerIsAConnectionError) {
   std::string url;
   {
