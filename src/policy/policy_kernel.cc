@@ -32,15 +32,15 @@ PolicyKernel::LayerNorm CopyLayerNorm(const torch::nn::LayerNorm& n) { return {F
 // Eight floats (GCC vector extension): 2 SSE or 1 AVX register, whichever the clone targets.
 typedef float Float8 __attribute__((vector_size(32)));
 
-// (By reference: a returned vector would change the baseline clone's ABI.)
-void Load8(Float8& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+// (By reference: a returned 32-byte vector is passed differently with and without AVX; inlined
+// into both versions of the kernel either way.)
+__attribute__((always_inline)) inline void Load8(Float8& v, const float* p) { std::memcpy(&v, p, sizeof v); }
 
 // y[r] = W x[r] + b for R rows (x [R, in], y [R, out]), 16 outputs of every row at a time held
-// in registers across all inputs, so each weight is loaded once for all R rows. Compiled for
-// AVX2 + FMA as well as for the baseline, chosen at load time (target_clones).
+// in registers across all inputs, so each weight is loaded once for all R rows. Inlined into an
+// AVX2 and a baseline version below.
 template <int R>
-__attribute__((target_clones("avx2", "default"))) void ApplyRows(const PolicyKernel::Linear& l, const float* x,
-                                                                 float* y) {
+__attribute__((always_inline)) inline void ApplyRowsBody(const PolicyKernel::Linear& l, const float* x, float* y) {
   const float* w = l.weight.data();
   const int in = l.in, out = l.out;
   int o0 = 0;
@@ -71,6 +71,29 @@ __attribute__((target_clones("avx2", "default"))) void ApplyRows(const PolicyKer
       y[r * out + o0] = acc;
     }
   }
+}
+
+// The same body compiled for AVX2 (no FMA: the sums round as the baseline's do) and for the
+// baseline, chosen per call from the CPU. Not target_clones: its ifunc resolver runs while the
+// program is being relocated, before ThreadSanitizer's runtime exists (a SIGSEGV at start), and
+// clang cannot multiversion a template.
+template <int R>
+__attribute__((target("avx2"))) void ApplyRowsAvx2(const PolicyKernel::Linear& l, const float* x, float* y) {
+  ApplyRowsBody<R>(l, x, y);
+}
+template <int R>
+void ApplyRowsBaseline(const PolicyKernel::Linear& l, const float* x, float* y) {
+  ApplyRowsBody<R>(l, x, y);
+}
+
+bool CpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+template <int R>
+void ApplyRows(const PolicyKernel::Linear& l, const float* x, float* y) {
+  return CpuHasAvx2() ? ApplyRowsAvx2<R>(l, x, y) : ApplyRowsBaseline<R>(l, x, y);
 }
 
 // `rows` rows of x [rows, in] -> y [rows, out].
