@@ -8,6 +8,7 @@
 #include "agent/curriculum.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
+#include "cli/config_file.h"
 #include "cli/logging.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -38,7 +39,8 @@ void AddCurriculumCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--steps", opt->steps, "Training env-step budget per task")->capture_default_str()->check(CLI::PositiveNumber);
   AddAgentOptions(*sub, opt->spec.base);
   AddJsonFlag(*sub, global);
-  sub->callback([opt, &global] {
+  AddConfigFileOptions(*sub);
+  sub->callback([opt, sub, &global] {
     agent::CurriculumSpec spec = opt->spec;
     spec.tasks = agent::SplitTasks(opt->tasks);
     spec.base.rewards = agent::ParseRewardSource(opt->rewards);
@@ -48,6 +50,7 @@ void AddCurriculumCommand(CLI::App& app, const GlobalOptions& global) {
     ProgressLine progress("curriculum", !global.quiet);
     int current = -1;
     const auto results = agent::RunCurriculum(spec, [&](int task, const std::string& text, const agent::RoundMetrics& m) {
+      if (current < 0) WriteCommandConfig(*sub, spec.out);  // the directory exists from the first round on
       if (task != current && current >= 0) progress.Finish(fmt::format("task {} done", current + 1));
       current = task;
       progress.Update(fmt::format("task {}/{} {} | round {} | {} env steps | success {}", task + 1, spec.tasks.size(),

@@ -13,6 +13,7 @@
 #include "skills/scheduler.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
+#include "cli/config_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/png.h"
@@ -120,6 +121,7 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--planner-model", opt->planner.model_dir, "t5: model directory");
   sub->add_flag("--log-episodes", opt->log_episodes, "With --json: every episode's steps (skill, VLM scores, annotator, events)");
   AddJsonFlag(*sub, global);
+  AddConfigFileOptions(*sub);
   sub->callback([opt, &global] {
     const skills::SkillLibrary lib = skills::LoadSkillLibrary(opt->skills, opt->vlm);
     PlanResult plan;

@@ -11,6 +11,7 @@
 #include "agent/mpi_collector.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
+#include "cli/config_file.h"
 #include "cli/config_flags.h"
 #include "cli/logging.h"
 #include "core/error.h"
@@ -56,7 +57,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->footer("MPI: `mpirun -n 3 lcagent train ...` runs rank 0 as the learner (progress, metrics, checkpoints) and "
               "ranks 1..2 as actors (--actors threads each); the curve equals a thread run's. As root: "
               "mpirun --allow-run-as-root --oversubscribe -n 3 ... (README, Commands).");
-  sub->callback([opt, &global] {
+  AddConfigFileOptions(*sub);
+  sub->callback([opt, sub, &global] {
     // Under mpirun (agent/mpi_collector.h) rank 0 learns and the other ranks only collect episodes.
     agent::MpiSession mpi;
     if (mpi.rank() > 0) return agent::ServeActorRank();
@@ -71,6 +73,7 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& global) {
       opt->config.rewards = agent::ParseRewardSource(opt->rewards);
       if (opt->steps > 0) opt->config.max_env_steps = opt->steps;
       run = agent::CollectInferRun::Create(opt->config, opt->out, factory);
+      WriteCommandConfig(*sub, run->dir());
     }
     mpi.SetDeathMessage("train", "Nothing the run finished is lost: continue the same curve with the same mpirun "
                                  "options and `lcagent train --resume " + run->dir() +

@@ -9,6 +9,7 @@
 #include "skills/skill_run.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
+#include "cli/config_file.h"
 #include "cli/logging.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -68,7 +69,8 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--resume", opt->resume, "Continue the skills in this directory from their last checkpoint");
   AddJsonFlag(*sub, global);
   sub->footer("--eval-episodes is per skill (default 30); --target-success stops once every skill reaches it.");
-  sub->callback([opt, &global] {
+  AddConfigFileOptions(*sub);
+  sub->callback([opt, sub, &global] {
     if (opt->out.empty() == opt->resume.empty()) {
       throw Error("give exactly one of --out SKILLS (new skills) or --resume SKILLS (continue them)");
     }
@@ -79,6 +81,7 @@ void AddTrainSkillsCommand(CLI::App& app, const GlobalOptions& global) {
       opt->config.agent.rewards = agent::ParseRewardSource(opt->rewards);
       if (opt->steps > 0) opt->config.agent.max_env_steps = opt->steps;
       run = skills::SkillRun::Create(opt->config, opt->out);
+      WriteCommandConfig(*sub, run->dir());
     }
     const agent::AgentConfig& cfg = run->config().agent;
     LogToRunDirectory(run->dir());

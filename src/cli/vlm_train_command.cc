@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
+#include "cli/config_file.h"
 #include "cli/logging.h"
 #include "cli/vlm_model_options.h"
 #include "core/error.h"
@@ -62,7 +63,8 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--stop-after", opt->train.stop_after_epoch,
                   "Stop after this epoch (checkpointed; continue later with --resume)")->check(CLI::PositiveNumber);
   AddJsonFlag(*sub, global);
-  sub->callback([opt, &global] {
+  AddConfigFileOptions(*sub);
+  sub->callback([opt, sub, &global] {
     opt->train.progress = !global.quiet;
     if (opt->threads > 0) torch::set_num_threads(opt->threads);
     const vlm::VlmDataset data = vlm::LoadVlmDataset(opt->data, opt->limit);
@@ -82,6 +84,7 @@ void AddVlmTrainCommand(CLI::App& app, const GlobalOptions& global) {
     vlm::ClipModel model = built.model;
     const std::shared_ptr<const vlm::Tokenizer> tok = built.tokenizer;
     LogToRunDirectory(opt->out);  // once the data and the model are known good: no directory on a refusal
+    if (opt->resume.empty()) WriteCommandConfig(*sub, opt->out);
     const vlm::TrainResult r = vlm::TrainVlm(model, *tok, data, eval.get(), opt->train);
     vlm::SaveModelDir(opt->out, model, *tok);
     nlohmann::json history = nlohmann::json::array();

@@ -135,6 +135,7 @@ TEST(DeterminismCli, TrainSkillsTwiceWithOneSeedWritesTheSameSkills) {
   const TempDir tmp;
   const auto [a, b] = RunTwice(tmp, std::string("train-skills --steps 300 --seed 2") + kSmall + " --out OUT", "skills");
   ExpectSameOutputs(a, b);
+  EXPECT_TRUE(fs::exists(b / "command.toml"));  // the flags that repeat it (cli/config_file.h)
 }
 
 TEST(DeterminismCli, ACurriculumTwiceWithOneSeedWritesTheSameRunsAndStore) {
@@ -145,6 +146,7 @@ TEST(DeterminismCli, ACurriculumTwiceWithOneSeedWritesTheSameRunsAndStore) {
       tmp, std::string("curriculum --tasks 'Stack the red object on the blue object;Stack the blue object on the green "
                        "object' --steps 300 --seed 3") + kSmall + " --out OUT/runs --store OUT/store", "curriculum");
   ExpectSameOutputs(a / "runs", b / "runs");
+  EXPECT_TRUE(fs::exists(b / "runs/command.toml"));
   auto shards = [](const fs::path& d) { return std::distance(fs::directory_iterator(d / "store/shards"), {}); };
   EXPECT_EQ(shards(a), shards(b));
   EXPECT_GT(shards(a), 0);
@@ -157,6 +159,7 @@ TEST(DeterminismCli, VlmTrainTwiceWithOneSeedWritesTheSameModel) {
                                         " --epochs 2 --threads 1 --seed 1 --quiet --out OUT", "vlm");
   ExpectSameOutputs(a, b);
   EXPECT_EQ(Bytes(a / "model.safetensors"), Bytes(b / "model.safetensors"));  // the weights, every byte
+  EXPECT_TRUE(fs::exists(b / "command.toml"));
 }
 
 TEST(DeterminismCli, TheSparsenessMeterTwiceWithOneSeedGivesTheSameFigures) {
