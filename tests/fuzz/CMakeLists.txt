@@ -45,6 +45,7 @@ lcagent_fuzz_target(config_json
                             src/skills/skills_config.cc src/vlm/clip_config.cc
                     LIBS lcagent_env)
 lcagent_fuzz_target(config_toml SOURCES src/planner/planner_config.cc LIBS lcagent_core)
+lcagent_fuzz_target(command_config SOURCES src/cli/config_file.cc LIBS lcagent_core CLI11::CLI11)
 # What --resume reads back.
 lcagent_fuzz_target(metrics_csv SOURCES src/agent/round_metrics.cc LIBS lcagent_core)
 lcagent_fuzz_target(checkpoint SOURCES src/agent/checkpoint_state.cc LIBS lcagent_core)
