@@ -15,6 +15,16 @@ option(LCAGENT_BENCH "Build Google Benchmark micro-benchmarks" ON)
 option(LCAGENT_MPI "Build MPI actor support" ON)
 option(LCAGENT_UNITY "Compile the CLI's and the tests' torch-free sources in batches (cmake/torch_pch.cmake)" ON)
 option(LCAGENT_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang only; scripts/fuzz.sh runs them)" OFF)
+option(LCAGENT_PYTHON "Build the Python module (pybind11; python/README.md)" ON)
+# The sanitizer and fuzz builds test the C++ code; a Python interpreter would need their runtimes preloaded.
+if(LCAGENT_SANITIZE OR LCAGENT_TSAN OR LCAGENT_FUZZ)
+  set(LCAGENT_PYTHON OFF)
+endif()
+# The Python module is a shared object holding every layer: their static libraries are built as
+# position-independent code then (a few per cent of build time, no measurable run-time cost on x86-64).
+if(LCAGENT_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # ccache, set up so that another clone of the tree (CI's, a second worktree) hits the same cache:
 # paths under the source tree hashed relative to it, the working directory left out (debug info
@@ -211,6 +221,35 @@ foreach(layer nn vlm planner policy agent skills)
     lcagent_tests(${layer} lcagent_${layer})
   endif()
 endforeach()
+
+# The Python module: build/python/lcagent/ holds the package (python/lcagent/*.py) and its C++ half
+# _lcagent (python/module.cc), so PYTHONPATH=build/python imports it from the build tree.
+if(LCAGENT_PYTHON)
+  # Debian's interpreter, whose numpy the tests use (a python3 earlier on PATH may have neither).
+  if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  endif()
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(lcagent_python MODULE NO_EXTRAS ${CMAKE_CURRENT_SOURCE_DIR}/python/module.cc)
+  target_link_libraries(lcagent_python PRIVATE ${all_layers})
+  set(python_dir ${CMAKE_BINARY_DIR}/python/lcagent)
+  set_target_properties(lcagent_python PROPERTIES OUTPUT_NAME _lcagent LIBRARY_OUTPUT_DIRECTORY ${python_dir})
+  # The package's Python files, copied whenever one changes.
+  file(GLOB python_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/lcagent/*.py)
+  set(python_copies)
+  foreach(src ${python_srcs})
+    get_filename_component(name ${src} NAME)
+    add_custom_command(OUTPUT ${python_dir}/${name} COMMAND ${CMAKE_COMMAND} -E copy ${src} ${python_dir}/${name}
+                       DEPENDS ${src})
+    list(APPEND python_copies ${python_dir}/${name})
+  endforeach()
+  add_custom_target(lcagent_python_files ALL DEPENDS ${python_copies})
+  add_dependencies(lcagent_python lcagent_python_files)
+  # The package's tests (pytest), against the build tree's module.
+  add_test(NAME python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_env.sh ${PYTHON_EXECUTABLE} -m pytest -q
+                               -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python PROPERTIES LABELS slow COST 20 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
 
 # The fuzz targets, one per reader of outside input (tests/fuzz/README.md): `ninja fuzz_targets`.
 if(LCAGENT_FUZZ)

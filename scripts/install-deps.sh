@@ -16,7 +16,9 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspdlog-dev libfmt-dev libstb-dev
   libcpp-httplib-dev libssl-dev zlib1g-dev
   # tests, benchmarks, plots
-  libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy python3-h5py
+  libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy python3-h5py python3-pytest
+  # the Python module
+  pybind11-dev python3-dev
   # a TrueType font for the text drawn on videos (stb_truetype)
   fonts-dejavu-core
 )

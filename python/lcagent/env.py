@@ -1,0 +1,132 @@
+"""StackEnv: the basket with three cubes and a suction tool, in the shape of gymnasium.Env."""
+
+import itertools
+
+import numpy as np
+
+from lcagent import _lcagent, spaces
+
+# Each env renders on the next of the machine's EGL displays (Mesa rasterises one frame at a time
+# per display, so envs stepped on parallel threads scale only on different ones).
+_render_slots = itertools.count()
+
+
+class StackEnv:
+    """The stacking env with Gymnasium's API: reset(seed=, options=) -> (obs, info) and
+    step(action) -> (obs, reward, terminated, truncated, info).
+
+    An action is an (x, y) point of the workspace in metres: with the gripper empty a pick of the
+    topmost object there, holding one a place there. The observation is a dict of the state vector
+    ("state", float32 [15]: the three object positions, the tool position, the held object
+    one-hot) and, with `cameras`, the two views ("front_left", "front_right", uint8 [H, W, 3]).
+    The reward is sparse: 1 on the step that solves the task. `terminated`: the task is solved;
+    `truncated`: the step limit (`horizon`) is reached. `info` holds the task as text and the
+    annotator's captions of the state (what is true in the scene, in the VLM's wording).
+
+    One env is used from one thread at a time; several envs may step on several threads (the GIL
+    is released while an env steps or renders).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(self, task="Stack the red object on the blue object", *, cameras=True, render_mode=None,
+                 width=128, height=128, horizon=10):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
+        for name, value in (("width", width), ("height", height), ("horizon", horizon)):
+            if not isinstance(value, (int, np.integer)) or value <= 0:
+                raise ValueError(f"{name} must be a positive integer, not {value!r}")
+        self.render_mode = render_mode
+        renderer = bool(cameras) or render_mode == "rgb_array"
+        self._env = _lcagent.Env(str(task), renderer, bool(cameras), int(width), int(height), int(horizon),
+                                 next(_render_slots) if renderer else 0)
+        half = self._env.workspace_half
+        self._half32 = float(np.float32(half))
+        self.action_space = spaces.Box(-half, half, shape=(2,), dtype=np.float32)
+        observations = {"state": spaces.Box(-np.inf, np.inf, shape=(_lcagent.state_size,), dtype=np.float32)}
+        if cameras:
+            for camera in self._env.cameras:
+                observations[camera] = spaces.Box(0, 255, shape=(height, width, 3), dtype=np.uint8)
+        self.observation_space = spaces.Dict(observations)
+        self.spec = None
+        self._np_random = None
+        self._needs_reset = True
+
+    # Gymnasium's seeding: reset(seed=s) re-seeds the env's generator; reset() goes on drawing from it.
+    @property
+    def np_random(self):
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value):
+        self._np_random = value
+
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def task(self):
+        """The task as text, e.g. 'Stack the red object on the blue object'."""
+        return self._env.task
+
+    @property
+    def horizon(self):
+        return self._env.horizon
+
+    def reset(self, *, seed=None, options=None):
+        """Starts an episode; options={"task": "..."} changes the task first."""
+        if seed is not None:
+            self._np_random = np.random.default_rng(seed)
+        if options:
+            unknown = set(options) - {"task"}
+            if unknown:
+                raise ValueError(f"unknown reset option(s) {sorted(unknown)}; the one option is 'task'")
+            self._env.set_task(str(options["task"]))
+        episode_seed = int(self.np_random.integers(0, 2**63))
+        obs = self._env.reset(episode_seed)
+        self._needs_reset = False
+        return obs, {"task": self._env.task, "captions": self._env.captions(), "episode_seed": episode_seed}
+
+    def step(self, action):
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step(), and again after an episode ends")
+        x, y = self._point(action)
+        obs, reward, solved, done, primitive, physics_steps = self._env.step(x, y)
+        self._needs_reset = done
+        info = {"task": self._env.task, "captions": self._env.captions(), "primitive": primitive,
+                "physics_steps": physics_steps}
+        return obs, float(reward), bool(solved), bool(done and not solved), info
+
+    def render(self):
+        """Both camera views side by side, uint8 [H, 2W, 3]."""
+        return self._env.frame()
+
+    def close(self):
+        self._env = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def _point(self, action):
+        a = np.asarray(action)
+        if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == np.bool_):
+            raise TypeError(f"action must be numbers (x, y) in metres, got dtype {a.dtype}")
+        if a.shape != (2,):
+            raise ValueError(f"action must have shape (2,): one (x, y) point in metres, got shape {a.shape}")
+        x, y = (float(v) for v in a)
+        half = self._env.workspace_half
+        for name, v in (("x", x), ("y", y)):
+            if not np.isfinite(v) or abs(v) > self._half32:
+                raise ValueError(f"action {name} = {v} lies outside the workspace [-{half}, {half}] m")
+        # A float32 bound rounds above the workspace's edge: such a point is the edge.
+        return float(np.clip(x, -half, half)), float(np.clip(y, -half, half))
+
+    def __repr__(self):
+        return f"StackEnv({self.task!r})"

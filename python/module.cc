@@ -1,0 +1,294 @@
+// The C++ half of the Python module `lcagent` (pybind11): the env with its cameras and the
+// annotator, and the planner. The Gymnasium-style API (spaces, seeding, the step tuple) is the
+// Python half, python/lcagent/, which keeps this layer to the calls that do the work. The GIL is
+// released around every call that steps physics, renders or runs a model, and images reach numpy
+// without a copy (the array owns the C++ buffer).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "core/assets.h"
+#include "core/caption.h"
+#include "core/error.h"
+#include "core/task.h"
+#include "env/annotator.h"
+#include "env/renderer.h"
+#include "env/stack_env.h"
+#include "env/world_state.h"
+#include "planner/planner_registry.h"
+#include "vlm/detector.h"
+
+namespace py = pybind11;
+
+namespace lcagent::python {
+namespace {
+
+// A numpy array over a vector's buffer, owning it (moved in, no copy of the elements).
+template <class T>
+py::array_t<T> OwningArray(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(values));
+  py::capsule free_it(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(std::move(shape), owned->data(), free_it);
+}
+
+py::array_t<float> StateArray(const WorldState& s) {
+  const std::array<float, kStateSize> v = StateVector(s);
+  return OwningArray(std::vector<float>(v.begin(), v.end()), {kStateSize});
+}
+
+const char* PrimitiveName(Primitive p) {
+  switch (p) {
+    case Primitive::kPick: return "pick";
+    case Primitive::kPlace: return "place";
+    case Primitive::kPickNothing: break;
+  }
+  return "pick_nothing";
+}
+
+// One env and, when cameras are on, its renderer. Used from one Python thread at a time (the
+// Python side says so); the renderer's EGL context is released after each frame, so that thread
+// may change between calls.
+class Env {
+ public:
+  // `cameras`: a renderer exists (render() works); `images`: observations hold the views too.
+  Env(const std::string& task, bool cameras, bool images, int width, int height, int horizon, int slot)
+      : images_(cameras && images) {
+    StackEnvConfig config;
+    config.horizon = horizon;
+    env_ = std::make_unique<StackEnv>(config, ParseTask(task));
+    if (cameras) {
+      RenderConfig r;
+      r.width = width;
+      r.height = height;
+      renderer_ = std::make_unique<Renderer>(env_->model(), r, slot);
+    }
+  }
+
+  // Starts an episode from `seed`; returns the observation.
+  py::dict Reset(uint64_t seed) {
+    std::vector<RgbImage> images;
+    {
+      py::gil_scoped_release free;
+      env_->Reset(seed);
+      if (images_) images = Render();
+    }
+    return Observation(std::move(images));
+  }
+
+  // One pick or place; returns (observation, reward, solved, done, primitive, physics_steps).
+  py::tuple Step(double x, double y) {
+    StepResult r;
+    std::vector<RgbImage> images;
+    {
+      py::gil_scoped_release free;
+      r = env_->Step({x, y});
+      if (images_) images = Render();
+    }
+    return py::make_tuple(Observation(std::move(images)), r.reward, r.solved, r.done, PrimitiveName(r.primitive),
+                          r.physics_steps);
+  }
+
+  // Both views tiled left to right, [H, 2W, 3] (render()).
+  py::array_t<uint8_t> Frame() {
+    if (!renderer_) throw Error("this env has no cameras: create it with cameras=True to render");
+    std::vector<RgbImage> images;
+    {
+      py::gil_scoped_release free;
+      images = Render();
+    }
+    const int w = images[0].width, h = images[0].height, n = int(images.size());
+    std::vector<uint8_t> tiled(size_t(h) * w * n * 3);
+    for (int y = 0; y < h; ++y) {
+      for (int k = 0; k < n; ++k) std::copy_n(images[k].at(0, y), size_t(w) * 3, tiled.data() + (size_t(y) * w * n + size_t(k) * w) * 3);
+    }
+    return OwningArray(std::move(tiled), {h, w * n, 3});
+  }
+
+  // The captions the annotator finds true in the current state (AllCaptions() order).
+  std::vector<std::string> Captions() const {
+    return CaptionTexts(TrueCaptions(env_->state(), env_->config().on_top));
+  }
+
+  void SetTask(const std::string& task) { env_->set_task(ParseTask(task)); }
+  std::string Task() const { return TaskText(env_->task()); }
+  double WorkspaceHalf() const { return env_->config().workspace_half; }
+  int Horizon() const { return env_->config().horizon; }
+  int Steps() const { return env_->steps(); }
+  bool Done() const { return env_->done(); }
+  std::vector<std::string> Cameras() const { return renderer_ ? renderer_->config().cameras : std::vector<std::string>{}; }
+  int Width() const { return renderer_ ? renderer_->config().width : 0; }
+  int Height() const { return renderer_ ? renderer_->config().height : 0; }
+  py::array_t<float> State() const { return StateArray(env_->state()); }
+  std::vector<double> PhysicsState() const { return env_->PhysicsState(); }
+
+ private:
+  std::vector<RgbImage> Render() {
+    if (!renderer_) return {};
+    std::vector<RgbImage> images = renderer_->Render(env_->model(), env_->data());
+    renderer_->Release();  // the next call may come from another thread
+    return images;
+  }
+
+  py::dict Observation(std::vector<RgbImage>&& images) const {
+    py::dict obs;
+    obs["state"] = StateArray(env_->state());
+    const std::vector<std::string> cameras = Cameras();
+    for (size_t k = 0; k < images.size(); ++k) {
+      RgbImage& im = images[k];
+      obs[py::str(cameras[k])] = OwningArray(std::move(im.pixels), {im.height, im.width, 3});
+    }
+    return obs;
+  }
+
+  bool images_;
+  std::unique_ptr<StackEnv> env_;
+  std::unique_ptr<Renderer> renderer_;
+};
+
+// A float32 numpy array of a 2-D tensor (copied: the embeddings and scores are small).
+py::array_t<float> FloatArray(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kFloat32).contiguous();
+  py::array_t<float> out({c.size(0), c.size(1)});
+  std::copy_n(c.data_ptr<float>(), c.numel(), out.mutable_data());
+  return out;
+}
+
+// The VLM: images and captions embedded, scored and detected at gamma.
+class PyDetector {
+ public:
+  explicit PyDetector(const std::string& dir)
+      : detector_(vlm::Detector::Load(dir.empty() ? AssetPath("models/vlm") : dir)) {}
+
+  py::array_t<float> EmbedImages(const py::array& images) const {
+    const ImageBatch batch = Images(images);
+    torch::Tensor e;
+    {
+      py::gil_scoped_release free;
+      e = detector_.Embed(batch.tensor);
+    }
+    return FloatArray(e);
+  }
+  py::array_t<float> EmbedTexts(const std::vector<std::string>& texts) const {
+    torch::Tensor e;
+    {
+      py::gil_scoped_release free;
+      e = detector_.Embed(texts);
+    }
+    return FloatArray(e);
+  }
+  py::array_t<float> Scores(const py::array& images, const std::vector<std::string>& texts) const {
+    const ImageBatch batch = Images(images);
+    torch::Tensor s;
+    {
+      py::gil_scoped_release free;
+      s = detector_.Scores(batch.tensor, texts);
+    }
+    return FloatArray(s);
+  }
+  double Gamma() const { return detector_.gamma(); }
+  int Views() const { return detector_.config().num_views; }
+  int Resolution() const { return detector_.config().image_resolution; }
+  int EmbedDim() const { return detector_.config().embed_dim; }
+
+ private:
+  // A tensor over an array's memory and the array that holds that memory.
+  struct ImageBatch {
+    py::array_t<uint8_t> holder;
+    torch::Tensor tensor;
+  };
+
+  // uint8 [B, V, S, S, 3] as a tensor over the array's memory (over a C-contiguous copy when it is
+  // not contiguous); TypeError / ValueError naming the expected dtype and shape otherwise.
+  ImageBatch Images(const py::array& images) const {
+    const int v = Views(), side = Resolution();
+    const std::string want = "uint8 [B, " + std::to_string(v) + ", " + std::to_string(side) + ", " +
+                             std::to_string(side) + ", 3]";
+    if (!py::dtype::of<uint8_t>().is(images.dtype())) {
+      throw py::type_error("images must be " + want + ", got dtype " + std::string(py::str(images.dtype())));
+    }
+    const bool ok = images.ndim() == 5 && images.shape(1) == v && images.shape(2) == side && images.shape(3) == side &&
+                    images.shape(4) == 3;
+    if (!ok) {
+      std::string got = "(";
+      for (py::ssize_t i = 0; i < images.ndim(); ++i) got += (i ? ", " : "") + std::to_string(images.shape(i));
+      throw py::value_error("images must be " + want + ", got shape " + got + ")");
+    }
+    ImageBatch b;
+    b.holder = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(images);
+    b.tensor = torch::from_blob(const_cast<uint8_t*>(b.holder.data()), {images.shape(0), v, side, side, 3}, torch::kUInt8);
+    return b;
+  }
+
+  vlm::Detector detector_;
+};
+
+py::dict Plan(const std::string& instruction, const std::string& backend, const std::string& model_dir) {
+  PlannerOptions o;
+  o.backend = backend;
+  o.model_dir = model_dir;
+  PlanResult r;
+  {
+    py::gil_scoped_release free;
+    r = MakePlanner(o)->Plan(instruction);
+  }
+  py::dict d;
+  d["subgoals"] = CaptionTexts(r.subgoals);
+  d["raw_text"] = r.raw_text;
+  d["unmapped"] = r.unmapped;
+  d["backend"] = r.backend;
+  d["model"] = r.model;
+  return d;
+}
+
+}  // namespace
+}  // namespace lcagent::python
+
+PYBIND11_MODULE(_lcagent, m) {
+  using namespace lcagent;
+  using lcagent::python::Env;
+  m.doc() = "lcagent's C++ core (use the lcagent package, not this module)";
+  py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
+  m.attr("state_size") = kStateSize;
+  m.attr("all_captions") = AllCaptionTexts();
+
+  py::class_<Env>(m, "Env")
+      .def(py::init<const std::string&, bool, bool, int, int, int, int>(), py::arg("task"), py::arg("cameras"),
+           py::arg("images"), py::arg("width"), py::arg("height"), py::arg("horizon"), py::arg("slot"))
+      .def("reset", &Env::Reset, py::arg("seed"))
+      .def("step", &Env::Step, py::arg("x"), py::arg("y"))
+      .def("frame", &Env::Frame)
+      .def("captions", &Env::Captions)
+      .def("set_task", &Env::SetTask, py::arg("task"))
+      .def("state", &Env::State)
+      .def("physics_state", &Env::PhysicsState)
+      .def_property_readonly("task", &Env::Task)
+      .def_property_readonly("workspace_half", &Env::WorkspaceHalf)
+      .def_property_readonly("horizon", &Env::Horizon)
+      .def_property_readonly("steps", &Env::Steps)
+      .def_property_readonly("done", &Env::Done)
+      .def_property_readonly("cameras", &Env::Cameras)
+      .def_property_readonly("width", &Env::Width)
+      .def_property_readonly("height", &Env::Height);
+
+  using lcagent::python::PyDetector;
+  py::class_<PyDetector>(m, "Detector")
+      .def(py::init<const std::string&>(), py::arg("dir") = "")
+      .def("embed_images", &PyDetector::EmbedImages, py::arg("images"))
+      .def("embed_texts", &PyDetector::EmbedTexts, py::arg("texts"))
+      .def("scores", &PyDetector::Scores, py::arg("images"), py::arg("texts"))
+      .def_property_readonly("gamma", &PyDetector::Gamma)
+      .def_property_readonly("views", &PyDetector::Views)
+      .def_property_readonly("resolution", &PyDetector::Resolution)
+      .def_property_readonly("embed_dim", &PyDetector::EmbedDim);
+
+  m.def("plan", &lcagent::python::Plan, py::arg("instruction"), py::arg("backend") = "template",
+        py::arg("model_dir") = "");
+}
