@@ -95,10 +95,13 @@ for t in "${targets[@]}"; do
   dir="$work/$t"
   mkdir -p "$dir/corpus" "$dir/artifacts"
   seeds=0
-  if [[ -d "$root/tests/fuzz/corpus/$t" ]]; then
-    cp "$root/tests/fuzz/corpus/$t"/* "$dir/corpus/" 2>/dev/null || true
-    seeds=$(find "$root/tests/fuzz/corpus/$t" -type f | wc -l)
-  fi
+  # The seeds, and the inputs earlier runs found that became fixes (tests/fuzz/regressions/).
+  for src in "$root/tests/fuzz/corpus/$t" "$root/tests/fuzz/regressions/$t"; do
+    if [[ -d "$src" ]]; then
+      cp "$src"/* "$dir/corpus/" 2>/dev/null || true
+      seeds=$((seeds + $(find "$src" -type f | wc -l)))
+    fi
+  done
   args=(-max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=25
         -artifact_prefix="$dir/artifacts/")
   [[ -f "$root/tests/fuzz/dict/$t.dict" ]] && args+=(-dict="$root/tests/fuzz/dict/$t.dict")

@@ -116,8 +116,20 @@ struct VideoReader::Impl {
   }
 };
 
+// The largest single allocation FFmpeg may make while a video is read: a decoded frame at the
+// pixel limit with 16 bytes a pixel (16-bit RGBA planes and their padding). A demuxer trusts sizes
+// in the file's header: a 1.5 KiB AVI claiming a huge index asked av_malloc for 1.6 GB (found by
+// fuzzing). av_max_alloc is FFmpeg's process-wide bound; lcagent's other FFmpeg user, the video
+// writer, allocates frames of a few hundred kilobytes.
+namespace {
+std::size_t MaxFfmpegAllocation(const VideoLimits& limits) {
+  return static_cast<std::size_t>(std::max<std::int64_t>(std::int64_t{64} << 20, limits.max_pixels * 16));
+}
+}  // namespace
+
 void VideoReader::Impl::Open(const char* url, int want_width, int want_height) {
   Impl& m = *this;
+  av_max_alloc(MaxFfmpegAllocation(m.limits));
   AVFormatContext* raw = nullptr;
   if (m.avio) {
     raw = avformat_alloc_context();

@@ -11,6 +11,10 @@
 
 #include <stb_image_write.h>
 
+extern "C" {
+#include <libavutil/mem.h>
+}
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -170,6 +174,19 @@ TEST_F(VideoReaderTest, AVideoClaimingAbsurdDimensionsIsRefusedBeforeDecoding) {
       EXPECT_THAT(msg, HasSubstr("scale it down"));
     }
   }
+}
+
+// An AVI of 1.5 KiB whose header claims a huge index made FFmpeg's demuxer ask for 1.6 GB (found
+// by fuzzing: tests/fuzz/regressions/). While lcagent reads videos FFmpeg's allocations are
+// bounded (av_max_alloc), so the file is refused with an error naming it, and an allocation of
+// 1 GiB fails instead of being made.
+TEST_F(VideoReaderTest, AHeaderClaimingAHugeIndexIsRefusedAndFfmpegsAllocationsAreBounded) {
+  const std::string path = std::string(LCAGENT_FIXTURE_DIR) + "/../fuzz/regressions/video/avi_huge_index.avi";
+  ASSERT_TRUE(std::filesystem::exists(path)) << path;
+  EXPECT_THAT(ErrorOf([&] { VideoReader r(path); }), HasSubstr("video '" + path + "'"));
+  void* big = av_malloc(std::size_t{1} << 30);
+  EXPECT_EQ(big, nullptr) << "FFmpeg made a 1 GiB allocation while videos are read";
+  av_free(big);
 }
 
 // The frame count is bounded too: a video announcing more frames than VideoLimits allows is
