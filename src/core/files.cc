@@ -61,19 +61,23 @@ void WriteBytesFile(const std::string& path, const void* data, std::size_t size)
 void WriteTextFile(const std::string& path, const std::string& text) { WriteBytesFile(path, text.data(), text.size()); }
 
 void WriteFileAtomically(const std::string& path, const std::string& text, Durability durability) {
+  ReplaceFile(path, [&](const std::string& tmp) { WriteTextFile(tmp, text); }, durability);
+}
+
+void ReplaceFile(const std::string& path, const std::function<void(const std::string& tmp)>& write,
+                 Durability durability) {
   const std::string tmp = path + ".tmp";
   try {
-    WriteTextFile(tmp, text);
-  } catch (const Error&) {
-    std::remove(tmp.c_str());  // a full disk leaves no half-written temporary behind
+    write(tmp);
+    if (durability == Durability::kFsync) {
+      PublishFile(tmp, path);
+    } else if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+      throw Error("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(errno));
+    }
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);  // a full disk leaves no half-written temporary behind
     throw;
-  }
-  if (durability == Durability::kFsync) {
-    PublishFile(tmp, path);
-    return;
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw Error("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(errno));
   }
 }
 

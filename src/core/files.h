@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -31,6 +32,13 @@ enum class Durability {
 };
 // Replaces `path` with `text` atomically; throws lcagent::Error naming the path and the step.
 void WriteFileAtomically(const std::string& path, const std::string& text, Durability durability = Durability::kRename);
+// The one mechanism behind every whole-file write: `write` writes the complete file at the
+// temporary path it is given (path + ".tmp"), which is then made visible as `path` as `durability`
+// says. When `write` or the rename throws (whatever the exception), the temporary is removed and
+// the exception goes on: nothing is left under either name unless the whole file made it, and a
+// file already under `path` stays as it was.
+void ReplaceFile(const std::string& path, const std::function<void(const std::string& tmp)>& write,
+                 Durability durability = Durability::kRename);
 
 // Appends one line (and a newline) to `path`; throws lcagent::Error naming it on failure.
 void AppendLine(const std::string& path, const std::string& line);

@@ -152,15 +152,7 @@ std::string RunDirectory::LatestCheckpoint() const {
 }
 
 void RunDirectory::Publish(const std::string& name, const std::function<void(const std::string&)>& write) const {
-  const std::string final_path = path(name), tmp = final_path + ".tmp";
-  try {
-    write(tmp);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);  // the file under final_path stays as it was
-    throw;
-  }
-  fs::rename(tmp, final_path);
+  ReplaceFile(path(name), write);
 }
 
 std::string CheckpointName(int round) {

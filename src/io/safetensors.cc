@@ -260,16 +260,11 @@ std::vector<std::uint8_t> SerializeSafetensors(const std::vector<TensorToWrite>&
 void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>& tensors,
                       const std::map<std::string, std::string>& metadata) {
   const std::vector<std::uint8_t> bytes = SerializeSafetensors(tensors, metadata);
-  const std::string tmp = path + ".tmp";
   try {
-    WriteBytesFile(tmp, bytes.data(), bytes.size());  // also checks the final flush and close
+    // WriteBytesFile also checks the final flush and close.
+    ReplaceFile(path, [&](const std::string& tmp) { WriteBytesFile(tmp, bytes.data(), bytes.size()); });
   } catch (const Error& e) {
-    std::remove(tmp.c_str());
     throw Error(Prefix(path) + e.what());
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(Prefix(path) + "cannot rename the temporary file into place");
   }
 }
 

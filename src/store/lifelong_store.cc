@@ -15,7 +15,6 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "io/hdf5_file.h"
-#include "core/files.h"
 #include "store/shard_layout.h"
 #include "store/store_lock.h"
 
@@ -263,13 +262,9 @@ std::string SidecarPath(const ShardInfo& shard, const std::string& sha256) {
 // `what` + the reason. Nothing is left under either name unless the whole file made it.
 template <typename Write>
 void WriteWhole(const std::string& final_path, const std::string& what, Write&& write) {
-  const std::string tmp = final_path + kTmpSuffix;
   try {
-    write(tmp);
-    PublishFile(tmp, final_path);
+    ReplaceFile(final_path, write, Durability::kFsync);  // its temporary is final_path + kTmpSuffix
   } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
     throw Error(what + ": " + e.what());
   }
 }

@@ -13,6 +13,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/progress.h"
 #include "core/rng.h"
 #include "nn/optim_state.h"
@@ -126,15 +127,14 @@ void SaveCheckpoint(const std::string& dir, ClipModel& model, const torch::optim
   }
   const nlohmann::json counters = {{"epoch", state.epoch}, {"step", state.step}, {"samples", state.samples},
                                    {"train_seconds", state.train_seconds}};
-  const std::string path = dir + "/" + kCheckpointFile, tmp = path + ".tmp";
-  SaveTensorFile(tmp, tensors,
-                 {{"format", kCheckpointFormat},
-                  {"counters", counters.dump()},
-                  {"history", history.dump()},
-                  {"run", fingerprint.dump()},
-                  {"model_config", ClipConfigToJson(model->config).dump()}});
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("VLM training: cannot move checkpoint '" + tmp + "' to '" + path + "': " + ec.message());
+  ReplaceFile(dir + "/" + kCheckpointFile, [&](const std::string& tmp) {
+    SaveTensorFile(tmp, tensors,
+                   {{"format", kCheckpointFormat},
+                    {"counters", counters.dump()},
+                    {"history", history.dump()},
+                    {"run", fingerprint.dump()},
+                    {"model_config", ClipConfigToJson(model->config).dump()}});
+  });
 }
 
 RunState LoadCheckpoint(const std::string& where, ClipModel& model, torch::optim::Adam& opt, StateHead& aux,

@@ -57,6 +57,25 @@ TEST(FilesTest, AtomicWritesLeaveNoTemporaryAndReplaceTheFile) {
   EXPECT_EQ(ReadTextFile(kept), "old\n");
 }
 
+// Whatever a writer throws, its half-written temporary goes and the file it would replace stays.
+TEST(FilesTest, ReplaceFileRemovesTheTemporaryOfAWriterThatThrows) {
+  const TempDir dir;
+  const std::string path = dir / "policy.safetensors";
+  ReplaceFile(path, [](const std::string& tmp) { WriteTextFile(tmp, "v1"); });
+  for (Durability d : {Durability::kRename, Durability::kFsync}) {
+    EXPECT_THROW(ReplaceFile(path, [](const std::string& tmp) {
+                   WriteTextFile(tmp, "half of v2");
+                   throw std::runtime_error("not an lcagent::Error");
+                 }, d),
+                 std::runtime_error);
+    EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+    EXPECT_EQ(ReadTextFile(path), "v1");
+  }
+  ReplaceFile(path, [](const std::string& tmp) { WriteTextFile(tmp, "v2"); }, Durability::kFsync);
+  EXPECT_EQ(ReadTextFile(path), "v2");
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+}
+
 TEST(FilesTest, AppendsLinesAndRefusesCorruptJson) {
   const TempDir dir;
   const std::string csv = dir / "metrics.csv";

@@ -113,7 +113,7 @@ TEST(CraftedShardTest, AStoreJsonWithSizesThatAreNotWholeNumbersIsRefusedNamingT
   OneShard(tmp / "store");
   const nlohmann::json good = ReadJsonFile(tmp / "store/store.json");
   for (const char* key : {"physics_size", "image_height", "image_width"}) {
-    for (const nlohmann::json bad : {nlohmann::json(1e30), nlohmann::json(7.0), nlohmann::json(-1), nlohmann::json(int64_t{1} << 40)}) {
+    for (const nlohmann::json& bad : {nlohmann::json(1e30), nlohmann::json(7.0), nlohmann::json(-1), nlohmann::json(int64_t{1} << 40)}) {
       nlohmann::json meta = good;
       meta[key] = bad;
       WriteTextFile(tmp / "store/store.json", meta.dump(2));
