@@ -81,14 +81,9 @@ CollectorFactory MpiCollectorFactory();
 // An actor rank's loop (rank >= 1): serves rank 0's requests until the shutdown message.
 void ServeActorRank();
 
-// Wire formats (plain bytes, no MPI; the readers throw lcagent::Error on truncated or corrupt input).
-std::vector<uint8_t> SerializeCollectRequest(const CollectRequest& request);
-CollectRequest DeserializeCollectRequest(const uint8_t* bytes, size_t size);
+// The policy's wire format (the request and stats messages: agent/mpi_messages.h).
 // A snapshot's weights and architecture as an in-memory safetensors image.
 std::vector<uint8_t> SerializePolicyWeights(const policy::PolicyActor& actor);
 // A frozen actor from SerializePolicyWeights' bytes (bit-identical weights).
 std::unique_ptr<policy::PolicyActor> PolicyActorFromWeights(const uint8_t* bytes, size_t size);
-std::vector<uint8_t> SerializeCollectStats(const CollectStats& stats);
-CollectStats DeserializeCollectStats(const uint8_t* bytes, size_t size);
-
 }  // namespace lcagent::agent

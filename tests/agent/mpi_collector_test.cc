@@ -1,7 +1,9 @@
 // The MPI collector's wire formats (no MPI needed); the multi-rank run itself is tested end to end
 // under mpirun in tests/cli/mpi_train_test.cc.
 #include "agent/mpi_collector.h"
+#include "agent/mpi_messages.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <random>
 
@@ -62,6 +64,43 @@ TEST(MpiCollector, TruncatedOrCorruptRequestIsAnError) {
   bad = bytes;
   bad[4] = 99;  // task kind
   EXPECT_THROW(DeserializeCollectRequest(bad.data(), bad.size()), Error);
+}
+
+// Values no sender writes are refused, not passed on to the actors or the metrics.
+TEST(MpiCollector, ARequestOrStatsWithValuesNoSenderWritesIsAnError) {
+  const auto refused = [](const CollectRequest& q) {
+    const auto bytes = SerializeCollectRequest(q);
+    EXPECT_THROW(DeserializeCollectRequest(bytes.data(), bytes.size()), Error);
+  };
+  CollectRequest q = SampleRequest();
+  q.episodes = -1;
+  refused(q);
+  q = SampleRequest();
+  q.first_episode = -5;
+  refused(q);
+  for (double t : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    q = SampleRequest();
+    q.act.temperature = t;
+    refused(q);
+  }
+  for (double e : {-0.1, 1.5, std::nan("")}) {
+    q = SampleRequest();
+    q.act.epsilon = e;
+    refused(q);
+  }
+  q = SampleRequest();
+  q.goal[2] = std::nanf("");
+  refused(q);
+  for (int k = 0; k < 2; ++k) {
+    CollectStats s;
+    (k == 0 ? s.env_steps : s.frames_embedded) = -1;
+    const auto bytes = SerializeCollectStats(s);
+    EXPECT_THROW(DeserializeCollectStats(bytes.data(), bytes.size()), Error);
+  }
+  CollectStats s;
+  s.render_s = std::nan("");
+  const auto bytes = SerializeCollectStats(s);
+  EXPECT_THROW(DeserializeCollectStats(bytes.data(), bytes.size()), Error);
 }
 
 TEST(MpiCollector, StatsRoundTrip) {

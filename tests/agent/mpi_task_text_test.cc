@@ -1,7 +1,7 @@
 // A task crosses MPI as its text: every kind of the task-kind table survives the request.
 #include <gtest/gtest.h>
 
-#include "agent/mpi_collector.h"
+#include "agent/mpi_messages.h"
 #include "core/error.h"
 #include "core/task.h"
 

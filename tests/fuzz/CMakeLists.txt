@@ -51,6 +51,7 @@ lcagent_fuzz_target(metrics_csv SOURCES src/agent/round_metrics.cc LIBS lcagent_
 lcagent_fuzz_target(checkpoint SOURCES src/agent/checkpoint_state.cc LIBS lcagent_core)
 # MPI messages.
 lcagent_fuzz_target(episode_message SOURCES src/agent/episode.cc LIBS lcagent_core)
+lcagent_fuzz_target(mpi_request SOURCES src/agent/mpi_messages.cc LIBS lcagent_core)
 # Data: the VLM's dataset, the lifelong store, demonstration videos.
 lcagent_fuzz_target(vlm_dataset TORCH SOURCES src/vlm/vlm_dataset.cc LIBS lcagent_io)
 lcagent_fuzz_target(store_shard LIBS lcagent_store)
@@ -61,7 +62,7 @@ lcagent_fuzz_target(video LIBS lcagent_io PkgConfig::FFMPEG)
 # The seed corpora's writer (tests/fuzz/make_corpus.sh): small valid files made by the project's
 # own writers, and malformed variants of them.
 set(seed_srcs seed_writer.cc)
-foreach(src src/vlm/vlm_dataset.cc src/agent/episode.cc src/agent/agent_config.cc src/agent/subgoal_rewards.cc
+foreach(src src/vlm/vlm_dataset.cc src/agent/episode.cc src/agent/mpi_messages.cc src/agent/agent_config.cc src/agent/subgoal_rewards.cc
             src/agent/round_metrics.cc src/policy/policy_config.cc src/skills/skills_config.cc src/vlm/clip_config.cc
             src/planner/plan_cache.cc src/planner/planner.cc)
   list(APPEND seed_srcs ${PROJECT_SOURCE_DIR}/${src})

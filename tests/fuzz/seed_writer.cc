@@ -21,6 +21,7 @@
 
 #include "agent/agent_config.h"
 #include "agent/episode.h"
+#include "agent/mpi_messages.h"
 #include "agent/round_metrics.h"
 #include "core/caption.h"
 #include "core/config_toml.h"
@@ -270,6 +271,34 @@ void EpisodeSeeds() {
   Seed("episode_message", "two_episodes", bytes);
   Seed("episode_message", "one_empty_list", agent::SerializeEpisodes({}));
   Seed("episode_message", "truncated", Cut(bytes, bytes.size() / 2));
+
+  // MPI collect requests (byte 0 even) and stats (odd).
+  agent::CollectRequest q;
+  q.task = SequenceTask({{Color::kRed, Color::kBlue}, {Color::kGreen, Color::kRed}});
+  q.goal = {0.25f, -1.5f, 3.0f};
+  q.episodes = 8;
+  q.first_episode = 16;
+  std::vector<uint8_t> request = agent::SerializeCollectRequest(q);
+  request.insert(request.begin(), 0);
+  Seed("mpi_request", "request", request);
+  Seed("mpi_request", "request_truncated", Cut(request, request.size() / 2));
+  agent::CollectStats st;
+  st.env_steps = 80;
+  st.wall_s = 1.5;
+  st.frames_embedded = 88;
+  std::vector<uint8_t> stats = agent::SerializeCollectStats(st);
+  stats.insert(stats.begin(), 1);
+  Seed("mpi_request", "stats", stats);
+}
+
+// ---- command configs (cli/config_file.h) ----
+
+void CommandConfigSeeds() {
+  Seed("command_config", "train", ReadBytes(std::string(LCAGENT_FIXTURE_DIR) + "/../../configs/train.toml"));
+  Seed("command_config", "kinds",
+       "command = \"Stack all three objects\"\nsteps = 300\nlr = 1e-3\nseed = 18446744073709551615\n"
+       "task = \"a \\\"quoted\\\" \\u0001 task\"\nmirror = true\nasync_bc = false\ntags = [\"a\", 2, 3.5, true]\n");
+  Seed("command_config", "refused", "out = \"x\"\n[t]\nk = 1\n");
 }
 
 // ---- HDF5 data ----
@@ -392,6 +421,7 @@ int main(int argc, char** argv) {
     MetricsSeeds();
     CheckpointSeeds();
     EpisodeSeeds();
+    CommandConfigSeeds();
     VlmDatasetSeeds();
     StoreSeeds();
     VideoSeeds();
