@@ -78,6 +78,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 enable_testing()
 include(GoogleTest)
+include(GNUInstallDirs)
 
 # Where the runtime finds its assets (MJCF scene, prompt templates) when LCAGENT_ASSETS is unset.
 set(LCAGENT_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
@@ -95,7 +96,10 @@ function(lcagent_layer name)
   endif()
   set_property(GLOBAL APPEND PROPERTY LCAGENT_LAYERS lcagent_${name})
   add_library(lcagent_${name} STATIC ${srcs})
-  target_include_directories(lcagent_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # lcagent::${name} in an installed tree (find_package(lcagent)), its headers under include/lcagent.
+  set_target_properties(lcagent_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(lcagent_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/lcagent>)
   target_link_libraries(lcagent_${name} PUBLIC ${L_DEPS})
   if(L_TORCH)
     target_link_libraries(lcagent_${name} PUBLIC torch)
@@ -245,10 +249,38 @@ if(LCAGENT_PYTHON)
   endforeach()
   add_custom_target(lcagent_python_files ALL DEPENDS ${python_copies})
   add_dependencies(lcagent_python lcagent_python_files)
+  set(LCAGENT_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages
+      CACHE STRING "Where cmake --install puts the Python package (relative to the prefix: Debian's site directory)")
+  install(TARGETS lcagent_python LIBRARY DESTINATION ${LCAGENT_PYTHON_INSTALL_DIR}/lcagent)
+  install(FILES ${python_srcs} DESTINATION ${LCAGENT_PYTHON_INSTALL_DIR}/lcagent)
   # The package's tests (pytest), against the build tree's module.
   add_test(NAME python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_env.sh ${PYTHON_EXECUTABLE} -m pytest -q
                                -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
   set_tests_properties(python PROPERTIES LABELS slow COST 20 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
+
+# `cmake --install build [--prefix P]`: the binary, the SentencePiece shim, the assets, the Python
+# package (above), and the layers as a CMake package: find_package(lcagent) gives lcagent::core,
+# lcagent::env, ... (tests/install/ builds a consumer against an installed tree). An installed
+# binary or module finds the assets and the shim beside it (core/assets.h, InstalledPath).
+install(TARGETS lcagent RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS lcagent_sentencepiece LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/lcagent)
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lcagent/assets)
+install(TARGETS ${all_layers} EXPORT lcagentTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}/lcagent)
+install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lcagent FILES_MATCHING PATTERN "*.h"
+        PATTERN "cli" EXCLUDE PATTERN "sentencepiece_shim" EXCLUDE)
+install(EXPORT lcagentTargets NAMESPACE lcagent:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lcagent)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/lcagentConfig.cmake.in ${CMAKE_BINARY_DIR}/lcagentConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lcagent)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/lcagentConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/lcagentConfig.cmake ${CMAKE_BINARY_DIR}/lcagentConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lcagent)
+if(LCAGENT_PYTHON)
+  add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_env.sh
+                                ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_BINARY_DIR}
+                                ${PYTHON_EXECUTABLE} ${LCAGENT_PYTHON_INSTALL_DIR})
+  set_tests_properties(install PROPERTIES LABELS slow COST 30)
 endif()
 
 # The fuzz targets, one per reader of outside input (tests/fuzz/README.md): `ninja fuzz_targets`.

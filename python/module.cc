@@ -257,6 +257,7 @@ PYBIND11_MODULE(_lcagent, m) {
   m.doc() = "lcagent's C++ core (use the lcagent package, not this module)";
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   m.attr("state_size") = kStateSize;
+  m.def("asset_dir", &AssetDir, "The asset directory in use (LCAGENT_ASSETS, an install's, or the source tree's)");
   m.attr("all_captions") = AllCaptionTexts();
 
   py::class_<Env>(m, "Env")

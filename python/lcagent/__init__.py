@@ -10,11 +10,11 @@ Gymnasium-style surface. Gymnasium itself is not needed (it is not packaged by D
 spaces here follow gymnasium.spaces.Box and Dict, and the env follows gymnasium.Env.
 """
 
-from lcagent._lcagent import Error, all_captions, state_size
+from lcagent._lcagent import Error, all_captions, asset_dir, state_size
 from lcagent import spaces
 from lcagent.detector import Detector
 from lcagent.env import StackEnv
 from lcagent.planner import plan
 from lcagent.runs import metrics
 
-__all__ = ["Detector", "Error", "StackEnv", "all_captions", "metrics", "plan", "spaces", "state_size"]
+__all__ = ["Detector", "Error", "StackEnv", "all_captions", "asset_dir", "metrics", "plan", "spaces", "state_size"]

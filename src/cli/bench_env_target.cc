@@ -54,12 +54,13 @@ void AddBenchEnvTarget(CLI::App& bench, const GlobalOptions& global) {
     };
     std::vector<Arm> arms = {
         {"raw_mj_step_per_s", "raw mj_step on the env's states",
-         [&](int t) { return RawStepOnStates(prototype, states, t).rate(); }},
-        {"renders_per_s", "rendering alone (2 cameras)", [&](int t) { return RenderOnStates(prototype, states, t).rate(); }},
+         [&](int t) { return RawStepOnStates(prototype, states, t).rate(); }, {}, {}},
+        {"renders_per_s", "rendering alone (2 cameras)", [&](int t) { return RenderOnStates(prototype, states, t).rate(); },
+         {}, {}},
         {"env_steps_per_s_no_render", "env steps, no rendering",
-         [&](int t) { return RunRandomEnvs(prototype, t, work, false).env_rate(); }},
+         [&](int t) { return RunRandomEnvs(prototype, t, work, false).env_rate(); }, {}, {}},
         {"env_steps_per_s_rendered", "env steps, 2 cameras",
-         [&](int t) { return RunRandomEnvs(prototype, t, work, true).env_rate(); }},
+         [&](int t) { return RunRandomEnvs(prototype, t, work, true).env_rate(); }, {}, {}},
     };
     spdlog::info("{} env steps per thread ({} physics states, {} observations), {} repeats after a warm-up...",
                  opt->steps, states.physics.size(), states.observations.size(), opt->repeats);

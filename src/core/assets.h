@@ -5,8 +5,15 @@
 
 namespace lcagent {
 
-// The asset directory: $LCAGENT_ASSETS when set, else the source tree's assets/ (set at build time).
+// The asset directory: $LCAGENT_ASSETS when set; else share/lcagent/assets beside an installed
+// lcagent (InstalledPath); else the source tree's assets/ (set at build time).
 std::string AssetDir();
+
+// `relative` (e.g. "share/lcagent/assets") under the install prefix of the file that holds this
+// code, when that file lies where `cmake --install` puts it (PREFIX/bin/lcagent, or the Python
+// module in PREFIX/lib/python3.X/dist-packages/lcagent/) and the prefix has it; "" otherwise. How
+// an installed lcagent finds what was installed beside it, wherever the prefix.
+std::string InstalledPath(const std::string& relative);
 
 // Path of a file inside the asset directory; throws lcagent::Error when it does not exist.
 std::string AssetPath(const std::string& relative);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/assets.h"
 #include "core/error.h"
 
 namespace lcagent {
@@ -83,6 +84,7 @@ std::string SentencePieceShimPath() {
     const std::filesystem::path next = std::filesystem::path(std::string(exe, n)).parent_path() / kShimName;
     if (std::filesystem::exists(next)) return next.string();
   }
+  if (std::string installed = InstalledPath(std::string("lib/lcagent/") + kShimName); !installed.empty()) return installed;
   return LCAGENT_SENTENCEPIECE_SHIM;
 }
 
