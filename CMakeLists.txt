@@ -256,7 +256,7 @@ if(LCAGENT_PYTHON)
   # The package's tests (pytest), against the build tree's module.
   add_test(NAME python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_env.sh ${PYTHON_EXECUTABLE} -m pytest -q
                                -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
-  set_tests_properties(python PROPERTIES LABELS slow COST 20 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+  set_tests_properties(python PROPERTIES LABELS slow COST 20 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LCAGENT_BINARY=$<TARGET_FILE:lcagent>")
 endif()
 
 # `cmake --install build [--prefix P]`: the binary, the SentencePiece shim, the assets, the Python

@@ -23,7 +23,11 @@
 #include "env/renderer.h"
 #include "env/stack_env.h"
 #include "env/world_state.h"
+#include <nlohmann/json.hpp>
+
 #include "planner/planner_registry.h"
+#include "skills/command_plan.h"
+#include "skills/scheduler.h"
 #include "vlm/detector.h"
 
 namespace py = pybind11;
@@ -230,6 +234,50 @@ class PyDetector {
   vlm::Detector detector_;
 };
 
+// A trained skills directory and the scheduler over it.
+class PySkills {
+ public:
+  PySkills(const std::string& dir, const std::string& vlm)
+      : library_(std::make_shared<skills::SkillLibrary>(skills::LoadSkillLibrary(dir, vlm))) {}
+
+  // Runs `episodes` scheduled episodes of `command` (episode k from reset seed DeriveSeed(seed,
+  // first_episode + k), as `lcagent run`); returns CommandRun::ToJson as text (the Python side
+  // parses it).
+  std::string Run(const std::string& command, int episodes, uint64_t seed, int first_episode, bool recover,
+                  int skill_steps, int retries, const std::string& planner, bool with_steps) const {
+    if (episodes <= 0) throw py::value_error("episodes must be positive, not " + std::to_string(episodes));
+    if (first_episode < 0) throw py::value_error("first_episode must be >= 0, not " + std::to_string(first_episode));
+    std::string out;
+    {
+      py::gil_scoped_release free;
+      PlannerOptions p;
+      p.backend = planner;
+      const skills::CommandPlan plan = skills::PlanCommand(command, p);
+      skills::SchedulerConfig config;
+      config.recover = recover;
+      config.skill_step_limit = skill_steps;
+      config.max_retries = retries;
+      skills::Scheduler scheduler(*library_, config);
+      scheduler.CheckPlan(plan.subgoals);
+      const skills::CommandRun run =
+          skills::ScheduleCommand(scheduler, command, plan.task, plan.subgoals, seed, first_episode, episodes);
+      nlohmann::json j = run.ToJson(with_steps);
+      j["mode"] = recover ? "closed-loop" : "open-loop";
+      j["seed"] = seed;
+      j["first_episode"] = first_episode;
+      out = j.dump();
+    }
+    return out;
+  }
+
+  std::vector<std::string> Skills() const { return CaptionTexts(library_->skills); }
+  std::string Dir() const { return library_->dir; }
+  int Round() const { return library_->round; }
+
+ private:
+  std::shared_ptr<const skills::SkillLibrary> library_;  // the scheduler keeps a reference to it
+};
+
 py::dict Plan(const std::string& instruction, const std::string& backend, const std::string& model_dir) {
   PlannerOptions o;
   o.backend = backend;
@@ -289,6 +337,15 @@ PYBIND11_MODULE(_lcagent, m) {
       .def_property_readonly("views", &PyDetector::Views)
       .def_property_readonly("resolution", &PyDetector::Resolution)
       .def_property_readonly("embed_dim", &PyDetector::EmbedDim);
+
+  using lcagent::python::PySkills;
+  py::class_<PySkills>(m, "Skills")
+      .def(py::init<const std::string&, const std::string&>(), py::arg("dir"), py::arg("vlm") = "")
+      .def("run", &PySkills::Run, py::arg("command"), py::arg("episodes"), py::arg("seed"), py::arg("first_episode"),
+           py::arg("recover"), py::arg("skill_steps"), py::arg("retries"), py::arg("planner"), py::arg("with_steps"))
+      .def_property_readonly("skills", &PySkills::Skills)
+      .def_property_readonly("dir", &PySkills::Dir)
+      .def_property_readonly("round", &PySkills::Round);
 
   m.def("plan", &lcagent::python::Plan, py::arg("instruction"), py::arg("backend") = "template",
         py::arg("model_dir") = "");

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python")
-SCRIPTS = ["random_policy.py", "score_frame.py"]  # each has a test below
+SCRIPTS = ["random_policy.py", "run_skills.py", "score_frame.py"]  # each has a test below
 
 
 def run(script, *args):
@@ -31,3 +31,13 @@ def test_score_frame():
     lines = [l for l in out.splitlines() if "The red object is on top of the blue object" in l]
     assert lines and lines[0].split()[1:3] == ["yes", "yes"], out  # the VLM and the annotator agree
 
+
+
+@pytest.mark.skipif(not os.path.isfile(os.environ.get("LCAGENT_BINARY", "")), reason="LCAGENT_BINARY is not set")
+def test_run_skills(tmp_path):
+    d = str(tmp_path / "skills")
+    subprocess.run([os.environ["LCAGENT_BINARY"], "train-skills", "--rewards", "oracle", "--steps", "30",
+                    "--episodes-per-round", "10", "--eval-episodes", "2", "--actors", "1", "--bc-steps", "2", "--quiet",
+                    "--out", d], check=True, capture_output=True)
+    out = run("run_skills.py", d, "Stack the red object on the blue object", "--episodes", "2")
+    assert "episode 1:" in out and "success" in out

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "agent/scene_recorder.h"
+#include "skills/command_plan.h"
 #include "skills/scheduler.h"
 #include "cli/agent_options.h"
 #include "cli/commands.h"
@@ -18,7 +19,6 @@
 #include "core/progress.h"
 #include "io/png.h"
 #include "planner/planner_registry.h"
-#include "planner/template_planner.h"
 
 namespace lcagent::cli {
 namespace {
@@ -124,19 +124,8 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   AddConfigFileOptions(*sub);
   sub->callback([opt, &global] {
     const skills::SkillLibrary lib = skills::LoadSkillLibrary(opt->skills, opt->vlm);
-    PlanResult plan;
-    try {
-      plan = MakePlanner(opt->planner)->Plan(opt->command);
-    } catch (const Error& e) {
-      throw Error("the " + opt->planner.backend + " planner refused '" + opt->command + "': " + e.what());
-    }
-    // The env's predicate reads the command with the template grammar, whatever plans it.
-    Task task;
-    try {
-      task = UnderstandInstruction(opt->command);
-    } catch (const Error& e) {
-      throw Error("cannot tell when '" + opt->command + "' is solved: " + e.what());
-    }
+    const skills::CommandPlan plan = skills::PlanCommand(opt->command, opt->planner);
+    const Task& task = plan.task;
     skills::Scheduler scheduler(lib, opt->scheduler);
     scheduler.CheckPlan(plan.subgoals);  // names a skill never learned before anything acts
     std::string plan_text;
