@@ -17,6 +17,7 @@
 
 #include "core/assets.h"
 #include "core/caption.h"
+#include "core/config_json.h"
 #include "core/error.h"
 #include "core/task.h"
 #include "env/annotator.h"
@@ -28,6 +29,7 @@
 #include "planner/planner_registry.h"
 #include "skills/command_plan.h"
 #include "skills/scheduler.h"
+#include "store/lifelong_store.h"
 #include "vlm/detector.h"
 
 namespace py = pybind11;
@@ -63,17 +65,19 @@ const char* PrimitiveName(Primitive p) {
 class Env {
  public:
   // `cameras`: a renderer exists (render() works); `images`: observations hold the views too.
-  Env(const std::string& task, bool cameras, bool images, int width, int height, int horizon, int slot)
+  // `env_kwargs`, when not empty, is a lifelong store's env_args["env_kwargs"] as JSON text: the
+  // env's settings and camera size then come from it (width, height and horizon are ignored).
+  Env(const std::string& task, bool cameras, bool images, int width, int height, int horizon, int slot,
+      const std::string& env_kwargs)
       : images_(cameras && images) {
     StackEnvConfig config;
     config.horizon = horizon;
+    RenderConfig r;
+    r.width = width;
+    r.height = height;
+    if (!env_kwargs.empty()) FromEnvKwargs(env_kwargs, config, r);
     env_ = std::make_unique<StackEnv>(config, ParseTask(task));
-    if (cameras) {
-      RenderConfig r;
-      r.width = width;
-      r.height = height;
-      renderer_ = std::make_unique<Renderer>(env_->model(), r, slot);
-    }
+    if (cameras) renderer_ = std::make_unique<Renderer>(env_->model(), r, slot);
   }
 
   // Starts an episode from `seed`; returns the observation.
@@ -134,6 +138,26 @@ class Env {
   std::vector<double> PhysicsState() const { return env_->PhysicsState(); }
 
  private:
+  static void FromEnvKwargs(const std::string& text, StackEnvConfig& config, RenderConfig& render) {
+    const std::string source = "the store's env_kwargs";
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(source + " are not JSON: " + e.what());
+    }
+    if (!j.is_object()) throw Error(source + " must be an object");
+    try {
+      if (j.contains("cameras")) render.cameras = j["cameras"].get<std::vector<std::string>>();
+      if (j.contains("camera_width")) render.width = j["camera_width"].get<int>();
+      if (j.contains("camera_height")) render.height = j["camera_height"].get<int>();
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(source + ": cameras, camera_width, camera_height: " + e.what());
+    }
+    for (const char* k : {"cameras", "camera_width", "camera_height"}) j.erase(k);
+    FieldsFromJson(j, config, source);
+  }
+
   std::vector<RgbImage> Render() {
     if (!renderer_) return {};
     std::vector<RgbImage> images = renderer_->Render(env_->model(), env_->data());
@@ -234,6 +258,102 @@ class PyDetector {
   vlm::Detector detector_;
 };
 
+// A lifelong store read as a dataset: its shards, and each shard's demos in robomimic's keys.
+class PyStore {
+ public:
+  explicit PyStore(const std::string& dir) : store_(store::LifelongStore::OpenReadOnly(dir)) {}
+
+  std::string EnvArgs() const { return store_.meta().env_args.dump(); }
+  std::string Dir() const { return store_.dir(); }
+
+  py::list Shards() const {
+    py::list out;
+    for (const store::ShardInfo& s : store_.Shards()) {
+      py::dict d;
+      d["path"] = s.path;
+      d["key"] = s.key;
+      d["demos"] = s.demos;
+      d["samples"] = s.samples;
+      d["images"] = s.has_images;
+      d["error"] = s.error;
+      out.append(d);
+    }
+    return out;
+  }
+
+  // The demos of shard `index` (Shards() order), each a dict of numpy arrays in robomimic's keys.
+  py::list Demos(size_t index, bool images) const {
+    const std::vector<store::ShardInfo> shards = store_.Shards();
+    if (index >= shards.size()) {
+      throw py::index_error("shard " + std::to_string(index) + " of a store with " + std::to_string(shards.size()));
+    }
+    std::vector<store::StoredEpisode> episodes;
+    {
+      py::gil_scoped_release free;
+      episodes = store_.ReadShard(shards[index], images);
+    }
+    const store::StoreMeta& meta = store_.meta();
+    py::list out;
+    for (store::StoredEpisode& e : episodes) out.append(Demo(e, meta));
+    return out;
+  }
+
+ private:
+  static py::dict Demo(store::StoredEpisode& e, const store::StoreMeta& meta) {
+    const py::ssize_t t = e.actions_count(), p = meta.physics_size;
+    std::vector<float> actions(size_t(t) * 2), rewards(size_t(t), 0.f);
+    for (py::ssize_t i = 0; i < t; ++i) actions[2 * i] = e.actions[i][0], actions[2 * i + 1] = e.actions[i][1];
+    if (e.reward_step > 0) rewards[size_t(e.reward_step - 1)] = 1.f;
+    std::vector<int64_t> dones(size_t(t), 0);
+    if (t > 0) dones.back() = 1;
+    // Observation rows o_0 .. o_T; obs holds rows 0 .. T-1, next_obs rows 1 .. T.
+    auto rows = [](const auto* data, py::ssize_t width, py::ssize_t first, py::ssize_t count, auto tag) {
+      using T = decltype(tag);
+      std::vector<T> v(data + first * width, data + (first + count) * width);
+      return v;
+    };
+    const float* state = e.obs_state.empty() ? nullptr : e.obs_state[0].data();
+    const uint8_t* captions = e.captions.empty() ? nullptr : e.captions[0].data();
+    auto observations = [&](py::ssize_t first) {
+      py::dict o;
+      o["state"] = OwningArray(rows(state, kObsStateSizeP, first, t, float{}), {t, kObsStateSizeP});
+      o["captions"] = OwningArray(rows(captions, kCaptionsP, first, t, uint8_t{}), {t, kCaptionsP});
+      if (!e.images.empty()) {
+        const py::ssize_t c = py::ssize_t(meta.cameras.size()), h = meta.image_height, w = meta.image_width;
+        for (py::ssize_t k = 0; k < c; ++k) {
+          std::vector<uint8_t> im(size_t(t * h * w * 3));
+          for (py::ssize_t i = 0; i < t; ++i) {
+            std::copy_n(e.images.data() + (((first + i) * c + k) * h * w * 3), h * w * 3, im.data() + i * h * w * 3);
+          }
+          o[py::str(meta.cameras[size_t(k)] + "_image")] = OwningArray(std::move(im), {t, h, w, 3});
+        }
+      }
+      return o;
+    };
+    py::dict d;
+    d["actions"] = OwningArray(std::move(actions), {t, 2});
+    d["rewards"] = OwningArray(std::move(rewards), {t});
+    d["dones"] = OwningArray(std::move(dones), {t});
+    d["states"] = OwningArray(rows(e.physics.data(), p, 0, t, double{}), {t, p});
+    d["final_state"] = OwningArray(rows(e.physics.data(), p, t, 1, double{}), {p});
+    d["obs"] = observations(0);
+    d["next_obs"] = observations(1);
+    py::dict attrs;
+    attrs["num_samples"] = t;
+    attrs["task"] = e.task;
+    attrs["seed"] = e.seed;
+    attrs["run"] = e.run;
+    attrs["episode"] = e.episode;
+    attrs["reward_step"] = e.reward_step;
+    d["attrs"] = attrs;
+    return d;
+  }
+
+  static constexpr py::ssize_t kObsStateSizeP = store::kObsStateSize;
+  static constexpr py::ssize_t kCaptionsP = kNumCaptions;
+  store::LifelongStore store_;
+};
+
 // A trained skills directory and the scheduler over it.
 class PySkills {
  public:
@@ -309,8 +429,9 @@ PYBIND11_MODULE(_lcagent, m) {
   m.attr("all_captions") = AllCaptionTexts();
 
   py::class_<Env>(m, "Env")
-      .def(py::init<const std::string&, bool, bool, int, int, int, int>(), py::arg("task"), py::arg("cameras"),
-           py::arg("images"), py::arg("width"), py::arg("height"), py::arg("horizon"), py::arg("slot"))
+      .def(py::init<const std::string&, bool, bool, int, int, int, int, const std::string&>(), py::arg("task"),
+           py::arg("cameras"), py::arg("images"), py::arg("width"), py::arg("height"), py::arg("horizon"),
+           py::arg("slot"), py::arg("env_kwargs") = "")
       .def("reset", &Env::Reset, py::arg("seed"))
       .def("step", &Env::Step, py::arg("x"), py::arg("y"))
       .def("frame", &Env::Frame)
@@ -337,6 +458,14 @@ PYBIND11_MODULE(_lcagent, m) {
       .def_property_readonly("views", &PyDetector::Views)
       .def_property_readonly("resolution", &PyDetector::Resolution)
       .def_property_readonly("embed_dim", &PyDetector::EmbedDim);
+
+  using lcagent::python::PyStore;
+  py::class_<PyStore>(m, "Store")
+      .def(py::init<const std::string&>(), py::arg("dir"))
+      .def("env_args", &PyStore::EnvArgs)
+      .def("shards", &PyStore::Shards)
+      .def("demos", &PyStore::Demos, py::arg("shard"), py::arg("images"))
+      .def_property_readonly("dir", &PyStore::Dir);
 
   using lcagent::python::PySkills;
   py::class_<PySkills>(m, "Skills")

@@ -1,5 +1,5 @@
-"""lcagent from Python: the stacking env (Gymnasium's API), the VLM, the planner, learned skills and
-run metrics.
+"""lcagent from Python: the stacking env (Gymnasium's API), the VLM, the planner, learned skills,
+the lifelong store and run metrics.
 
     import lcagent
     env = lcagent.StackEnv("Stack the red object on the blue object")
@@ -18,5 +18,6 @@ from lcagent.env import StackEnv
 from lcagent.planner import plan
 from lcagent.runs import metrics
 from lcagent.skills import Skills
+from lcagent.store import Store
 
-__all__ = ["Detector", "Error", "Skills", "StackEnv", "all_captions", "asset_dir", "metrics", "plan", "spaces", "state_size"]
+__all__ = ["Detector", "Error", "Skills", "StackEnv", "Store", "all_captions", "asset_dir", "metrics", "plan", "spaces", "state_size"]

@@ -1,6 +1,7 @@
 """StackEnv: the basket with three cubes and a suction tool, in the shape of gymnasium.Env."""
 
 import itertools
+import json
 
 import numpy as np
 
@@ -30,7 +31,7 @@ class StackEnv:
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
     def __init__(self, task="Stack the red object on the blue object", *, cameras=True, render_mode=None,
-                 width=128, height=128, horizon=10):
+                 width=128, height=128, horizon=10, _env_kwargs=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
         for name, value in (("width", width), ("height", height), ("horizon", horizon)):
@@ -39,7 +40,9 @@ class StackEnv:
         self.render_mode = render_mode
         renderer = bool(cameras) or render_mode == "rgb_array"
         self._env = _lcagent.Env(str(task), renderer, bool(cameras), int(width), int(height), int(horizon),
-                                 next(_render_slots) if renderer else 0)
+                                 next(_render_slots) if renderer else 0,
+                                 "" if _env_kwargs is None else json.dumps(_env_kwargs))
+        width, height = (self._env.width, self._env.height) if renderer else (width, height)
         half = self._env.workspace_half
         self._half32 = float(np.float32(half))
         self.action_space = spaces.Box(-half, half, shape=(2,), dtype=np.float32)
@@ -51,6 +54,14 @@ class StackEnv:
         self.spec = None
         self._np_random = None
         self._needs_reset = True
+
+    @classmethod
+    def from_env_args(cls, env_args, task="Stack the red object on the blue object", **kwargs):
+        """The env a lifelong store's episodes were collected in (robomimic's env_args, as
+        Store.env_args gives it): the same scene settings, step limit and camera size."""
+        if not isinstance(env_args, dict) or not isinstance(env_args.get("env_kwargs"), dict):
+            raise ValueError("env_args must be a dict with an env_kwargs dict (Store(...).env_args)")
+        return cls(task, _env_kwargs=env_args["env_kwargs"], **kwargs)
 
     # Gymnasium's seeding: reset(seed=s) re-seeds the env's generator; reset() goes on drawing from it.
     @property
@@ -77,15 +88,23 @@ class StackEnv:
         return self._env.horizon
 
     def reset(self, *, seed=None, options=None):
-        """Starts an episode; options={"task": "..."} changes the task first."""
+        """Starts an episode. options: {"task": "..."} changes the task first; {"episode_seed": s}
+        starts exactly the episode of lcagent's reset seed s (a stored demo's attrs["seed"]: its
+        actions then replay it) instead of one drawn from the env's generator."""
         if seed is not None:
             self._np_random = np.random.default_rng(seed)
-        if options:
-            unknown = set(options) - {"task"}
-            if unknown:
-                raise ValueError(f"unknown reset option(s) {sorted(unknown)}; the one option is 'task'")
+        options = options or {}
+        unknown = set(options) - {"task", "episode_seed"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; the options are 'task' and 'episode_seed'")
+        if "task" in options:
             self._env.set_task(str(options["task"]))
-        episode_seed = int(self.np_random.integers(0, 2**63))
+        if "episode_seed" in options:
+            episode_seed = int(options["episode_seed"])
+            if not 0 <= episode_seed < 2**64:
+                raise ValueError(f"episode_seed must be an integer in [0, 2**64), not {options['episode_seed']!r}")
+        else:
+            episode_seed = int(self.np_random.integers(0, 2**63))
         obs = self._env.reset(episode_seed)
         self._needs_reset = False
         return obs, {"task": self._env.task, "captions": self._env.captions(), "episode_seed": episode_seed}
