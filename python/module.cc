@@ -26,7 +26,10 @@
 #include "env/world_state.h"
 #include <nlohmann/json.hpp>
 
+#include "agent/collect_infer.h"
+#include "core/rng.h"
 #include "planner/planner_registry.h"
+#include "policy/policy_actor.h"
 #include "skills/command_plan.h"
 #include "skills/scheduler.h"
 #include "store/lifelong_store.h"
@@ -354,6 +357,67 @@ class PyStore {
   store::LifelongStore store_;
 };
 
+// A trained task run's policy (its newest checkpoint), acting on states.
+class PyPolicy {
+ public:
+  explicit PyPolicy(const std::string& run_dir) {
+    py::gil_scoped_release free;
+    run_ = agent::CollectInferRun::Open(run_dir);
+    actor_ = run_->Snapshot();
+    grid_ = run_->grid();
+  }
+
+  // The (x, y) action for `state` (float32 [15]) and `goal` (float32 [goal_dim]; empty: the run's).
+  py::array_t<float> Act(const py::array& state, const py::array& goal, bool greedy, double temperature,
+                         double epsilon, uint64_t seed) const {
+    const std::vector<float> s = Floats(state, "state", policy::kPolicyStateSize);
+    std::vector<float> g = goal.size() == 0 ? run_->goal() : Floats(goal, "goal", int(run_->goal().size()));
+    std::array<float, policy::kPolicyStateSize> st{};
+    std::copy(s.begin(), s.end(), st.begin());
+    policy::ActConfig act;
+    act.greedy = greedy;
+    act.temperature = temperature;
+    act.epsilon = epsilon;
+    std::mt19937_64 rng(seed);
+    int cell = 0;
+    {
+      py::gil_scoped_release free;
+      cell = actor_->Act(torch::from_blob(g.data(), {int64_t(g.size())}, torch::kFloat32), st, act, rng);
+    }
+    const std::array<double, 2> xy = grid_.CenterOf(cell);
+    return OwningArray(std::vector<float>{float(xy[0]), float(xy[1])}, {2});
+  }
+
+  py::array_t<float> Goal() const {
+    return OwningArray(std::vector<float>(run_->goal()), {py::ssize_t(run_->goal().size())});
+  }
+  std::string Task() const { return run_->config().task; }
+  int Grid() const { return grid_.k; }
+  int Round() const { return run_->history().empty() ? 0 : run_->history().back().round; }
+  std::vector<std::string> Subgoals() const { return CaptionTexts(run_->subgoals().captions); }
+
+ private:
+  // A float vector of `n` values from any real array of that many elements; TypeError / ValueError
+  // naming `what` otherwise.
+  static std::vector<float> Floats(const py::array& a, const std::string& what, int n) {
+    if (a.dtype().kind() != 'f' && a.dtype().kind() != 'i' && a.dtype().kind() != 'u') {
+      throw py::type_error(what + " must be real numbers, got dtype " + std::string(py::str(a.dtype())));
+    }
+    if (a.ndim() != 1 || a.shape(0) != n) {
+      std::string got = "(";
+      for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+      throw py::value_error(what + " must have shape (" + std::to_string(n) + ",), got shape " + got +
+                            (a.ndim() == 1 ? ",)" : ")"));
+    }
+    const auto c = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    return std::vector<float>(c.data(), c.data() + n);
+  }
+
+  std::unique_ptr<agent::CollectInferRun> run_;
+  std::unique_ptr<policy::PolicyActor> actor_;
+  policy::ActionGrid grid_;
+};
+
 // A trained skills directory and the scheduler over it.
 class PySkills {
  public:
@@ -466,6 +530,17 @@ PYBIND11_MODULE(_lcagent, m) {
       .def("shards", &PyStore::Shards)
       .def("demos", &PyStore::Demos, py::arg("shard"), py::arg("images"))
       .def_property_readonly("dir", &PyStore::Dir);
+
+  using lcagent::python::PyPolicy;
+  py::class_<PyPolicy>(m, "Policy")
+      .def(py::init<const std::string&>(), py::arg("run_dir"))
+      .def("act", &PyPolicy::Act, py::arg("state"), py::arg("goal"), py::arg("greedy"), py::arg("temperature"),
+           py::arg("epsilon"), py::arg("seed"))
+      .def_property_readonly("goal", &PyPolicy::Goal)
+      .def_property_readonly("task", &PyPolicy::Task)
+      .def_property_readonly("grid", &PyPolicy::Grid)
+      .def_property_readonly("round", &PyPolicy::Round)
+      .def_property_readonly("subgoals", &PyPolicy::Subgoals);
 
   using lcagent::python::PySkills;
   py::class_<PySkills>(m, "Skills")

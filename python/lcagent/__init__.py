@@ -1,4 +1,5 @@
-"""lcagent from Python: the stacking env (Gymnasium's API), the VLM, the planner, learned skills,
+"""lcagent from Python: the stacking env (Gymnasium's API), the VLM, the planner, trained
+policies, learned skills,
 the lifelong store and run metrics.
 
     import lcagent
@@ -16,8 +17,9 @@ from lcagent import spaces
 from lcagent.detector import Detector
 from lcagent.env import StackEnv
 from lcagent.planner import plan
+from lcagent.policy import Policy
 from lcagent.runs import metrics
 from lcagent.skills import Skills
 from lcagent.store import Store
 
-__all__ = ["Detector", "Error", "Skills", "StackEnv", "Store", "all_captions", "asset_dir", "metrics", "plan", "spaces", "state_size"]
+__all__ = ["Detector", "Error", "Policy", "Skills", "StackEnv", "Store", "all_captions", "asset_dir", "metrics", "plan", "spaces", "state_size"]

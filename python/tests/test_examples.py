@@ -7,7 +7,7 @@ import sys
 import pytest
 
 EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python")
-SCRIPTS = ["random_policy.py", "run_skills.py", "score_frame.py"]  # each has a test below
+SCRIPTS = ["random_policy.py", "read_store.py", "run_policy.py", "run_skills.py", "score_frame.py"]  # each has a test below
 
 
 def run(script, *args):
@@ -41,3 +41,14 @@ def test_run_skills(tmp_path):
                     "--out", d], check=True, capture_output=True)
     out = run("run_skills.py", d, "Stack the red object on the blue object", "--episodes", "2")
     assert "episode 1:" in out and "success" in out
+
+
+@pytest.mark.skipif(not os.path.isfile(os.environ.get("LCAGENT_BINARY", "")), reason="LCAGENT_BINARY is not set")
+def test_run_policy_and_read_store(tmp_path):
+    subprocess.run([os.environ["LCAGENT_BINARY"], "train", "--rewards", "oracle", "--steps", "60",
+                    "--episodes-per-round", "10", "--eval-episodes", "2", "--actors", "1", "--bc-steps", "2", "--quiet",
+                    "--store", str(tmp_path / "store"), "--out", str(tmp_path / "run")], check=True, capture_output=True)
+    out = run("run_policy.py", str(tmp_path / "run"), "--episodes", "2")
+    assert "episode 1:" in out and "greedy success" in out
+    out = run("read_store.py", str(tmp_path / "store"))
+    assert "Stack the red object on the blue object:" in out and "the same final state as stored" in out

@@ -9,6 +9,7 @@
 #include "core/run_directory.h"
 #include "core/task.h"
 #include "planner/planner_registry.h"
+#include "policy/policy_actor.h"
 #include "vlm/detector.h"
 
 namespace lcagent::agent {
@@ -102,6 +103,9 @@ bool CollectInferRun::Finished() const { return loop_->Finished(); }
 std::vector<Episode> CollectInferRun::Rollouts(const policy::ActConfig& act, uint64_t stream_seed, int episodes) {
   return loop_->Rollouts(0, act, stream_seed, episodes);
 }
+std::unique_ptr<policy::PolicyActor> CollectInferRun::Snapshot() const { return loop_->Snapshot(); }
+const std::vector<float>& CollectInferRun::goal() const { return loop_->goals().goals.at(0).embedding; }
+policy::ActionGrid CollectInferRun::grid() const { return loop_->grid(); }
 const std::vector<RoundMetrics>& CollectInferRun::history() const { return loop_->history(); }
 const std::map<std::string, int64_t>& CollectInferRun::rewards_per_subgoal() const { return loop_->rewards_per_subgoal(); }
 const SubgoalSet& CollectInferRun::subgoals() const { return loop_->goals().detect; }

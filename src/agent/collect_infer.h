@@ -17,6 +17,7 @@
 #include "agent/extraction.h"
 #include "agent/round_metrics.h"
 #include "agent/subgoal_rewards.h"
+#include "policy/action_grid.h"
 
 namespace lcagent::agent {
 
@@ -47,6 +48,11 @@ class CollectInferRun {
   // `episodes` episodes of the current policy on the run's task (seeds DeriveSeed(stream_seed, k)),
   // sampled by `act`, without rendering: for inspecting what the policy does (lcagent eval).
   std::vector<Episode> Rollouts(const policy::ActConfig& act, uint64_t stream_seed, int episodes);
+  // The current policy as a frozen snapshot, the run's goal vector (what the policy is conditioned
+  // on) and the action grid its cells lie on: to act outside the loop (the Python module's Policy).
+  std::unique_ptr<policy::PolicyActor> Snapshot() const;
+  const std::vector<float>& goal() const;
+  policy::ActionGrid grid() const;
   // The rows so far (from metrics.csv on resume, then appended).
   const std::vector<RoundMetrics>& history() const;
   // Sub-goal rewards given so far, per sub-goal caption text.

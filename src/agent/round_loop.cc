@@ -156,6 +156,10 @@ void RoundLoop::Evaluate(RoundMetrics& m) {
   m.eval_s = SecondsSince(t0);
 }
 
+std::unique_ptr<policy::PolicyActor> RoundLoop::Snapshot() const {
+  return std::make_unique<policy::PolicyActor>(trainer_->net());
+}
+
 std::vector<Episode> RoundLoop::Rollouts(int goal, const policy::ActConfig& act, uint64_t stream_seed, int episodes) {
   CollectRequest req;
   req.task = goals_.goals.at(goal).task;

@@ -112,6 +112,9 @@ class RoundLoop {
   const RoundMetrics& LastEvaluated() const;
   // `episodes` episodes of the current policy on goal `goal` (seeds DeriveSeed(stream_seed, k)).
   std::vector<Episode> Rollouts(int goal, const policy::ActConfig& act, uint64_t stream_seed, int episodes);
+  // The current policy as a frozen snapshot (thread-safe to act with), and its action grid.
+  std::unique_ptr<policy::PolicyActor> Snapshot() const;
+  policy::ActionGrid grid() const { return Grid(); }
 
   const AgentConfig& config() const { return config_; }
   const GoalSet& goals() const { return goals_; }
