@@ -31,6 +31,7 @@
 #include "planner/planner_registry.h"
 #include "policy/policy_actor.h"
 #include "skills/command_plan.h"
+#include "skills/imitation.h"
 #include "skills/scheduler.h"
 #include "store/lifelong_store.h"
 #include "vlm/detector.h"
@@ -454,6 +455,29 @@ class PySkills {
     return out;
   }
 
+  // Reads a demonstration video and reproduces it `episodes` times (as `lcagent imitate`); returns
+  // Imitation::ToJson as text.
+  std::string Imitate(const std::string& video, int episodes, uint64_t seed, bool recover, int k, double gamma,
+                      bool with_frames) const {
+    if (episodes <= 0) throw py::value_error("episodes must be positive, not " + std::to_string(episodes));
+    if (k <= 0) throw py::value_error("k must be positive, not " + std::to_string(k));
+    std::string out;
+    {
+      py::gil_scoped_release free;
+      skills::ImitationConfig config;
+      config.k = k;
+      config.gamma = gamma;
+      config.scheduler.recover = recover;
+      config.seed = seed;
+      config.episodes = episodes;
+      skills::Imitation im = skills::ReadImitation(*library_, video, config);
+      skills::Scheduler scheduler(*library_, config.scheduler);
+      skills::Reproduce(scheduler, im, config);
+      out = im.ToJson(with_frames).dump();
+    }
+    return out;
+  }
+
   std::vector<std::string> Skills() const { return CaptionTexts(library_->skills); }
   std::string Dir() const { return library_->dir; }
   int Round() const { return library_->round; }
@@ -547,6 +571,8 @@ PYBIND11_MODULE(_lcagent, m) {
       .def(py::init<const std::string&, const std::string&>(), py::arg("dir"), py::arg("vlm") = "")
       .def("run", &PySkills::Run, py::arg("command"), py::arg("episodes"), py::arg("seed"), py::arg("first_episode"),
            py::arg("recover"), py::arg("skill_steps"), py::arg("retries"), py::arg("planner"), py::arg("with_steps"))
+      .def("imitate", &PySkills::Imitate, py::arg("video"), py::arg("episodes"), py::arg("seed"), py::arg("recover"),
+           py::arg("k"), py::arg("gamma"), py::arg("with_frames"))
       .def_property_readonly("skills", &PySkills::Skills)
       .def_property_readonly("dir", &PySkills::Dir)
       .def_property_readonly("round", &PySkills::Round);

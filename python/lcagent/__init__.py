@@ -19,7 +19,7 @@ from lcagent.env import StackEnv
 from lcagent.planner import plan
 from lcagent.policy import Policy
 from lcagent.runs import metrics
-from lcagent.skills import Skills
+from lcagent.skills import Skills, imitate
 from lcagent.store import Store
 
-__all__ = ["Detector", "Error", "Policy", "Skills", "StackEnv", "Store", "all_captions", "asset_dir", "metrics", "plan", "spaces", "state_size"]
+__all__ = ["Detector", "Error", "Policy", "Skills", "StackEnv", "Store", "all_captions", "asset_dir", "imitate", "metrics", "plan", "spaces", "state_size"]

@@ -43,5 +43,20 @@ class Skills:
                            int(retries), str(planner), bool(steps))
         return json.loads(text)
 
+    def imitate(self, video, *, episodes=1, seed=9000001, recover=True, k=3, gamma=None, frames=False):
+        """Reads a demonstration video (a path) with the skills' VLM and reproduces it `episodes`
+        times from new starts (as `lcagent imitate --json`): the sub-goal sequence read, the task it
+        implies, and each reproduction's outcome and whether its final towers match the video's.
+        k: frames a caption must hold to count; gamma: the VLM threshold (None: the model's);
+        frames=True adds every frame's scores."""
+        text = self._s.imitate(str(video), int(episodes), int(seed), bool(recover), int(k),
+                               -2.0 if gamma is None else float(gamma), bool(frames))
+        return json.loads(text)
+
     def __repr__(self):
         return f"Skills({self.dir!r}: {len(self.skills)} skills, round {self.round})"
+
+
+def imitate(video, skills, **kwargs):
+    """Skills(skills).imitate(video, **kwargs): imitation of a demonstration video by learned skills."""
+    return (skills if isinstance(skills, Skills) else Skills(skills)).imitate(video, **kwargs)

@@ -62,3 +62,17 @@ def test_bad_arguments_are_refused(skills_dir, tmp_path):
         skills.run(7)
     with pytest.raises(lcagent.Error, match="refused"):
         skills.run("Juggle the red object")
+
+
+def test_a_demonstration_video_is_imitated_as_lcagent_imitate_does(skills_dir, tmp_path):
+    video = str(tmp_path / "demo.mp4")
+    lcagent_cli("demo-video", "--command", COMMAND, "--embodiment", "tool", "--seed", "7", "--out", video, "--quiet")
+    got = lcagent.imitate(video, skills_dir, episodes=2)
+    assert got["sequence"] == lcagent.plan(COMMAND)["subgoals"]  # the tool's video reads exactly
+    want = json.loads(lcagent_cli("imitate", "--skills", skills_dir, "--video", video, "--episodes", "2", "--json",
+                                  "--quiet"))
+    for key in ("sequence", "task", "matched", "demo_final_on_top", "initial"):
+        assert got[key] == want[key], key
+    assert len(got["reproductions"]) == 2
+    with pytest.raises(lcagent.Error, match="video"):
+        lcagent.imitate(str(tmp_path / "missing.mp4"), skills_dir)
