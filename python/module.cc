@@ -243,7 +243,7 @@ class PyDetector {
     const int v = Views(), side = Resolution();
     const std::string want = "uint8 [B, " + std::to_string(v) + ", " + std::to_string(side) + ", " +
                              std::to_string(side) + ", 3]";
-    if (!py::dtype::of<uint8_t>().is(images.dtype())) {
+    if (images.dtype().kind() != 'u' || images.dtype().itemsize() != 1) {
       throw py::type_error("images must be " + want + ", got dtype " + std::string(py::str(images.dtype())));
     }
     const bool ok = images.ndim() == 5 && images.shape(1) == v && images.shape(2) == side && images.shape(3) == side &&

@@ -135,8 +135,8 @@ class StackEnv:
 
     def _point(self, action):
         a = np.asarray(action)
-        if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == np.bool_):
-            raise TypeError(f"action must be numbers (x, y) in metres, got dtype {a.dtype}")
+        if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating) or a.dtype == np.bool_):
+            raise TypeError(f"action must be real numbers (x, y) in metres, got dtype {a.dtype}")
         if a.shape != (2,):
             raise ValueError(f"action must have shape (2,): one (x, y) point in metres, got shape {a.shape}")
         x, y = (float(v) for v in a)
