@@ -49,6 +49,13 @@ py::array_t<T> OwningArray(std::vector<T>&& values, std::vector<py::ssize_t> sha
   return py::array_t<T>(std::move(shape), owned->data(), free_it);
 }
 
+// "(2, 64, 64, 3)": an array's shape as numpy prints it, for errors.
+std::string ShapeOf(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
 py::array_t<float> StateArray(const WorldState& s) {
   const std::array<float, kStateSize> v = StateVector(s);
   return OwningArray(std::vector<float>(v.begin(), v.end()), {kStateSize});
@@ -248,11 +255,7 @@ class PyDetector {
     }
     const bool ok = images.ndim() == 5 && images.shape(1) == v && images.shape(2) == side && images.shape(3) == side &&
                     images.shape(4) == 3;
-    if (!ok) {
-      std::string got = "(";
-      for (py::ssize_t i = 0; i < images.ndim(); ++i) got += (i ? ", " : "") + std::to_string(images.shape(i));
-      throw py::value_error("images must be " + want + ", got shape " + got + ")");
-    }
+    if (!ok) throw py::value_error("images must be " + want + ", got shape " + ShapeOf(images));
     ImageBatch b;
     b.holder = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(images);
     b.tensor = torch::from_blob(const_cast<uint8_t*>(b.holder.data()), {images.shape(0), v, side, side, 3}, torch::kUInt8);
@@ -405,10 +408,7 @@ class PyPolicy {
       throw py::type_error(what + " must be real numbers, got dtype " + std::string(py::str(a.dtype())));
     }
     if (a.ndim() != 1 || a.shape(0) != n) {
-      std::string got = "(";
-      for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
-      throw py::value_error(what + " must have shape (" + std::to_string(n) + ",), got shape " + got +
-                            (a.ndim() == 1 ? ",)" : ")"));
+      throw py::value_error(what + " must have shape (" + std::to_string(n) + ",), got shape " + ShapeOf(a));
     }
     const auto c = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
     return std::vector<float>(c.data(), c.data() + n);
