@@ -17,6 +17,10 @@ class Skills:
     def __init__(self, dir, vlm=""):
         self._s = _lcagent.Skills(str(dir), str(vlm))
 
+    @classmethod
+    def load(cls, dir, vlm=""):
+        return cls(dir, vlm)
+
     @property
     def skills(self):
         """The captions the directory learned, in goal order."""

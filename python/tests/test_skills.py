@@ -28,7 +28,7 @@ def skills_dir(tmp_path_factory):
 
 
 def test_a_command_runs_as_lcagent_run_runs_it(skills_dir):
-    skills = lcagent.Skills(skills_dir)
+    skills = lcagent.Skills.load(skills_dir)
     assert len(skills.skills) == 9 and COMMAND not in skills.skills
     got = skills.run(COMMAND, episodes=3, seed=5)
     want = json.loads(lcagent_cli("run", COMMAND, "--skills", skills_dir, "--episodes", "3", "--seed", "5", "--json",
