@@ -21,7 +21,7 @@ if(LCAGENT_SANITIZE OR LCAGENT_TSAN OR LCAGENT_FUZZ)
   set(LCAGENT_PYTHON OFF)
 endif()
 # The Python module is a shared object holding every layer: their static libraries are built as
-# position-independent code then (a few per cent of build time, no measurable run-time cost on x86-64).
+# position-independent code then (the binary's speed is unchanged: docs/python.md, "Speed").
 if(LCAGENT_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
