@@ -87,8 +87,11 @@ inline void RawEdit(const std::string& path, FuzzedDataProvider& in, const Hdf5N
       H5Sclose(space);
       if (!dims.empty()) {
         // Every dataset H5File writes has an unlimited first dimension: claim rows never written.
+        // At most 2^20 rows (gigabytes for an image dataset, far past any file here): libhdf5 1.10's
+        // H5Dset_extent visits every chunk index of the new extent, so 2^50 rows of one-frame chunks
+        // kept the harness itself busy past the 25 s timeout (two timeouts of the 10-minute run).
         dims[0] = in.ConsumeBool() ? dims[0] + in.ConsumeIntegralInRange<hsize_t>(1, 300)
-                                   : hsize_t{1} << in.ConsumeIntegralInRange<int>(20, 50);
+                                   : hsize_t{1} << in.ConsumeIntegralInRange<int>(12, 20);
         H5Dset_extent(ds, dims.data());
       }
       H5Dclose(ds);
