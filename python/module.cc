@@ -88,7 +88,10 @@ class Env {
     r.height = height;
     if (!env_kwargs.empty()) FromEnvKwargs(env_kwargs, config, r);
     env_ = std::make_unique<StackEnv>(config, ParseTask(task));
-    if (cameras) renderer_ = std::make_unique<Renderer>(env_->model(), r, slot);
+    if (cameras) {
+      renderer_ = std::make_unique<Renderer>(env_->model(), r, slot);
+      renderer_->Release();  // created current on this thread; the env may step on another
+    }
   }
 
   // Starts an episode from `seed`; returns the observation.

@@ -110,9 +110,12 @@ def main():
               f"{f['cpp_1_thread'] / f['python_1_thread']:>7.3f}   {f['cpp_2_threads']:>10.0f} "
               f"{f['python_2_threads']:>10.0f} {f['cpp_2_threads'] / f['python_2_threads']:>7.3f}   "
               f"{f['python_2_threads'] / f['python_1_thread']:>6.2f}")
+    print(f"{'VLM observations/s':<22} {'C++':>10} {'Python':>10} {'C++/Py':>7}")
     for name, f in figures["vlm"].items():
-        print(f"VLM embed {name}: Python {f['python_images_per_s']:.0f} images/s; C++ (lcagent bench vlm): "
-              f"{json.dumps({k: v for k, v in f['cpp'].items() if 'per_s' in k})}")
+        cpp_rate = f["cpp"]["images_per_s_batch1" if name == "batch_1" else "images_per_s_batch"]
+        f["cpp_images_per_s"] = cpp_rate
+        print(f"{'embed, ' + name.replace('_', ' '):<22} {cpp_rate:>10.0f} {f['python_images_per_s']:>10.0f} "
+              f"{cpp_rate / f['python_images_per_s']:>7.3f}")
 
 
 if __name__ == "__main__":

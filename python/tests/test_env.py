@@ -135,3 +135,29 @@ def test_options_change_the_task():
     assert info["task"] == "Grasp the green object" and e.task == "Grasp the green object"
     with pytest.raises(ValueError, match="unknown reset option"):
         e.reset(options={"colour": "red"})
+
+
+def test_envs_made_on_one_thread_step_and_render_on_others():
+    """An env belongs to one thread at a time, not to the thread that made it (the GIL is released
+    while it steps, so several run at once)."""
+    import threading
+
+    envs = [lcagent.StackEnv(width=32, height=32) for _ in range(2)]
+    frames, errors = {}, []
+
+    def work(k):
+        try:
+            envs[k].reset(seed=k)
+            envs[k].step(envs[k].action_space.sample())
+            frames[k] = envs[k].render()
+        except Exception as e:  # reported below, on the main thread
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert all(f.shape == (32, 64, 3) for f in frames.values())
+    envs[0].render()  # and back on the main thread
