@@ -12,6 +12,12 @@ extern "C" {
 
 namespace lcagent::ffmpeg {
 
+// FFmpeg's warnings and errors go to lcagent's log at debug level (--verbose shows them) instead of
+// stderr, where "[h264 @ 0x...] ..." lines stood beside lcagent's one-line error: every failure
+// they describe is in the error lcagent throws. FFmpeg has one log callback per process; the
+// reader and the writer set it when they open (ffmpeg_log.cc).
+void RouteLogsToSpdlog();
+
 // FFmpeg's message for an error code.
 inline std::string AvError(int code) {
   char buf[AV_ERROR_MAX_STRING_SIZE] = {0};

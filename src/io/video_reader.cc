@@ -130,6 +130,7 @@ std::size_t MaxFfmpegAllocation(const VideoLimits& limits) {
 void VideoReader::Impl::Open(const char* url, int want_width, int want_height) {
   Impl& m = *this;
   av_max_alloc(MaxFfmpegAllocation(m.limits));
+  ffmpeg::RouteLogsToSpdlog();
   AVFormatContext* raw = nullptr;
   if (m.avio) {
     raw = avformat_alloc_context();

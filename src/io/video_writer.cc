@@ -154,6 +154,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
   }
   if (fps < 1) throw Error(m.Where() + "fps must be >= 1, got " + std::to_string(fps));
 
+  ffmpeg::RouteLogsToSpdlog();
   AVFormatContext* raw = nullptr;
   int r = avformat_alloc_output_context2(&raw, nullptr, nullptr, path.c_str());
   if (r < 0 || raw == nullptr) r = avformat_alloc_output_context2(&raw, nullptr, "mp4", path.c_str());

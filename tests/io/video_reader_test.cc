@@ -148,13 +148,17 @@ TEST_F(VideoReaderTest, ReadsAVideoInMemoryAsItsFile) {
 TEST_F(VideoReaderTest, ATruncatedMp4IsAnErrorNamingTheFile) {
   const std::string path = Write("cut.mp4", 64, 32, 15, 12);
   std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  ::testing::internal::CaptureStderr();
   const std::string msg = ErrorOf([&] {
     VideoReader reader(path);
     RgbImage f;
     while (reader.Next(f)) {
     }
   });
+  const std::string stderr_text = ::testing::internal::GetCapturedStderr();
   EXPECT_THAT(msg, HasSubstr("video '" + path + "'"));
+  // FFmpeg's own lines ("[mov,mp4,... @ 0x...] moov atom not found") go to the debug log, not stderr.
+  EXPECT_EQ(stderr_text.find(" @ 0x"), std::string::npos) << stderr_text;
 }
 
 // A header may claim any frame size. A YUV4MPEG2 file is a text header ("W10000 H10000") and raw
