@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <regex>
@@ -56,9 +57,15 @@ std::string Literal(const CLI::Option& o, const std::string& value) {
     if (value == "false" || value == "0" || value == "off" || value == "no") return "false";
   }
   static const std::regex number(R"([+-]?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?)");
-  if ((StartsWith(type, "INT") || StartsWith(type, "UINT") || StartsWith(type, "FLOAT") || StartsWith(type, "NUMBER")) &&
-      std::regex_match(value, number)) {
-    return value;
+  if (std::regex_match(value, number)) {
+    if (StartsWith(type, "INT") || StartsWith(type, "UINT")) return value;
+    if (StartsWith(type, "FLOAT") || StartsWith(type, "NUMBER")) {
+      // As the reader will give it back ("221e30" is read as 2.21e+32), and always a TOML float
+      // ("2.0", "-0.0": an integer literal would lose the sign of a zero): the file is stable.
+      std::string shortest = fmt::format("{}", std::strtod(value.c_str(), nullptr));
+      if (shortest.find_first_of(".e") == std::string::npos) shortest += ".0";
+      if (std::regex_match(shortest, number)) return shortest;
+    }
   }
   return Quoted(value);
 }

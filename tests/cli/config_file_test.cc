@@ -76,6 +76,20 @@ TEST(ConfigFileTest, ABadFileIsRefusedNamingTheKeyAndNothingIsWritten) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// A float is written as the reader gives it back, always as a TOML float, so a file printed from a
+// file prints the same again ("221e30" is 2.21e+32; "-0e3" keeps its sign; found by fuzzing).
+TEST(ConfigFileTest, FloatsAreWrittenAsTheyAreReadBack) {
+  const TempDir tmp;
+  Write(tmp / "f.toml", "lr = 221e30\nprefix-decay = -0e3\ntemperature = 2\n");
+  const RunResult once = RunLcagent("train --config " + (tmp / "f.toml") + " --print-config", "", false);
+  ASSERT_EQ(once.exit_code, 0) << once.out;
+  EXPECT_NE(once.out.find("\nlr = 2.21e+32\n"), std::string::npos) << once.out;
+  EXPECT_NE(once.out.find("\nprefix-decay = -0.0\n"), std::string::npos) << once.out;
+  EXPECT_NE(once.out.find("\ntemperature = 2.0\n"), std::string::npos) << once.out;
+  Write(tmp / "g.toml", once.out);
+  EXPECT_EQ(RunLcagent("train --config " + (tmp / "g.toml") + " --print-config", "", false).out, once.out);
+}
+
 // configs/ holds one commented file per command; each is exactly what the binary prints for it, so a
 // changed default or a new flag shows here (regenerate: lcagent CMD --config configs/CMD.toml
 // --print-config > configs/CMD.toml).
