@@ -19,6 +19,7 @@
 #include "core/caption.h"
 #include "core/config_json.h"
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/task.h"
 #include "env/annotator.h"
 #include "env/renderer.h"
@@ -514,6 +515,8 @@ PYBIND11_MODULE(_lcagent, m) {
   using namespace lcagent;
   using lcagent::python::Env;
   m.doc() = "lcagent's C++ core (use the lcagent package, not this module)";
+  // As the binary does: the VLM's batched forwards reuse freed memory (core/memory.h).
+  KeepFreedMemoryForReuse();
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   m.attr("state_size") = kStateSize;
   m.def("asset_dir", &AssetDir, "The asset directory in use (LCAGENT_ASSETS, an install's, or the source tree's)");

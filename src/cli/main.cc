@@ -4,9 +4,6 @@
 #include <cstdio>
 #include <string>
 #include <exception>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 #include <iostream>
 #include <vector>
 
@@ -15,27 +12,13 @@
 #include "cli/command.h"
 #include "cli/commands.h"
 #include "cli/logging.h"
+#include "core/memory.h"
 #include "core/text.h"
 #include "io/hdf5_file.h"
 
-namespace {
-
-// glibc hands large freed blocks back to the kernel (mmap above a threshold, trimming the heap top
-// above another), so every no-grad VLM forward at batch > 1 re-faulted and re-zeroed its
-// activations (README, "The VLM", has `lcagent bench vlm` both ways). Fixing both thresholds
-// keeps up to 256 MiB of freed memory for reuse.
-void KeepFreedMemoryForReuse() {
-#if defined(__GLIBC__)
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-#endif
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace lcagent::cli;
-  KeepFreedMemoryForReuse();
+  lcagent::KeepFreedMemoryForReuse();
   lcagent::SkipHdf5ExitCleanup();  // a full disk is then one error line and exit 1, not a crash at exit
   CLI::App app{"lcagent: a language-centric agent (LLM planner + VLM rewards + Transformer policy) "
                "for robotic stacking in MuJoCo"};
