@@ -272,14 +272,17 @@ class PyDetector {
 // A lifelong store read as a dataset: its shards, and each shard's demos in robomimic's keys.
 class PyStore {
  public:
-  explicit PyStore(const std::string& dir) : store_(store::LifelongStore::OpenReadOnly(dir)) {}
+  explicit PyStore(const std::string& dir)
+      : store_(store::LifelongStore::OpenReadOnly(dir)), shards_(store_.Shards()) {}
 
   std::string EnvArgs() const { return store_.meta().env_args.dump(); }
   std::string Dir() const { return store_.dir(); }
 
-  py::list Shards() const {
+  // Lists the shards again (a run may have appended some) and keeps the listing for Demos.
+  py::list Shards() {
+    shards_ = store_.Shards();
     py::list out;
-    for (const store::ShardInfo& s : store_.Shards()) {
+    for (const store::ShardInfo& s : shards_) {
       py::dict d;
       d["path"] = s.path;
       d["key"] = s.key;
@@ -292,16 +295,17 @@ class PyStore {
     return out;
   }
 
-  // The demos of shard `index` (Shards() order), each a dict of numpy arrays in robomimic's keys.
+  // The demos of shard `index` of the last listing (Shards(), or the one made at opening), each a
+  // dict of numpy arrays in robomimic's keys. Not listed again here: a listing reads every shard's
+  // counts, and reading the whole store shard by shard would list it once per shard.
   py::list Demos(size_t index, bool images) const {
-    const std::vector<store::ShardInfo> shards = store_.Shards();
-    if (index >= shards.size()) {
-      throw py::index_error("shard " + std::to_string(index) + " of a store with " + std::to_string(shards.size()));
+    if (index >= shards_.size()) {
+      throw py::index_error("shard " + std::to_string(index) + " of a store listing " + std::to_string(shards_.size()));
     }
     std::vector<store::StoredEpisode> episodes;
     {
       py::gil_scoped_release free;
-      episodes = store_.ReadShard(shards[index], images);
+      episodes = store_.ReadShard(shards_[index], images);
     }
     const store::StoreMeta& meta = store_.meta();
     py::list out;
@@ -363,6 +367,7 @@ class PyStore {
   static constexpr py::ssize_t kObsStateSizeP = store::kObsStateSize;
   static constexpr py::ssize_t kCaptionsP = kNumCaptions;
   store::LifelongStore store_;
+  std::vector<store::ShardInfo> shards_;  // the last listing
 };
 
 // A trained task run's policy (its newest checkpoint), acting on states.

@@ -36,7 +36,8 @@ class Store:
         return self._s.shards()
 
     def demos(self, shard=None, images=False):
-        """The demos of one shard (its index in `shards`), or of every readable shard in order."""
+        """The demos of one shard (its index in the listing `shards` last gave, or the one made when
+        the store was opened), or of every readable shard in order (listed afresh)."""
         if shard is not None:
             yield from self._s.demos(int(shard), bool(images))
             return
