@@ -23,6 +23,9 @@
     <default class="wall">
       <geom type="box" rgba="0.55 0.45 0.35 1" condim="3"/>
     </default>
+    <default class="holder">
+      <geom type="box" size="0.01 0.01 0.01" group="5" contype="0" conaffinity="0" mass="0.001" rgba="0.5 0.5 0.5 1"/>
+    </default>
   </default>
 
   <asset>
@@ -51,6 +54,22 @@
     <body name="tool" mocap="true" pos="0 0 0.3">
       <geom name="suction" type="cylinder" size="0.01 0.006" pos="0 0 0.006" rgba="0.15 0.15 0.15 1" mass="0.01"/>
       <geom name="tool_rod" type="cylinder" size="0.006 0.15" pos="0 0 0.162" rgba="0.6 0.6 0.62 1" contype="0" conaffinity="0"/>
+      <!-- Holder geoms for the VLM's training-time variety (env/appearance_variety.h, vlm-data
+           --holders): procedural palms, fingers and arms drawn in place of the tool. Never drawn
+           in the plain scene (group 5, which cameras skip), no contact; the tool is a mocap body,
+           so their mass changes nothing. -->
+      <geom name="holder_0" class="holder"/>
+      <geom name="holder_1" class="holder"/>
+      <geom name="holder_2" class="holder"/>
+      <geom name="holder_3" class="holder"/>
+      <geom name="holder_4" class="holder"/>
+      <geom name="holder_5" class="holder"/>
+      <geom name="holder_6" class="holder"/>
+      <geom name="holder_7" class="holder"/>
+      <geom name="holder_8" class="holder"/>
+      <geom name="holder_9" class="holder"/>
+      <geom name="holder_10" class="holder"/>
+      <geom name="holder_11" class="holder"/>
     </body>
 
     <body name="red" pos="-0.08 0 0.025">

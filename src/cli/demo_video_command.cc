@@ -1,4 +1,4 @@
-// `lcagent demo-video --command "<command>" --embodiment hand|tool --seed S --out demo.mp4`: a
+// `lcagent demo-video --command "<command>" --embodiment hand|tool|gripper --seed S --out demo.mp4`: a
 // scripted expert's demonstration for `lcagent imitate` (agent/demonstration.h).
 #include <memory>
 #include <sstream>

@@ -19,6 +19,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     int threads = std::max(1u, std::thread::hardware_concurrency());
     std::string kind;
     bool variety = false;
+    double holders = 0.0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("vlm-data", "Render labelled scenes (both cameras + true captions) into an HDF5 dataset");
@@ -32,10 +33,15 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--variety", opt->variety,
                 "Draw 3 in 4 samples with a varied tool (colour, size, primitive shape, a leaning rod), lights and "
                 "camera poses, so the VLM learns the cubes rather than the tool's look (never a hand)");
+  sub->add_option("--holders", opt->holders,
+                  "With --variety: share of the varied samples drawn with a procedural holder in place of the tool "
+                  "(a palm-sized plate over the held cube, thick fingers, an arm from any side; never a hand)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     vlm::VlmDataSpec spec;
     spec.variety = opt->variety;
+    spec.holders = opt->holders;
     spec.env = opt->env.Config();
     spec.seed = opt->env.seed;
     spec.pairs = opt->pairs;
@@ -47,7 +53,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     const auto& positives = summary.positives;
     nlohmann::json j = {{"out", opt->out}, {"pairs", opt->pairs}, {"seed", opt->env.seed},
                         {"seconds", summary.seconds}, {"kinds", summary.kind_counts},
-                        {"variety", opt->variety}};
+                        {"variety", opt->variety}, {"holders", opt->holders}};
     std::ostringstream human;
     human << "wrote " << opt->pairs << " samples (2 views of 128x128, 9 labels) to " << opt->out << "\npositives per caption:\n";
     for (int c = 0; c < kNumCaptions; ++c) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "core/rng.h"
 
@@ -24,6 +26,25 @@ void HsvToRgb(double h, double s, double v, float* rgb) {
   rgb[2] = static_cast<float>(b + m);
 }
 
+// Sets geom g to a primitive spanning the segment a -> b (in the tool's frame): a capsule or
+// cylinder of radius r, or a box of half-widths r and r * aspect along it.
+void Segment(mjModel* m, int g, int type, const double a[3], const double b[3], double r, double aspect = 1.0) {
+  double axis[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double len = std::max(mju_norm3(axis), 1e-4);
+  m->geom_type[g] = type;
+  for (int k = 0; k < 3; ++k) m->geom_pos[3 * g + k] = 0.5 * (a[k] + b[k]);
+  mju_quatZ2Vec(m->geom_quat + 4 * g, axis);
+  mjtNum* size = m->geom_size + 3 * g;
+  size[0] = r;
+  if (type == mjGEOM_BOX) {
+    size[1] = r * aspect;
+    size[2] = 0.5 * len;
+  } else {
+    size[1] = 0.5 * len;
+    size[2] = 0;
+  }
+}
+
 }  // namespace
 
 AppearanceVariety::AppearanceVariety(const mjModel* scene, AppearanceRanges ranges)
@@ -34,11 +55,20 @@ AppearanceVariety::AppearanceVariety(const mjModel* scene, AppearanceRanges rang
   cameras_[0] = RequireId(scene, mjOBJ_CAMERA, "front_left");
   cameras_[1] = RequireId(scene, mjOBJ_CAMERA, "front_right");
   tool_body_ = RequireId(scene, mjOBJ_BODY, "tool");
+  for (int i = 0; i < kHolderGeoms; ++i) {
+    const std::string name = "holder_" + std::to_string(i);
+    holders_[i] = ranges_.holder_fraction > 0 ? RequireId(scene, mjOBJ_GEOM, name.c_str()) : -1;
+  }
 }
 
 void AppearanceVariety::Restore() {
-  for (int g : {suction_, rod_}) {
+  std::vector<int> geoms = {suction_, rod_};
+  for (int g : holders_)
+    if (g >= 0) geoms.push_back(g);
+  for (int g : geoms) {
     model_->geom_type[g] = original_->geom_type[g];
+    model_->geom_group[g] = original_->geom_group[g];
+    model_->geom_sameframe[g] = original_->geom_sameframe[g];
     std::copy_n(original_->geom_size + 3 * g, 3, model_->geom_size + 3 * g);
     std::copy_n(original_->geom_pos + 3 * g, 3, model_->geom_pos + 3 * g);
     std::copy_n(original_->geom_quat + 4 * g, 4, model_->geom_quat + 4 * g);
@@ -63,6 +93,10 @@ const mjModel* AppearanceVariety::Apply(const mjData* d, uint64_t seed) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto in = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
   varied_ = u(rng) < ranges_.fraction;
+  // Its own stream, so that the tool's draws below are those of a file made without holders.
+  std::mt19937_64 holder_rng(DeriveSeed(seed, 0x401de5));
+  holder_ = varied_ && ranges_.holder_fraction > 0 &&
+            std::uniform_real_distribution<double>(0.0, 1.0)(holder_rng) < ranges_.holder_fraction;
   if (varied_) {
     // The tool: colour, shape among primitives, size; the rod may lean (an arm from the side).
     const int suction_types[] = {mjGEOM_CYLINDER, mjGEOM_BOX, mjGEOM_SPHERE, mjGEOM_CAPSULE, mjGEOM_ELLIPSOID};
@@ -111,11 +145,125 @@ const mjModel* AppearanceVariety::Apply(const mjData* d, uint64_t seed) {
       model_->cam_fovy[cam] += in(-ranges_.fovy_jitter_deg, ranges_.fovy_jitter_deg);
     }
   }
+  if (holder_) DrawHolder(holder_rng());
   mj_copyData(data_.get(), model_.get(), d);
   // Positions from the sample's state; cameras and lights from the look (targetbody cameras aim anew).
   mj_kinematics(model_.get(), data_.get());
   mj_camlight(model_.get(), data_.get());
   return model_.get();
+}
+
+void AppearanceVariety::DrawHolder(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto in = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  mjModel* m = model_.get();
+  // The tool is not drawn; the holder stands in its place. The tool's frame: z = 0 is where it
+  // touches a cube's top face, so a held 5 cm cube fills z in [-0.05, 0] around the z axis.
+  m->geom_group[suction_] = 5;
+  m->geom_group[rod_] = 5;
+  // Colours: skin-like in about a third of the holders, otherwise any hue at the tool's saturation
+  // bound (so no part looks like a cube); parts share the colour or have their own.
+  auto colour = [&](float* rgba) {
+    if (u(rng) < 0.35) HsvToRgb(in(0.02, 0.10), in(0.25, 0.6), in(0.55, 0.95), rgba);
+    else HsvToRgb(u(rng), in(0.0, ranges_.max_saturation), in(0.3, 1.0), rgba);
+    rgba[3] = 1.0f;
+  };
+  float base[4], fingers[4], arm[4], sleeve[4];
+  colour(base);
+  const bool one_colour = u(rng) < 0.7;
+  std::copy_n(base, 4, fingers);
+  std::copy_n(base, 4, arm);
+  if (!one_colour) colour(fingers), colour(arm);
+  colour(sleeve);
+  auto show = [&](int slot, const float* rgba) {
+    const int g = holders_[slot];
+    m->geom_group[g] = 0;
+    m->geom_sameframe[g] = 0;  // compiled at the body's frame; its own pose from now on
+    m->geom_rbound[g] = 10.0;  // never culled
+    const double shade = in(0.92, 1.08);
+    for (int k = 0; k < 3; ++k) m->geom_rgba[4 * g + k] = static_cast<float>(std::clamp(rgba[k] * shade, 0.0, 1.0));
+    m->geom_rgba[4 * g + 3] = 1.0f;
+    return g;
+  };
+  const int segment_types[] = {mjGEOM_CAPSULE, mjGEOM_CAPSULE, mjGEOM_CYLINDER, mjGEOM_BOX};
+
+  // Slot 0: the palm, a plate or block over the cube (up to 11 cm across), tilted a little.
+  const double hx = in(0.025, 0.055), hy = in(0.025, 0.055), hz = in(0.006, 0.02);
+  const double ox = in(-0.02, 0.02), oy = in(-0.02, 0.02), lift = in(0.0, 0.008);
+  {
+    const int g = show(0, base);
+    const int palm_types[] = {mjGEOM_BOX, mjGEOM_BOX, mjGEOM_CYLINDER, mjGEOM_ELLIPSOID};
+    m->geom_type[g] = palm_types[rng() % 4];
+    mjtNum* size = m->geom_size + 3 * g;
+    size[0] = hx, size[1] = m->geom_type[g] == mjGEOM_CYLINDER ? hz : hy, size[2] = m->geom_type[g] == mjGEOM_ELLIPSOID ? 1.3 * hz : hz;
+    const double pos[3] = {ox, oy, hz + lift};
+    std::copy_n(pos, 3, m->geom_pos + 3 * g);
+    mjtNum yaw[4], tilt[4];
+    const double up[3] = {0, 0, 1}, az = in(0.0, 2 * M_PI), axis[3] = {std::cos(az), std::sin(az), 0};
+    mju_axisAngle2Quat(yaw, up, in(0.0, 2 * M_PI));
+    mju_axisAngle2Quat(tilt, axis, in(0.0, 12.0) * M_PI / 180);
+    mju_mulQuat(m->geom_quat + 4 * g, tilt, yaw);
+  }
+  const double top = 2 * hz + lift;
+  // Slot 1: at times a second block on the palm (a heel, a knuckle row, a flange).
+  if (u(rng) < 0.6) {
+    const double az = in(0.0, 2 * M_PI), half = in(0.015, 0.045), r = in(0.008, 0.02);
+    const double c[3] = {ox + in(-0.5, 0.5) * hx, oy + in(-0.5, 0.5) * hy, top + in(0.0, 0.5) * r};
+    const double a[3] = {c[0] - half * std::cos(az), c[1] - half * std::sin(az), c[2]};
+    const double b[3] = {c[0] + half * std::cos(az), c[1] + half * std::sin(az), c[2]};
+    Segment(m, show(1, base), segment_types[rng() % 4], a, b, r, in(0.6, 1.6));
+  }
+  // Slots 2-7: a row of up to six fingers on one side of the cube, at times one opposite (a
+  // thumb); hanging over the cube's side (covering part of it) or reaching out and down.
+  const int n_fingers = static_cast<int>(rng() % 7);
+  const bool thumb = n_fingers >= 2 && u(rng) < 0.5;
+  const double theta = in(0.0, 2 * M_PI), rf = in(0.006, 0.013), gap = in(0.001, 0.006), shift = in(-0.01, 0.01);
+  const int finger_type = segment_types[rng() % 4];
+  const bool curled_all = u(rng) < 0.6, mixed = u(rng) < 0.2;
+  const int row = n_fingers - (thumb ? 1 : 0);
+  for (int i = 0; i < n_fingers; ++i) {
+    const bool is_thumb = thumb && i == n_fingers - 1;
+    const double th = is_thumb ? theta + M_PI + in(-0.4, 0.4) : theta;
+    const double n[2] = {std::cos(th), std::sin(th)}, t[2] = {-std::sin(th), std::cos(th)};
+    const double s = is_thumb ? 0.0 : (i - 0.5 * (row - 1)) * (2 * rf + gap) + shift;
+    const double r = rf * in(0.85, 1.15), len = in(0.03, 0.075);
+    const bool curled = mixed ? u(rng) < 0.5 : curled_all;
+    double a[3], b[3];
+    if (curled) {
+      const double rho = 0.025 + r + in(0.0, 0.012), inward = in(0.0, 0.006);
+      a[0] = rho * n[0] + s * t[0], a[1] = rho * n[1] + s * t[1], a[2] = in(0.0, 0.02);
+      b[0] = a[0] - inward * n[0], b[1] = a[1] - inward * n[1], b[2] = a[2] - len;
+    } else {
+      const double rho = in(0.02, 0.05), elev = in(-50.0, 10.0) * M_PI / 180;
+      a[0] = rho * n[0] + s * t[0], a[1] = rho * n[1] + s * t[1], a[2] = in(0.0, 0.02);
+      b[0] = a[0] + len * std::cos(elev) * n[0], b[1] = a[1] + len * std::cos(elev) * n[1], b[2] = a[2] + len * std::sin(elev);
+    }
+    Segment(m, show(2 + i, fingers), finger_type, a, b, r, in(0.7, 1.4));
+  }
+  // Slots 8-9: the arm, entering from any side at 20-75 degrees up, 2.4-8 cm thick, at times
+  // with a thicker sleeve of its own colour further out.
+  const double phi = in(0.0, 2 * M_PI), elev = in(20.0, 75.0) * M_PI / 180, ra = in(0.012, 0.04), la = in(0.25, 0.5);
+  const double dir[3] = {std::cos(elev) * std::cos(phi), std::cos(elev) * std::sin(phi), std::sin(elev)};
+  const double start[3] = {ox + 0.8 * hx * std::cos(phi), oy + 0.8 * hy * std::sin(phi), top + 0.5 * ra};
+  const double end[3] = {start[0] + la * dir[0], start[1] + la * dir[1], start[2] + la * dir[2]};
+  Segment(m, show(8, arm), segment_types[rng() % 4], start, end, ra, in(0.7, 1.4));
+  if (u(rng) < 0.5) {
+    const double f = in(0.5, 0.8);
+    const double a[3] = {start[0] + f * la * dir[0], start[1] + f * la * dir[1], start[2] + f * la * dir[2]};
+    const double b[3] = {end[0] + 0.15 * dir[0], end[1] + 0.15 * dir[1], end[2] + 0.15 * dir[2]};
+    Segment(m, show(9, sleeve), u(rng) < 0.5 ? mjGEOM_CYLINDER : mjGEOM_BOX, a, b, ra * in(1.15, 1.6), 1.0);
+  }
+  // Slots 10-11: at times a block where the arm meets the palm (a wrist) or on the palm.
+  for (int slot = 10; slot < 12; ++slot) {
+    if (u(rng) >= 0.4) continue;
+    const double r = in(0.01, 0.03), half = in(0.005, 0.03), az = in(0.0, 2 * M_PI);
+    const double c[3] = {slot == 10 ? start[0] : ox + in(-0.5, 0.5) * hx, slot == 10 ? start[1] : oy + in(-0.5, 0.5) * hy,
+                         slot == 10 ? start[2] : top + 0.5 * r};
+    const double a[3] = {c[0] - half * std::cos(az), c[1] - half * std::sin(az), c[2]};
+    const double b[3] = {c[0] + half * std::cos(az), c[1] + half * std::sin(az), c[2]};
+    Segment(m, show(slot, base), segment_types[rng() % 4], a, b, r, in(0.6, 1.6));
+  }
 }
 
 }  // namespace lcagent

@@ -12,6 +12,9 @@ const std::vector<EmbodimentEntry>& AllEmbodiments() {
   static const std::vector<EmbodimentEntry> kRows = {
       {Embodiment::kTool, "tool", "stack_scene.xml", "the robot's suction tool (what the agent and its VLM see)"},
       {Embodiment::kHand, "hand", "hand_scene.xml", "a human hand with a forearm (never in the VLM's training data)"},
+      {Embodiment::kGripper, "gripper", "gripper_scene.xml",
+       "a two-jaw robot gripper drawn as boxes (never in the VLM's training data; the look the reading's settings "
+       "are chosen on)"},
   };
   return kRows;
 }

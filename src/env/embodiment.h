@@ -1,7 +1,8 @@
-// Who acts in the basket: the robot's suction tool, or a human hand (the demonstrator of the
-// imitation videos; the VLM never trains on it). One row per embodiment; both scenes share the
-// basket, cubes, cameras and the contact geometry of a grasp, so a pick or place is the same
-// physics in either and only the pixels differ.
+// Who acts in the basket: the robot's suction tool, a human hand (the demonstrator of the
+// imitation videos; the VLM never trains on it), or a two-jaw gripper (a second held-out look, on
+// which the reading's settings are chosen so that the hand is measured with settings it never
+// influenced). One row per embodiment; the scenes share the basket, cubes, cameras and the contact
+// geometry of a grasp, so a pick or place is the same physics in each and only the pixels differ.
 #pragma once
 
 #include <string>
@@ -14,12 +15,12 @@
 
 namespace lcagent {
 
-enum class Embodiment { kTool, kHand };
+enum class Embodiment { kTool, kHand, kGripper };
 
 // One embodiment's row.
 struct EmbodimentEntry {
   Embodiment kind;
-  const char* name;         // flag value: "tool", "hand"
+  const char* name;         // flag value: "tool", "hand", "gripper"
   const char* scene;        // scene file under assets/
   const char* description;  // one line for --help
 };
@@ -33,8 +34,8 @@ Embodiment ParseEmbodiment(std::string_view name);
 // The absolute path of an embodiment's scene file (core/assets.h).
 std::string EmbodimentScenePath(Embodiment e);
 
-// A copy of a scene's model for drawing a hand's grip between open (0) and closed (1). The hand's
-// fingers come in pairs of geoms "<name>_open" / "<name>_closed"; Pose draws the open one moved
+// A copy of a scene's model for drawing a hand's or gripper's grip between open (0) and closed (1).
+// The hand's fingers and the gripper's jaws come in pairs of geoms "<name>_open" / "<name>_closed"; Pose draws the open one moved
 // (position, orientation and length interpolated) towards its closed twin and hides the twin
 // (geom group 5, which cameras do not draw). A scene without such pairs (the tool's) is drawn as is.
 class GripPose {

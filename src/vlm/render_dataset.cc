@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "core/caption.h"
 #include "core/error.h"
 #include "core/parallel.h"
@@ -21,6 +23,18 @@
 
 namespace lcagent::vlm {
 
+namespace {
+
+// The "variety" attribute: what was varied (the text of files made before holders existed when
+// there are none).
+std::string VarietyText(const VlmDataSpec& spec) {
+  if (!spec.variety) return "none";
+  if (spec.holders <= 0) return "tool look, lights, cameras";
+  return "tool look, holders in " + fmt::format("{:g}", spec.holders) + " of the varied samples, lights, cameras";
+}
+
+}  // namespace
+
 std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec) {
   return {{"seed", spec.seed},
           {"pairs", std::int64_t{spec.pairs}},
@@ -29,12 +43,16 @@ std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec) {
           {"spawn_half", spec.env.spawn_half},
           {"cameras", "front_left,front_right"},
           {"kinds", spec.kind ? SceneKindName(*spec.kind) : "mix"},
-          {"variety", spec.variety ? "tool look, lights, cameras" : "none"},
+          {"variety", VarietyText(spec)},
           {"generator", "lcagent vlm-data (SceneSampler: scripted scenes + random policy, annotator labels)"}};
 }
 
 VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec) {
   if (spec.pairs <= 0) throw Error("VLM data: pairs must be positive, got " + std::to_string(spec.pairs));
+  if (!(spec.holders >= 0 && spec.holders <= 1)) {
+    throw Error("VLM data: the share of samples with a holder must be in [0, 1], got " + fmt::format("{:g}", spec.holders));
+  }
+  if (spec.holders > 0 && !spec.variety) throw Error("VLM data: holders are part of the variety; pass --variety with --holders");
   const int threads = std::max(1, spec.threads);
   StackEnv prototype(spec.env, GraspTask(Color::kRed));
   VlmDataSummary summary;
@@ -69,7 +87,11 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
       if (!w.sampler) {
         w.sampler = std::make_unique<SceneSampler>(prototype.model(), prototype.config());
         w.renderer = std::make_unique<Renderer>(w.sampler->env().model(), rc, /*slot=*/t);
-        if (spec.variety) w.variety = std::make_unique<AppearanceVariety>(w.sampler->env().model());
+        if (spec.variety) {
+          AppearanceRanges ranges;
+          ranges.holder_fraction = spec.holders;
+          w.variety = std::make_unique<AppearanceVariety>(w.sampler->env().model(), ranges);
+        }
       }
       for (int64_t i = t; i < n; i += threads) {
         const uint64_t index = first + i;

@@ -25,6 +25,7 @@ struct VlmDataSpec {
   int64_t pairs = 1000;            // samples
   std::optional<SceneKind> kind;   // only this scene kind; unset: the SceneSampler's mix
   bool variety = false;            // draw the tool, lights and cameras varied (env/appearance_variety.h)
+  double holders = 0.0;            // with variety: share of the varied samples drawn with a holder
   int threads = 1;                 // parallel renderers
   bool progress = true;            // progress line on stderr
 };
