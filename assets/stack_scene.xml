@@ -3,7 +3,8 @@
      Loads in stock MuJoCo 2.2.2 (mujoco-compile, mujoco-simulate) as well as in lcagent.
      Names are part of lcagent's contract with this file: bodies red/green/blue, geoms
      red_geom/green_geom/blue_geom, body tool with geom suction, basket geoms basket_*,
-     weld equalities grasp_red/grasp_green/grasp_blue, cameras front_left/front_right. -->
+     weld equalities grasp_red/grasp_green/grasp_blue, cameras front_left/front_right, and the
+     hidden holder geoms holder_0 ... holder_11 on the tool (drawn only by the VLM data's variety). -->
 <mujoco model="lcagent_stack">
   <compiler angle="degree" autolimits="true"/>
   <option timestep="0.002" gravity="0 0 -9.81" cone="elliptic" impratio="2"/>

@@ -4,22 +4,29 @@ fraction of demonstrations whose sub-goal sequence was read exactly (against the
 carried out), the fraction reproduced from a new start (the reproduction's final "on top"
 relations, by the annotator, equal the demonstration's, by its annotator), per command, and the
 VLM's per-caption precision and recall on the demonstration frames against the annotator's truth.
-Writes OUT/report_LABEL.md and OUT/report_LABEL.json and prints the markdown.
-usage: imitation_report.py OUT LABEL"""
+With RANGE (FIRST:END) only demonstrations FIRST .. END-1 count. Every embodiment with readings
+under OUT/read/LABEL/ is reported (hand, tool, gripper). Writes OUT/report_LABEL[_FIRST-END].md
+and .json and prints the markdown.
+usage: imitation_report.py OUT LABEL [RANGE]"""
 import glob
 import json
 import os
 import sys
 
 out, label = sys.argv[1], sys.argv[2]
-report = {"label": label}
+first, end = (int(v) for v in sys.argv[3].split(":")) if len(sys.argv) > 3 else (0, 1 << 30)
+suffix = f"_{first}-{end}" if len(sys.argv) > 3 else ""
+report = {"label": label, "range": [first, end] if suffix else None}
+ORDER = ("hand", "tool", "gripper")
+present = [e for e in ORDER if os.path.isdir(os.path.join(out, "read", label, e))]
 md = [f"## Imitation: {label}\n"]
 summary = ["| embodiment | demos | expert solved | read exactly | reproduced (annotator) | reproduced (CLI: VLM's last frame) | refused |",
            "| --- | --- | --- | --- | --- | --- | --- |"]
 per_caption_md = []
 per_command = {}
-for emb in ("hand", "tool"):
+for emb in present:
     demos = sorted(glob.glob(os.path.join(out, "demos", emb, "demo*.json")))
+    demos = [d for d in demos if first <= int(os.path.basename(d)[4:-5]) < end]
     rows = []
     tp = fp = fn = None
     captions = None
@@ -80,13 +87,13 @@ for emb in ("hand", "tool"):
                    "per_caption": prec, "misread": wrong}
 md += summary
 md.append("\nPer command (read exactly / reproduced, of demos):\n")
-md.append("| command | hand | tool |")
-md.append("| --- | --- | --- |")
+md.append("| command | " + " | ".join(present) + " |")
+md.append("| --- |" + " --- |" * len(present))
 for cmd, e in sorted(per_command.items()):
     cell = lambda v: f"{v[1]}/{v[0]} / {v[2]}/{v[0]}" if v else "-"
-    md.append(f"| {cmd} | {cell(e.get('hand'))} | {cell(e.get('tool'))} |")
+    md.append(f"| {cmd} | " + " | ".join(cell(e.get(emb)) for emb in present) + " |")
 md += per_caption_md
 text = "\n".join(md) + "\n"
-open(os.path.join(out, f"report_{label}.md"), "w").write(text)
-json.dump(report, open(os.path.join(out, f"report_{label}.json"), "w"), indent=1)
+open(os.path.join(out, f"report_{label}{suffix}.md"), "w").write(text)
+json.dump(report, open(os.path.join(out, f"report_{label}{suffix}.json"), "w"), indent=1)
 print(text)
