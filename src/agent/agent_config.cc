@@ -5,6 +5,7 @@
 #include "core/assets.h"
 #include "core/config_json.h"
 #include "core/error.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::agent {
 
@@ -22,7 +23,7 @@ AgentConfig AgentConfigFromJson(const nlohmann::json& j, const std::string& sour
 }
 
 std::string ResolvedVlmDir(const AgentConfig& c) {
-  return c.vlm_dir.empty() ? AssetDir() + "/models/vlm" : c.vlm_dir;
+  return vlm::ResolveVlmDir(c.vlm_dir);
 }
 
 }  // namespace lcagent::agent

@@ -121,7 +121,8 @@ void VisitFields(AgentConfig& c, V&& v) {
 nlohmann::json AgentConfigToJson(const AgentConfig& c);
 AgentConfig AgentConfigFromJson(const nlohmann::json& j, const std::string& source);
 
-// The VLM directory a config uses: vlm_dir, or assets/models/vlm.
+// The VLM directory a config uses: vlm_dir (a path or a shipped name, vlm/shipped_vlms.h), or the
+// embedded assets/models/vlm.
 std::string ResolvedVlmDir(const AgentConfig& c);
 
 }  // namespace lcagent::agent

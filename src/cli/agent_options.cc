@@ -9,6 +9,7 @@
 
 #include "cli/config_flags.h"
 #include "policy/policy_config.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::cli {
 
@@ -53,7 +54,7 @@ void AddAgentOptions(CLI::App& sub, agent::AgentConfig& c, bool task_flags) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--target-success", c.target_success, "Stop once the greedy success rate reaches this (0: never)")
       ->capture_default_str();
-  sub.add_option("--vlm", c.vlm_dir, "VLM model directory (default: the embedded assets/models/vlm)");
+  sub.add_option("--vlm", c.vlm_dir, "VLM model directory, or a shipped one by name (" + vlm::ShippedVlmNames() + "; default: embedded)");
   if (task_flags) {
     AddFieldFlag(sub, c.planner, "backend", "--planner")->capture_default_str();
     AddFieldFlag(sub, c.planner, "model", "--planner-model");

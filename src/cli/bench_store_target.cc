@@ -8,6 +8,7 @@
 #include "agent/store_bench.h"
 #include "cli/bench_targets.h"
 #include "cli/commands.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::cli {
 
@@ -26,7 +27,7 @@ void AddBenchStoreTarget(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--render-observations", opt->render_observations, "Observations re-rendered from physics states")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--actors", opt->actors, "Actor threads while building the stores")->capture_default_str();
-  sub->add_option("--vlm", opt->vlm_dir, "VLM model directory (default: the embedded one)");
+  sub->add_option("--vlm", opt->vlm_dir, "VLM model directory or shipped name (" + vlm::ShippedVlmNames() + "; default: embedded)");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     const nlohmann::json j = agent::RunStoreBench(*opt, [&](const std::string& s) { spdlog::info("{}", s); });

@@ -15,6 +15,7 @@
 #include "io/image_ops.h"
 #include "io/png.h"
 #include "io/video_writer.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::cli {
 namespace {
@@ -127,7 +128,7 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--out-video", opt->out_video, "MP4 of the demonstration above its first reproduction");
   sub->add_option("--strip", opt->strip, "PNG strip: the demonstration's key frames over the reproduction's steps");
-  sub->add_option("--vlm", opt->vlm, "VLM directory (default: the skills'; must be the same weights)");
+  sub->add_option("--vlm", opt->vlm, "VLM directory or shipped name (" + vlm::ShippedVlmNames() + "; default: the skills'; must be the same weights)");
   sub->add_flag("--log-frames", opt->log_frames, "With --json: every frame's score of every caption");
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {

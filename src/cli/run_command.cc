@@ -19,6 +19,7 @@
 #include "core/progress.h"
 #include "io/png.h"
 #include "planner/planner_registry.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::cli {
 namespace {
@@ -116,7 +117,7 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--frames", opt->frames, "With --video: also a PNG of every step's last frame in this directory");
   sub->add_option("--video-episodes", opt->video_episodes, "Episodes written to the video")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--vlm", opt->vlm, "VLM directory (default: the one the skills were trained with; must be the same weights)");
+  sub->add_option("--vlm", opt->vlm, "VLM directory or shipped name (" + vlm::ShippedVlmNames() + "; default: the one the skills were trained with; must be the same weights)");
   sub->add_option("--planner", opt->planner.backend, "Planner backend: template, t5, http")->capture_default_str();
   sub->add_option("--planner-model", opt->planner.model_dir, "t5: model directory");
   sub->add_flag("--log-episodes", opt->log_episodes, "With --json: every episode's steps (skill, VLM scores, annotator, events)");

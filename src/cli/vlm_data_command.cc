@@ -20,6 +20,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     std::string kind;
     bool variety = false;
     double holders = 0.0;
+    double in_motion = 0.0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("vlm-data", "Render labelled scenes (both cameras + true captions) into an HDF5 dataset");
@@ -37,11 +38,16 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
                   "With --variety: share of the varied samples drawn with a procedural holder in place of the tool "
                   "(a palm-sized plate over the held cube, thick fingers, an arm from any side; never a hand)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--in-motion", opt->in_motion,
+                  "Share of the mix drawn as held_in_motion scenes: a moment of a pick and place while the cube is held "
+                  "(lifting off, carried, lowered onto another, touching it before the release)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     vlm::VlmDataSpec spec;
     spec.variety = opt->variety;
     spec.holders = opt->holders;
+    spec.in_motion = opt->in_motion;
     spec.env = opt->env.Config();
     spec.seed = opt->env.seed;
     spec.pairs = opt->pairs;
@@ -53,7 +59,7 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
     const auto& positives = summary.positives;
     nlohmann::json j = {{"out", opt->out}, {"pairs", opt->pairs}, {"seed", opt->env.seed},
                         {"seconds", summary.seconds}, {"kinds", summary.kind_counts},
-                        {"variety", opt->variety}, {"holders", opt->holders}};
+                        {"variety", opt->variety}, {"holders", opt->holders}, {"in_motion", opt->in_motion}};
     std::ostringstream human;
     human << "wrote " << opt->pairs << " samples (2 views of 128x128, 9 labels) to " << opt->out << "\npositives per caption:\n";
     for (int c = 0; c < kNumCaptions; ++c) {

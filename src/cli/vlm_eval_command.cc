@@ -8,6 +8,7 @@
 #include "vlm/detection_metrics.h"
 #include "vlm/detector.h"
 #include "vlm/vlm_dataset.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::cli {
 
@@ -20,7 +21,7 @@ void AddVlmEvalCommand(CLI::App& app, const GlobalOptions& global) {
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("vlm-eval", "Confusion counts of a VLM's detections against the annotator's labels");
-  sub->add_option("--model", opt->model, "Model directory from `lcagent vlm-train`")->required();
+  sub->add_option("--model", opt->model, "Model directory from `lcagent vlm-train`, or a shipped one by name (" + vlm::ShippedVlmNames() + ")")->required();
   sub->add_option("--data", opt->data, "Dataset (.h5 from `lcagent vlm-data`)")->required();
   sub->add_option("--gamma", opt->gamma, "Cosine threshold (default: the model's)");
   sub->add_option("--batch", opt->batch, "Images per forward")->capture_default_str()->check(CLI::PositiveNumber);

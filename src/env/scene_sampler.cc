@@ -32,6 +32,7 @@ std::string SceneKindName(SceneKind k) {
     case SceneKind::kBeside: return "beside";
     case SceneKind::kOverhang: return "overhang";
     case SceneKind::kRandomPolicy: return "random_policy";
+    case SceneKind::kHeldInMotion: return "held_in_motion";
   }
   return "?";
 }
@@ -45,9 +46,12 @@ SceneKind ParseSceneKind(const std::string& name) {
   throw Error("unknown scene kind '" + name + "'; kinds: " + names);
 }
 
-SceneKind SceneKindFor(uint64_t seed, uint64_t index) {
-  // Percent weights of the kinds, in enum order.
-  static constexpr std::array<int, kNumSceneKinds> kWeights = {10, 15, 20, 10, 15, 10, 10, 10};
+SceneKind SceneKindFor(uint64_t seed, uint64_t index, double in_motion) {
+  if (in_motion > 0 && static_cast<double>(DeriveSeed(seed ^ 0x3071011u, index) >> 11) * 0x1.0p-53 < in_motion) {
+    return SceneKind::kHeldInMotion;
+  }
+  // Percent weights of the kinds, in enum order (kHeldInMotion only through `in_motion`).
+  static constexpr std::array<int, kNumSceneKinds> kWeights = {10, 15, 20, 10, 15, 10, 10, 10, 0};
   int r = static_cast<int>(DeriveSeed(seed ^ 0x5ce7e5u, index) % 100);
   for (int k = 0; k < kNumSceneKinds; ++k) {
     if (r < kWeights[k]) return static_cast<SceneKind>(k);
@@ -114,6 +118,22 @@ const WorldState& SceneSampler::Sample(SceneKind kind, uint64_t seed) {
     case SceneKind::kRandomPolicy: {
       const int n = std::uniform_int_distribution<int>(1, 6)(rng);
       for (int k = 0; k < n; ++k) env_.Step(RandomAction(env_.config(), rng));
+      break;
+    }
+    case SceneKind::kHeldInMotion: {
+      // Every physics moment of picking X and placing it on Y in which X is held, as a demonstration
+      // video shows them (the sampled scenes otherwise hold a cube only at the carry height); one
+      // of them at random. (The free-space travel is a teleport: its moments are the carry height.)
+      std::vector<std::vector<double>> held;
+      env_.set_physics_observer(
+          [&](const mjModel*, const mjData*) {
+            if (env_.state().held == static_cast<int>(x)) held.push_back(env_.PhysicsState());
+          },
+          5);
+      PickAt(x);
+      PlaceNear(y, jitter(rng), jitter(rng));
+      env_.set_physics_observer(nullptr);
+      if (!held.empty()) env_.SetPhysicsState(held[std::uniform_int_distribution<size_t>(0, held.size() - 1)(rng)]);
       break;
     }
   }

@@ -21,16 +21,20 @@ enum class SceneKind {
   kBeside,          // X put down right next to Y (touching or nearly)
   kOverhang,        // X put down half over Y's edge (tips, leans or slides off)
   kRandomPolicy,    // 1-6 uniform random actions after a reset
+  kHeldInMotion,    // a moment of a pick and place while X is held: lifting off, carried, lowered
+                    // onto Y, touching it just before the release (not in the default mix)
 };
 
 // Number of scene kinds.
-inline constexpr int kNumSceneKinds = 8;
+inline constexpr int kNumSceneKinds = 9;
 
 // Name of a kind ("stack_two", ...).
 std::string SceneKindName(SceneKind k);
 
-// The kind of sample `index` of a dataset with seed `seed` (a fixed mix that gives every caption positives).
-SceneKind SceneKindFor(uint64_t seed, uint64_t index);
+// The kind of sample `index` of a dataset with seed `seed` (a fixed mix that gives every caption
+// positives; the mix of files made before kHeldInMotion existed). With `in_motion` > 0 that share
+// of the samples, drawn from a stream of its own, is kHeldInMotion instead.
+SceneKind SceneKindFor(uint64_t seed, uint64_t index, double in_motion = 0.0);
 
 // Parses a kind name ("random_policy", ...); throws lcagent::Error listing the names.
 SceneKind ParseSceneKind(const std::string& name);

@@ -21,6 +21,7 @@
 #include "policy/policy_actor.h"
 #include "skills/skill_run.h"
 #include "vlm/detector.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::skills {
 
@@ -77,7 +78,7 @@ SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir
                 ": the policy belongs to another skills directory");
   }
   lib.policy = std::make_shared<const policy::PolicyActor>(net);
-  lib.vlm_dir = vlm_dir.empty() ? ResolvedVlmDir(lib.config.agent) : vlm_dir;
+  lib.vlm_dir = vlm_dir.empty() ? ResolvedVlmDir(lib.config.agent) : vlm::ResolveVlmDir(vlm_dir);
   lib.vlm_sha256 = Sha256File((fs::path(lib.vlm_dir) / "model.safetensors").string());
   const std::string trained_sha = info.value("vlm_sha256", "");
   if (!trained_sha.empty() && trained_sha != lib.vlm_sha256) {

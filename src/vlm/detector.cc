@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "nn/state_dict_loader.h"
+#include "vlm/shipped_vlms.h"
 
 namespace lcagent::vlm {
 namespace {
@@ -35,7 +36,8 @@ void SaveModelDir(const std::string& dir, ClipModel& model, const Tokenizer& tok
   tokenizer.Save(dir);
 }
 
-LoadedModel LoadModelDir(const std::string& dir, const std::string& tokenizer_path) {
+LoadedModel LoadModelDir(const std::string& given, const std::string& tokenizer_path) {
+  const std::string dir = ResolveVlmDir(given);
   const std::string pre = "VLM model directory '" + dir + "': ";
   std::ifstream in(dir + "/config.json");
   if (!in) throw Error(pre + "no config.json (train one with `lcagent vlm-train` or point at a model directory)");

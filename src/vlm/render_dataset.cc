@@ -42,7 +42,9 @@ std::map<std::string, VlmAttribute> VlmDataAttributes(const VlmDataSpec& spec) {
           {"workspace_half", spec.env.workspace_half},
           {"spawn_half", spec.env.spawn_half},
           {"cameras", "front_left,front_right"},
-          {"kinds", spec.kind ? SceneKindName(*spec.kind) : "mix"},
+          {"kinds", spec.kind ? SceneKindName(*spec.kind)
+                    : spec.in_motion > 0 ? fmt::format("mix, held_in_motion in {:g}", spec.in_motion)
+                                         : "mix"},
           {"variety", VarietyText(spec)},
           {"generator", "lcagent vlm-data (SceneSampler: scripted scenes + random policy, annotator labels)"}};
 }
@@ -51,6 +53,9 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
   if (spec.pairs <= 0) throw Error("VLM data: pairs must be positive, got " + std::to_string(spec.pairs));
   if (!(spec.holders >= 0 && spec.holders <= 1)) {
     throw Error("VLM data: the share of samples with a holder must be in [0, 1], got " + fmt::format("{:g}", spec.holders));
+  }
+  if (!(spec.in_motion >= 0 && spec.in_motion <= 1)) {
+    throw Error("VLM data: the share of held-in-motion scenes must be in [0, 1], got " + fmt::format("{:g}", spec.in_motion));
   }
   if (spec.holders > 0 && !spec.variety) throw Error("VLM data: holders are part of the variety; pass --variety with --holders");
   const int threads = std::max(1, spec.threads);
@@ -95,7 +100,7 @@ VlmDataSummary RenderVlmDataset(const std::string& path, const VlmDataSpec& spec
       }
       for (int64_t i = t; i < n; i += threads) {
         const uint64_t index = first + i;
-        const SceneKind kind = spec.kind ? *spec.kind : SceneKindFor(spec.seed, index);
+        const SceneKind kind = spec.kind ? *spec.kind : SceneKindFor(spec.seed, index, spec.in_motion);
         const WorldState& s = w.sampler->Sample(kind, DeriveSeed(spec.seed, index));
         const auto truth = CaptionLabels(s);
         states[i] = StateVector(s);

@@ -26,6 +26,7 @@ struct VlmDataSpec {
   std::optional<SceneKind> kind;   // only this scene kind; unset: the SceneSampler's mix
   bool variety = false;            // draw the tool, lights and cameras varied (env/appearance_variety.h)
   double holders = 0.0;            // with variety: share of the varied samples drawn with a holder
+  double in_motion = 0.0;          // share of the mix drawn as SceneKind::kHeldInMotion instead
   int threads = 1;                 // parallel renderers
   bool progress = true;            // progress line on stderr
 };

@@ -1,5 +1,7 @@
 #include "env/scene_sampler.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "env/annotator.h"
@@ -48,6 +50,39 @@ TEST_F(SceneSamplerTest, MixGivesEveryCaptionPositivesAndIsDeterministic) {
   const Vec3 a = sampler_.Sample(SceneKind::kStackThree, 3).object(Color::kRed).pos;
   const Vec3 b = sampler_.Sample(SceneKind::kStackThree, 3).object(Color::kRed).pos;
   EXPECT_EQ(a, b);
+}
+
+// A held-in-motion scene is a moment of a pick and place with the cube held: always held, at
+// heights from just off the floor or its support to the carry height, not only the carry height
+// of kHeld.
+TEST_F(SceneSamplerTest, HeldInMotionScenesHoldTheCubeAtHeightsBetweenTheFloorAndTheCarry) {
+  double low = 1e9, high = -1e9;
+  double carry = 0;
+  for (int seed = 0; seed < 12; ++seed) {
+    const WorldState& s = sampler_.Sample(SceneKind::kHeldInMotion, seed);
+    ASSERT_NE(s.held, kNothingHeld) << seed;
+    const double z = s.object(static_cast<Color>(s.held)).pos[2];
+    low = std::min(low, z), high = std::max(high, z);
+    const WorldState& h = sampler_.Sample(SceneKind::kHeld, seed);
+    carry = std::max(carry, h.object(static_cast<Color>(h.held)).pos[2]);
+  }
+  EXPECT_LT(low, 0.06);   // a cube's centre rests at 0.025 on the floor, 0.075 on another
+  EXPECT_GT(high, low + 0.02);
+  EXPECT_LE(high, carry + 0.01);  // carry heights differ by a millimetre or so with the scene
+}
+
+// The default mix never draws it (files made before it existed are made again); a share drawn from
+// its own stream replaces that share of the mix and leaves the other samples' kinds as they were.
+TEST(SceneKindForTest, HeldInMotionOnlyInItsShareAndTheRestOfTheMixUnchanged) {
+  int in_motion = 0;
+  for (uint64_t i = 0; i < 2000; ++i) {
+    const SceneKind plain = SceneKindFor(5, i), mixed = SceneKindFor(5, i, 0.3);
+    EXPECT_NE(plain, SceneKind::kHeldInMotion);
+    if (mixed == SceneKind::kHeldInMotion) ++in_motion;
+    else EXPECT_EQ(mixed, plain) << i;
+  }
+  EXPECT_GT(in_motion, 520);
+  EXPECT_LT(in_motion, 680);
 }
 
 }  // namespace
