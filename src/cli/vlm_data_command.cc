@@ -39,8 +39,8 @@ void AddVlmDataCommand(CLI::App& app, const GlobalOptions& global) {
                   "(a palm-sized plate over the held cube, thick fingers, an arm from any side; never a hand)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--in-motion", opt->in_motion,
-                  "Share of the mix drawn as held_in_motion scenes: a moment of a pick and place while the cube is held "
-                  "(lifting off, carried, lowered onto another, touching it before the release)")
+                  "Share of the mix drawn as held_in_motion scenes: a moment of a pick and place while the cube is "
+                  "held clear of everything (lifting off, carried, lowered towards another)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {

@@ -60,6 +60,24 @@ SceneKind SceneKindFor(uint64_t seed, uint64_t index, double in_motion) {
   return SceneKind::kRandomLayout;
 }
 
+namespace {
+
+// X's bottom at least 1 cm above the floor and above the top of every cube whose footprint it
+// overlaps.
+bool HeldClear(const WorldState& s, Color x) {
+  constexpr double kHalf = 0.025, kClearance = 0.01;
+  const Vec3& p = s.object(x).pos;
+  double surface = 0.0;
+  for (Color o : kAllColors) {
+    if (o == x) continue;
+    const Vec3& q = s.object(o).pos;
+    if (std::fabs(p[0] - q[0]) < 2 * kHalf && std::fabs(p[1] - q[1]) < 2 * kHalf) surface = std::max(surface, q[2] + kHalf);
+  }
+  return p[2] - kHalf >= surface + kClearance;
+}
+
+}  // namespace
+
 SceneSampler::SceneSampler(const mjModel* scene, StackEnvConfig config)
     : env_(scene, SamplerConfig(std::move(config)), NeverSolved()) {}
 
@@ -121,13 +139,18 @@ const WorldState& SceneSampler::Sample(SceneKind kind, uint64_t seed) {
       break;
     }
     case SceneKind::kHeldInMotion: {
-      // Every physics moment of picking X and placing it on Y in which X is held, as a demonstration
-      // video shows them (the sampled scenes otherwise hold a cube only at the carry height); one
-      // of them at random. (The free-space travel is a teleport: its moments are the carry height.)
+      // Every physics moment of picking X and placing it on Y in which X is held clear of the floor
+      // and the other cubes, as a demonstration video shows them (the sampled scenes otherwise
+      // hold a cube only at the carry height); one of them at random. Moments with X resting on
+      // something are left out: just after the grasp and just before the release the picture is
+      // that of just before the grasp and just after the release, so no image tells them apart.
+      // (The free-space travel is a teleport: its moments are the carry height.)
       std::vector<std::vector<double>> held;
       env_.set_physics_observer(
           [&](const mjModel*, const mjData*) {
-            if (env_.state().held == static_cast<int>(x)) held.push_back(env_.PhysicsState());
+            if (env_.state().held == static_cast<int>(x) && HeldClear(env_.ObserveState(), x)) {
+              held.push_back(env_.PhysicsState());
+            }
           },
           5);
       PickAt(x);

@@ -21,8 +21,8 @@ enum class SceneKind {
   kBeside,          // X put down right next to Y (touching or nearly)
   kOverhang,        // X put down half over Y's edge (tips, leans or slides off)
   kRandomPolicy,    // 1-6 uniform random actions after a reset
-  kHeldInMotion,    // a moment of a pick and place while X is held: lifting off, carried, lowered
-                    // onto Y, touching it just before the release (not in the default mix)
+  kHeldInMotion,    // a moment of a pick and place while X is held clear of everything: lifting
+                    // off, carried, lowered towards Y (not in the default mix)
 };
 
 // Number of scene kinds.

@@ -1,6 +1,7 @@
 #include "env/scene_sampler.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -52,21 +53,28 @@ TEST_F(SceneSamplerTest, MixGivesEveryCaptionPositivesAndIsDeterministic) {
   EXPECT_EQ(a, b);
 }
 
-// A held-in-motion scene is a moment of a pick and place with the cube held: always held, at
-// heights from just off the floor or its support to the carry height, not only the carry height
-// of kHeld.
+// A held-in-motion scene is a moment of a pick and place with the cube held clear of everything:
+// always held, its bottom at least 1 cm over the floor and any cube under it, at heights from low
+// to the carry height, not only the carry height of kHeld.
 TEST_F(SceneSamplerTest, HeldInMotionScenesHoldTheCubeAtHeightsBetweenTheFloorAndTheCarry) {
   double low = 1e9, high = -1e9;
   double carry = 0;
   for (int seed = 0; seed < 12; ++seed) {
     const WorldState& s = sampler_.Sample(SceneKind::kHeldInMotion, seed);
     ASSERT_NE(s.held, kNothingHeld) << seed;
-    const double z = s.object(static_cast<Color>(s.held)).pos[2];
+    const Vec3 p = s.object(static_cast<Color>(s.held)).pos;
+    double surface = 0;
+    for (Color o : kAllColors) {
+      const Vec3 q = s.object(o).pos;
+      if (ColorIndex(o) != s.held && std::fabs(p[0] - q[0]) < 0.05 && std::fabs(p[1] - q[1]) < 0.05) surface = std::max(surface, q[2] + 0.025);
+    }
+    EXPECT_GE(p[2] - 0.025, surface + 0.01 - 1e-9) << seed;
+    const double z = p[2];
     low = std::min(low, z), high = std::max(high, z);
     const WorldState& h = sampler_.Sample(SceneKind::kHeld, seed);
     carry = std::max(carry, h.object(static_cast<Color>(h.held)).pos[2]);
   }
-  EXPECT_LT(low, 0.06);   // a cube's centre rests at 0.025 on the floor, 0.075 on another
+  EXPECT_LT(low, 0.10);   // a cube's centre rests at 0.025 on the floor, 0.075 on another; 0.13 carried
   EXPECT_GT(high, low + 0.02);
   EXPECT_LE(high, carry + 0.01);  // carry heights differ by a millimetre or so with the scene
 }
