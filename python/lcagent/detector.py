@@ -7,7 +7,8 @@ from lcagent import _lcagent
 
 class Detector:
     """Scores camera views against captions. Detector() loads the embedded model
-    (assets/models/vlm); Detector(dir) a model directory (`lcagent vlm-train --out`).
+    (assets/models/vlm); Detector(dir) a model directory (`lcagent vlm-train --out`) or a shipped
+    model by name ("embedded", "holders": the one that reads hands and grippers it never saw).
 
     Images are uint8 [B, views, S, S, 3] (the views side by side as the env's cameras give them),
     or an env observation (a dict with the two views), which counts as a batch of one."""

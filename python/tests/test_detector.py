@@ -62,3 +62,10 @@ def test_bad_images_are_refused_naming_the_expected_shape(detector):
 def test_a_caption_outside_the_vocabulary_is_the_libraries_error(detector):
     with pytest.raises(lcagent.Error):
         detector.embed_texts(["The purple zeppelin is on top of the moon"])
+
+
+def test_a_shipped_model_loads_by_name_and_reads_the_stack(stacked):
+    holders = lcagent.Detector("holders")
+    assert holders.detect(stacked, [ON_TOP])[0, 0]
+    # Other weights than the embedded model's: other scores for the same views.
+    assert not np.allclose(holders.scores(stacked, [ON_TOP]), lcagent.Detector("embedded").scores(stacked, [ON_TOP]))
