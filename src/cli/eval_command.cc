@@ -7,6 +7,7 @@
 #include "agent/behaviour.h"
 #include "agent/collect_infer.h"
 #include "cli/commands.h"
+#include "core/assets.h"
 #include "core/error.h"
 
 namespace lcagent::cli {
@@ -22,7 +23,8 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "eval", "Run a trained policy (a run directory of lcagent train): success rate and what its picks and places did");
-  sub->add_option("run", opt->run, "Run directory (lcagent train --out)")->required();
+  sub->add_option("run", opt->run,
+                  "Run directory (lcagent train --out; default: the shipped stack policy, assets/models/policy_stack)");
   sub->add_option("--episodes", opt->episodes, "Episodes")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--seed", opt->seed, "Episode k resets with DeriveSeed(seed, k)")->capture_default_str();
   sub->add_flag("--sample", opt->sample,
@@ -32,7 +34,8 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::NonNegativeNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    auto run = agent::CollectInferRun::Open(opt->run, opt->horizon);
+    const std::string dir = opt->run.empty() ? AssetPath(kShippedStackPolicy) : opt->run;
+    auto run = agent::CollectInferRun::Open(dir, opt->horizon);
     policy::ActConfig act = run->config().act;
     act.greedy = !opt->sample;
     const auto episodes = run->Rollouts(act, opt->seed, opt->episodes);
@@ -50,12 +53,12 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     nlohmann::json picks = nlohmann::json::object();
     picks["nothing"] = c.pick_nothing;
     for (Color col : kAllColors) picks[std::string(ColorName(col))] = c.picks[ColorIndex(col)];
-    const nlohmann::json j = {{"run", opt->run}, {"task", run->config().task},
+    const nlohmann::json j = {{"run", dir}, {"task", run->config().task},
                               {"policy", opt->sample ? "sampled" : "greedy"}, {"round", run->history().back().round},
                               {"episodes", c.episodes}, {"success", c.episodes ? double(c.solved) / c.episodes : 0.0},
                               {"steps", c.steps}, {"picks", picks}, {"places", places}};
     PrintResult(global, j,
-                fmt::format("eval {} (round {}, {} policy): {}\n", opt->run, run->history().back().round,
+                fmt::format("eval {} (round {}, {} policy): {}\n", dir, run->history().back().round,
                             opt->sample ? "sampled" : "greedy", run->config().task) +
                     agent::FormatBehaviour(c));
   });

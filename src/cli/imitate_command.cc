@@ -111,7 +111,9 @@ void AddImitateCommand(CLI::App& app, const GlobalOptions& global) {
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "imitate", "Read a demonstration video into sub-goals with the VLM and reproduce it with learned skills");
-  sub->add_option("--skills", opt->skills, "Skills directory (lcagent train-skills --out)")->required();
+  sub->add_option("--skills", opt->skills,
+                  "Skills directory (lcagent train-skills --out; default: the shipped skills, assets/models/skills, "
+                  "trained with the holders VLM that reads hands)");
   sub->add_option("--video", opt->video, "The demonstration (any size and frame rate FFmpeg reads; lcagent demo-video)")
       ->required();
   sub->add_option("--k", opt->config.k, "Consecutive frames a caption must score over gamma to count (flicker filter)")

@@ -101,7 +101,8 @@ void AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sub = app.add_subcommand(
       "run", "Carry out a command with learned skills: the planner's sub-goals, each skill until the VLM sees its caption");
   sub->add_option("command", opt->command, "The command, e.g. \"Stack all three objects\"")->required();
-  sub->add_option("--skills", opt->skills, "Skills directory (lcagent train-skills --out)")->required();
+  sub->add_option("--skills", opt->skills,
+                  "Skills directory (lcagent train-skills --out; default: the shipped skills, assets/models/skills)");
   sub->add_option("--seed", opt->seed, "Episode k starts from reset seed DeriveSeed(seed, k) (as lcagent eval's)")
       ->capture_default_str();
   sub->add_option("--episodes", opt->episodes, "Episodes (seeded starts)")->capture_default_str()->check(CLI::PositiveNumber);

@@ -18,4 +18,11 @@ std::string InstalledPath(const std::string& relative);
 // Path of a file inside the asset directory; throws lcagent::Error when it does not exist.
 std::string AssetPath(const std::string& relative);
 
+// The trained artefacts shipped under assets/models/ (each directory's README says the command and
+// commit that made it and its measured success): the skills library that `lcagent run` and
+// `lcagent imitate` use when given no --skills, and the stack policy `lcagent eval` evaluates
+// when given no run directory.
+inline constexpr const char kShippedSkills[] = "models/skills";
+inline constexpr const char kShippedStackPolicy[] = "models/policy_stack";
+
 }  // namespace lcagent

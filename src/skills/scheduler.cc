@@ -10,6 +10,7 @@
 #include "agent/round_loop.h"
 #include "agent/round_metrics.h"
 #include "agent/subgoal_rewards.h"
+#include "core/assets.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/rng.h"
@@ -48,7 +49,8 @@ int SkillLibrary::IndexOf(const Caption& c) const {
   return -1;
 }
 
-SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir) {
+SkillLibrary LoadSkillLibrary(const std::string& given, const std::string& vlm_dir) {
+  const std::string dir = given.empty() ? AssetPath(kShippedSkills) : given;
   const RunDirectory root(dir, SkillsDirectoryKind());
   root.CheckExisting({run_file::kConfig, run_file::kSkills});
   SkillLibrary lib;

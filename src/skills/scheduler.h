@@ -59,8 +59,9 @@ struct SkillLibrary {
   int IndexOf(const Caption& c) const;
 };
 
-// Loads SKILLS/ (config.json, skills.json, policy.safetensors) with the VLM it was trained with, or
-// `vlm_dir` when given, which must be the same weights. Throws lcagent::Error naming the problem and
+// Loads SKILLS/ (config.json, skills.json, policy.safetensors; "" the shipped skills,
+// assets/models/skills) with the VLM it was trained with, or `vlm_dir` when given, which must be
+// the same weights. Throws lcagent::Error naming the problem and
 // the fix: not a skills directory, a missing or truncated policy, a policy of another grid or goal
 // size than the config, another VLM's weights.
 SkillLibrary LoadSkillLibrary(const std::string& dir, const std::string& vlm_dir = "");

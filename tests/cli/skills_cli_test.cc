@@ -204,3 +204,29 @@ TEST_F(SkillsCli, ImitationRefusesWhatItCannotReadOrDo) {
 }
 
 }  // namespace
+
+// The trained artefacts shipped in assets/models/ load with no directory given and do their job:
+// the skills solve a two-object stack from 10 seeded starts, the stack policy evaluates, and the
+// skills read and reproduce a hand demonstration (their VLM is the holders one).
+TEST(ShippedArtefactsCli, TheShippedSkillsAndStackPolicyWorkWithNoDirectoryGiven) {
+  Result r = RunLcagent("run 'Stack the green object on the red object' --episodes 10 --recover --json --quiet", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_NE(j["skills"].get<std::string>().find("models/skills"), std::string::npos) << j["skills"];
+  EXPECT_GE(j["success"].get<double>(), 0.9) << r.out;
+  r = RunLcagent("eval --episodes 10 --json --quiet", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["success"].get<double>(), 0.8) << r.out;
+  EXPECT_NE(j["run"].get<std::string>().find("models/policy_stack"), std::string::npos) << j["run"];
+  // A hand demonstration (demonstration 7 of the imitation results: Triple Stack) read exactly.
+  lcagent::testing::TempDir tmp("ShippedArtefactsCli");
+  const std::string demo = (fs::path(tmp.path()) / "hand.mp4").string();
+  r = RunLcagent("demo-video --command 'Stack all three objects' --embodiment hand --seed 6000007 --out " + demo + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json truth = nlohmann::json::parse(std::ifstream(fs::path(tmp.path()) / "hand.json"));
+  r = RunLcagent("imitate --video " + demo + " --seed 9000007 --json --quiet", "", false);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["sequence"], truth["plan"]) << r.out;
+}
