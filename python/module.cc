@@ -370,12 +370,12 @@ class PyStore {
   std::vector<store::ShardInfo> shards_;  // the last listing
 };
 
-// A trained task run's policy (its newest checkpoint), acting on states.
+// A trained task run's policy (its newest checkpoint), acting on states; "" the shipped stack policy.
 class PyPolicy {
  public:
   explicit PyPolicy(const std::string& run_dir) {
     py::gil_scoped_release free;
-    run_ = agent::CollectInferRun::Open(run_dir);
+    run_ = agent::CollectInferRun::Open(run_dir.empty() ? AssetPath(kShippedStackPolicy) : run_dir);
     actor_ = run_->Snapshot();
     grid_ = run_->grid();
   }

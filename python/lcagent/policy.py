@@ -15,12 +15,13 @@ class Policy:
         obs, reward, terminated, truncated, info = env.step(policy.act(obs))
     """
 
-    def __init__(self, run_dir):
+    def __init__(self, run_dir=""):
+        """run_dir "" (the default): the shipped stack policy (assets/models/policy_stack)."""
         self._p = _lcagent.Policy(str(run_dir))
         self._rng = np.random.default_rng()
 
     @classmethod
-    def load(cls, run_dir):
+    def load(cls, run_dir=""):
         return cls(run_dir)
 
     @property

@@ -14,11 +14,12 @@ class Skills:
         result["success"], result["failures"]
     """
 
-    def __init__(self, dir, vlm=""):
+    def __init__(self, dir="", vlm=""):
+        """dir "" (the default): the shipped skills (assets/models/skills)."""
         self._s = _lcagent.Skills(str(dir), str(vlm))
 
     @classmethod
-    def load(cls, dir, vlm=""):
+    def load(cls, dir="", vlm=""):
         return cls(dir, vlm)
 
     @property

@@ -60,3 +60,18 @@ def test_bad_states_and_goals_are_refused_naming_them(policy):
 def test_a_directory_that_is_no_run_is_named(tmp_path):
     with pytest.raises(lcagent.Error):
         lcagent.Policy.load(str(tmp_path))
+
+
+def test_the_shipped_stack_policy_loads_by_default_and_stacks():
+    policy = lcagent.Policy.load()  # assets/models/policy_stack
+    assert policy.task == "Stack the red object on the blue object"
+    env = lcagent.StackEnv(policy.task, cameras=False)
+    solved = 0
+    for seed in range(5):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(5):
+            obs, reward, terminated, truncated, _ = env.step(policy.act(obs))
+            if terminated or truncated:
+                break
+        solved += terminated
+    assert solved >= 4

@@ -76,3 +76,10 @@ def test_a_demonstration_video_is_imitated_as_lcagent_imitate_does(skills_dir, t
     assert len(got["reproductions"]) == 2
     with pytest.raises(lcagent.Error, match="video"):
         lcagent.imitate(str(tmp_path / "missing.mp4"), skills_dir)
+
+
+def test_the_shipped_skills_load_by_default_and_schedule_a_stack():
+    skills = lcagent.Skills.load()  # assets/models/skills
+    assert len(skills.skills) == 9
+    result = skills.run("Stack the green object on the red object", episodes=3, recover=True)
+    assert result["success"] >= 2 / 3
