@@ -45,6 +45,12 @@ void Segment(mjModel* m, int g, int type, const double a[3], const double b[3], 
   }
 }
 
+// The segment of half-length `half` through c, horizontal at azimuth az.
+void Across(const double c[3], double half, double az, double a[3], double b[3]) {
+  a[0] = c[0] - half * std::cos(az), a[1] = c[1] - half * std::sin(az), a[2] = c[2];
+  b[0] = c[0] + half * std::cos(az), b[1] = c[1] + half * std::sin(az), b[2] = c[2];
+}
+
 }  // namespace
 
 AppearanceVariety::AppearanceVariety(const mjModel* scene, AppearanceRanges ranges)
@@ -59,13 +65,13 @@ AppearanceVariety::AppearanceVariety(const mjModel* scene, AppearanceRanges rang
     const std::string name = "holder_" + std::to_string(i);
     holders_[i] = ranges_.holder_fraction > 0 ? RequireId(scene, mjOBJ_GEOM, name.c_str()) : -1;
   }
+  drawn_geoms_ = {suction_, rod_};
+  for (int g : holders_)
+    if (g >= 0) drawn_geoms_.push_back(g);
 }
 
 void AppearanceVariety::Restore() {
-  std::vector<int> geoms = {suction_, rod_};
-  for (int g : holders_)
-    if (g >= 0) geoms.push_back(g);
-  for (int g : geoms) {
+  for (int g : drawn_geoms_) {
     model_->geom_type[g] = original_->geom_type[g];
     model_->geom_group[g] = original_->geom_group[g];
     model_->geom_sameframe[g] = original_->geom_sameframe[g];
@@ -102,7 +108,11 @@ const mjModel* AppearanceVariety::Apply(const mjData* d, uint64_t seed) {
     const int suction_types[] = {mjGEOM_CYLINDER, mjGEOM_BOX, mjGEOM_SPHERE, mjGEOM_CAPSULE, mjGEOM_ELLIPSOID};
     const int rod_types[] = {mjGEOM_CYLINDER, mjGEOM_BOX, mjGEOM_CAPSULE};
     for (int g : {suction_, rod_}) {
-      HsvToRgb(u(rng), in(0.0, ranges_.max_saturation), in(0.3, 1.0), model_->geom_rgba + 4 * g);
+      // Drawn value, saturation, hue: the order in which GCC evaluated these as the arguments of
+      // one call, so that every compiler makes the files GCC made (a call's argument order is
+      // unspecified). The same holds for every draw below that was once an argument.
+      const double v = in(0.3, 1.0), sat = in(0.0, ranges_.max_saturation), h = u(rng);
+      HsvToRgb(h, sat, v, model_->geom_rgba + 4 * g);
     }
     model_->geom_type[suction_] = suction_types[rng() % 5];
     const double cup = in(1.0, ranges_.suction_scale_max);
@@ -165,8 +175,14 @@ void AppearanceVariety::DrawHolder(uint64_t seed) {
   // Colours: skin-like in about a third of the holders, otherwise any hue at the tool's saturation
   // bound (so no part looks like a cube); parts share the colour or have their own.
   auto colour = [&](float* rgba) {
-    if (u(rng) < 0.35) HsvToRgb(in(0.02, 0.10), in(0.25, 0.6), in(0.55, 0.95), rgba);
-    else HsvToRgb(u(rng), in(0.0, ranges_.max_saturation), in(0.3, 1.0), rgba);
+    // Value, saturation, hue, in the order GCC evaluated them as arguments (see Apply).
+    if (u(rng) < 0.35) {
+      const double v = in(0.55, 0.95), sat = in(0.25, 0.6), h = in(0.02, 0.10);
+      HsvToRgb(h, sat, v, rgba);
+    } else {
+      const double v = in(0.3, 1.0), sat = in(0.0, ranges_.max_saturation), h = u(rng);
+      HsvToRgb(h, sat, v, rgba);
+    }
     rgba[3] = 1.0f;
   };
   float base[4], fingers[4], arm[4], sleeve[4];
@@ -187,6 +203,13 @@ void AppearanceVariety::DrawHolder(uint64_t seed) {
     return g;
   };
   const int segment_types[] = {mjGEOM_CAPSULE, mjGEOM_CAPSULE, mjGEOM_CYLINDER, mjGEOM_BOX};
+  // A part: its aspect, then its type, then its shade (show): the order GCC evaluated them in as
+  // the arguments of one call (see Apply).
+  auto part = [&](int slot, const float* rgba, const double a[3], const double b[3], double r, double lo, double hi) {
+    const double aspect = in(lo, hi);
+    const int type = segment_types[rng() % 4];
+    Segment(m, show(slot, rgba), type, a, b, r, aspect);
+  };
 
   // Slot 0: the palm, a plate or block over the cube (up to 11 cm across), tilted a little.
   const double hx = in(0.025, 0.055), hy = in(0.025, 0.055), hz = in(0.006, 0.02);
@@ -210,9 +233,9 @@ void AppearanceVariety::DrawHolder(uint64_t seed) {
   if (u(rng) < 0.6) {
     const double az = in(0.0, 2 * M_PI), half = in(0.015, 0.045), r = in(0.008, 0.02);
     const double c[3] = {ox + in(-0.5, 0.5) * hx, oy + in(-0.5, 0.5) * hy, top + in(0.0, 0.5) * r};
-    const double a[3] = {c[0] - half * std::cos(az), c[1] - half * std::sin(az), c[2]};
-    const double b[3] = {c[0] + half * std::cos(az), c[1] + half * std::sin(az), c[2]};
-    Segment(m, show(1, base), segment_types[rng() % 4], a, b, r, in(0.6, 1.6));
+    double a[3], b[3];
+    Across(c, half, az, a, b);
+    part(1, base, a, b, r, 0.6, 1.6);
   }
   // Slots 2-7: a row of up to six fingers on one side of the cube, at times one opposite (a
   // thumb); hanging over the cube's side (covering part of it) or reaching out and down.
@@ -239,7 +262,8 @@ void AppearanceVariety::DrawHolder(uint64_t seed) {
       a[0] = rho * n[0] + s * t[0], a[1] = rho * n[1] + s * t[1], a[2] = in(0.0, 0.02);
       b[0] = a[0] + len * std::cos(elev) * n[0], b[1] = a[1] + len * std::cos(elev) * n[1], b[2] = a[2] + len * std::sin(elev);
     }
-    Segment(m, show(2 + i, fingers), finger_type, a, b, r, in(0.7, 1.4));
+    const double aspect = in(0.7, 1.4);  // before the shade, as GCC evaluated them (see Apply)
+    Segment(m, show(2 + i, fingers), finger_type, a, b, r, aspect);
   }
   // Slots 8-9: the arm, entering from any side at 20-75 degrees up, 2.4-8 cm thick, at times
   // with a thicker sleeve of its own colour further out.
@@ -247,12 +271,14 @@ void AppearanceVariety::DrawHolder(uint64_t seed) {
   const double dir[3] = {std::cos(elev) * std::cos(phi), std::cos(elev) * std::sin(phi), std::sin(elev)};
   const double start[3] = {ox + 0.8 * hx * std::cos(phi), oy + 0.8 * hy * std::sin(phi), top + 0.5 * ra};
   const double end[3] = {start[0] + la * dir[0], start[1] + la * dir[1], start[2] + la * dir[2]};
-  Segment(m, show(8, arm), segment_types[rng() % 4], start, end, ra, in(0.7, 1.4));
+  part(8, arm, start, end, ra, 0.7, 1.4);
   if (u(rng) < 0.5) {
     const double f = in(0.5, 0.8);
     const double a[3] = {start[0] + f * la * dir[0], start[1] + f * la * dir[1], start[2] + f * la * dir[2]};
     const double b[3] = {end[0] + 0.15 * dir[0], end[1] + 0.15 * dir[1], end[2] + 0.15 * dir[2]};
-    Segment(m, show(9, sleeve), u(rng) < 0.5 ? mjGEOM_CYLINDER : mjGEOM_BOX, a, b, ra * in(1.15, 1.6), 1.0);
+    const double radius = ra * in(1.15, 1.6);  // radius, type, shade: as GCC evaluated them (see Apply)
+    const int type = u(rng) < 0.5 ? mjGEOM_CYLINDER : mjGEOM_BOX;
+    Segment(m, show(9, sleeve), type, a, b, radius, 1.0);
   }
   // Slots 10-11: at times a block where the arm meets the palm (a wrist) or on the palm.
   for (int slot = 10; slot < 12; ++slot) {
@@ -260,9 +286,9 @@ void AppearanceVariety::DrawHolder(uint64_t seed) {
     const double r = in(0.01, 0.03), half = in(0.005, 0.03), az = in(0.0, 2 * M_PI);
     const double c[3] = {slot == 10 ? start[0] : ox + in(-0.5, 0.5) * hx, slot == 10 ? start[1] : oy + in(-0.5, 0.5) * hy,
                          slot == 10 ? start[2] : top + 0.5 * r};
-    const double a[3] = {c[0] - half * std::cos(az), c[1] - half * std::sin(az), c[2]};
-    const double b[3] = {c[0] + half * std::cos(az), c[1] + half * std::sin(az), c[2]};
-    Segment(m, show(slot, base), segment_types[rng() % 4], a, b, r, in(0.6, 1.6));
+    double a[3], b[3];
+    Across(c, half, az, a, b);
+    part(slot, base, a, b, r, 0.6, 1.6);
   }
 }
 

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <mujoco/mujoco.h>
 
@@ -66,6 +67,7 @@ class AppearanceVariety {
   MjDataPtr data_;
   int suction_ = -1, rod_ = -1, light_ = -1, cameras_[2] = {-1, -1}, tool_body_ = -1;
   int holders_[kHolderGeoms] = {};
+  std::vector<int> drawn_geoms_;  // the geoms a look may change (tool and holders): Restore's list
   bool varied_ = false, holder_ = false;
 };
 
