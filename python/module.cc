@@ -208,7 +208,7 @@ py::array_t<float> FloatArray(const torch::Tensor& t) {
 class PyDetector {
  public:
   explicit PyDetector(const std::string& dir)
-      : detector_(vlm::Detector::Load(dir.empty() ? AssetPath("models/vlm") : dir)) {}
+      : detector_(vlm::Detector::Load(dir)) {}  // "" the embedded model, or a shipped name (vlm/shipped_vlms.h)
 
   py::array_t<float> EmbedImages(const py::array& images) const {
     const ImageBatch batch = Images(images);
@@ -375,7 +375,7 @@ class PyPolicy {
  public:
   explicit PyPolicy(const std::string& run_dir) {
     py::gil_scoped_release free;
-    run_ = agent::CollectInferRun::Open(run_dir.empty() ? AssetPath(kShippedStackPolicy) : run_dir);
+    run_ = agent::CollectInferRun::Open(run_dir);
     actor_ = run_->Snapshot();
     grid_ = run_->grid();
   }

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/round_loop.h"
+#include "core/assets.h"
 #include "core/error.h"
 #include "core/run_directory.h"
 #include "core/task.h"
@@ -87,7 +88,8 @@ std::unique_ptr<CollectInferRun> CollectInferRun::Resume(const std::string& dir,
   return run;
 }
 
-std::unique_ptr<CollectInferRun> CollectInferRun::Open(const std::string& dir, int horizon) {
+std::unique_ptr<CollectInferRun> CollectInferRun::Open(const std::string& given, int horizon) {
+  const std::string dir = given.empty() ? AssetPath(kShippedStackPolicy) : given;
   const RunDirectory run_dir(dir, kTaskRun);
   run_dir.CheckExisting();
   AgentConfig config = AgentConfigFromJson(run_dir.ReadJson(run_file::kConfig), run_dir.path(run_file::kConfig));

@@ -37,6 +37,7 @@ class CollectInferRun {
   // Opens a run's newest checkpoint for inspection (Rollouts) without writing anything, so it is
   // safe on a run that is still training; Step throws on a run opened this way. `horizon` > 0
   // replaces the env's episode step limit for the rollouts (e.g. to match the scheduler's budget).
+  // `dir` "" is the shipped stack policy (assets/models/policy_stack; `dir()` says where).
   static std::unique_ptr<CollectInferRun> Open(const std::string& dir, int horizon = 0);
   ~CollectInferRun();
 

@@ -7,7 +7,6 @@
 #include "agent/behaviour.h"
 #include "agent/collect_infer.h"
 #include "cli/commands.h"
-#include "core/assets.h"
 #include "core/error.h"
 
 namespace lcagent::cli {
@@ -34,8 +33,8 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::NonNegativeNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
-    const std::string dir = opt->run.empty() ? AssetPath(kShippedStackPolicy) : opt->run;
-    auto run = agent::CollectInferRun::Open(dir, opt->horizon);
+    auto run = agent::CollectInferRun::Open(opt->run, opt->horizon);
+    const std::string& dir = run->dir();
     policy::ActConfig act = run->config().act;
     act.greedy = !opt->sample;
     const auto episodes = run->Rollouts(act, opt->seed, opt->episodes);
