@@ -65,15 +65,17 @@ namespace {
 // X's bottom at least 1 cm above the floor and above the top of every cube whose footprint it
 // overlaps.
 bool HeldClear(const WorldState& s, Color x) {
-  constexpr double kHalf = 0.025, kClearance = 0.01;
+  constexpr double kClearance = 0.01;
   const Vec3& p = s.object(x).pos;
   double surface = 0.0;
   for (Color o : kAllColors) {
     if (o == x) continue;
     const Vec3& q = s.object(o).pos;
-    if (std::fabs(p[0] - q[0]) < 2 * kHalf && std::fabs(p[1] - q[1]) < 2 * kHalf) surface = std::max(surface, q[2] + kHalf);
+    if (std::fabs(p[0] - q[0]) < 2 * kCubeHalf && std::fabs(p[1] - q[1]) < 2 * kCubeHalf) {
+      surface = std::max(surface, q[2] + kCubeHalf);
+    }
   }
-  return p[2] - kHalf >= surface + kClearance;
+  return p[2] - kCubeHalf >= surface + kClearance;
 }
 
 }  // namespace

@@ -10,7 +10,6 @@
 namespace lcagent {
 namespace {
 
-constexpr double kCubeHalf = 0.025;
 // Radius of a sphere that bounds a 5 cm cube in any orientation: sqrt(3) * 0.025.
 constexpr double kCubeBound = 0.0434;
 constexpr double kToolRadius = 0.01;

@@ -21,6 +21,9 @@
 
 namespace lcagent {
 
+// Half the side of a cube (m): the scene's 5 cm cubes (assets/stack_scene.xml, class "cube").
+inline constexpr double kCubeHalf = 0.025;
+
 // Scene and episode settings of a StackEnv.
 struct StackEnvConfig {
   std::string scene_path;          // MJCF file; empty: assets/stack_scene.xml
