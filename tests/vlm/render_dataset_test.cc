@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include "core/caption.h"
+#include "core/error.h"
 #include "io/hdf5_file.h"
 #include "temp_dir.h"
 #include "vlm/vlm_dataset.h"
@@ -33,6 +34,33 @@ std::string WriteLike(const std::string& path, const VlmDataSpec& spec, int64_t 
   w.Append(torch::zeros({rows, 2, 8, 8, 3}, torch::kUInt8), torch::zeros({rows, kNumCaptions}, torch::kUInt8));
   w.Close();
   return path;
+}
+
+// Shares outside [0, 1], and holders without the variety they belong to, are refused with the
+// value named, before anything is rendered or written.
+TEST(RenderDatasetTest, SharesOutOfRangeAndHoldersWithoutVarietyAreRefusedBeforeRendering) {
+  TempDir dir("render_dataset_shares");
+  const std::string path = dir / "refused.h5";
+  auto error = [&](const VlmDataSpec& spec) {
+    try {
+      RenderVlmDataset(path, spec);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  VlmDataSpec spec;
+  spec.pairs = 4;
+  spec.variety = true;
+  spec.holders = 1.5;
+  EXPECT_THAT(error(spec), HasSubstr("holder must be in [0, 1], got 1.5"));
+  spec.holders = 0.5;
+  spec.in_motion = -0.25;
+  EXPECT_THAT(error(spec), HasSubstr("held-in-motion scenes must be in [0, 1], got -0.25"));
+  spec.in_motion = 0;
+  spec.variety = false;
+  EXPECT_THAT(error(spec), HasSubstr("pass --variety with --holders"));
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(RenderDatasetTest, MatchesOnlyTheSameSpec) {
