@@ -177,7 +177,7 @@ function(lcagent_tests name)
 endfunction()
 
 set_source_files_properties(src/core/assets.cc PROPERTIES
-    COMPILE_DEFINITIONS LCAGENT_ASSET_DIR="${LCAGENT_ASSET_DIR}")
+    COMPILE_DEFINITIONS "LCAGENT_ASSET_DIR=\"${LCAGENT_ASSET_DIR}\";LCAGENT_SCRIPT_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/scripts\"")
 lcagent_layer(core DEPS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 lcagent_layer(env DEPS lcagent_core mujoco::mujoco PkgConfig::EGL PkgConfig::GL Threads::Threads)
 lcagent_layer(io DEPS lcagent_core PkgConfig::FFMPEG PkgConfig::STB HDF5::HDF5 OpenSSL::Crypto z)
@@ -209,15 +209,26 @@ target_link_libraries(lcagent_agent PUBLIC MPI::MPI_C)
 target_compile_definitions(lcagent_agent PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 # skills: what is built on trained runs: skill runs, the scheduler, demonstrations and imitation.
 lcagent_layer(skills TORCH DEPS lcagent_agent)
+# reproduce: the paper's experiments as jobs of the lcagent binary (no torch, no MuJoCo: it runs them).
+lcagent_layer(reproduce DEPS lcagent_core)
 get_property(all_layers GLOBAL PROPERTY LCAGENT_LAYERS)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
 lcagent_executable(lcagent SOURCES ${cli_srcs} LIBS ${all_layers} CLI11::CLI11 spdlog::spdlog)
+# The source tree's commit, compiled into the binary (a copy pinned by `lcagent reproduce` keeps it).
+add_custom_target(lcagent_revision
+    COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/lcagent_revision.h
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/revision.cmake
+    BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/lcagent_revision.h VERBATIM)
+add_dependencies(lcagent lcagent_revision)
+set_source_files_properties(src/cli/revision.cc TARGET_DIRECTORY lcagent PROPERTIES
+    SKIP_UNITY_BUILD_INCLUSION ON INCLUDE_DIRECTORIES ${CMAKE_BINARY_DIR}/generated)
 
 lcagent_tests(core lcagent_core)
 lcagent_tests(env lcagent_env lcagent_io)
 lcagent_tests(io lcagent_io)
 lcagent_tests(store lcagent_store)
+lcagent_tests(reproduce lcagent_reproduce)
 # The store command's test builds its store with the library.
 lcagent_tests(cli lcagent_core lcagent_io lcagent_store nlohmann_json::nlohmann_json)
 foreach(layer nn vlm planner policy agent skills)
@@ -266,6 +277,8 @@ endif()
 install(TARGETS lcagent RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS lcagent_sentencepiece LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/lcagent)
 install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lcagent/assets)
+# The report writer and what it imports (`lcagent report`, `lcagent reproduce`; ScriptDir()).
+install(FILES scripts/report.py scripts/runs.py scripts/check_html.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lcagent/scripts)
 install(TARGETS ${all_layers} EXPORT lcagentTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}/lcagent)
 install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lcagent FILES_MATCHING PATTERN "*.h"
         PATTERN "cli" EXCLUDE PATTERN "sentencepiece_shim" EXCLUDE)

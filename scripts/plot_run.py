@@ -25,9 +25,17 @@ def main(argv):
         sys.exit(__doc__.strip())
     run = argv[1]
     out = argv[2] if len(argv) == 3 else os.path.join(run, "learning_curve.png")
+    if not plot(run, out):
+        sys.exit(f"plot_run: {run}/metrics.csv has no rounds yet; nothing to plot")
+    print(f"plot_run: {out}")
+
+
+def plot(run, out):
+    """Draws the run's curves into OUT (a PNG); False when metrics.csv has no rows yet. The report
+    writer (report.py) calls it for every run it shows."""
     rows = runs.read_metrics(os.path.join(run, "metrics.csv"))
     if not rows:
-        sys.exit(f"plot_run: {run}/metrics.csv has no rounds yet; nothing to plot")
+        return False
     steps = [r["env_steps"] for r in rows]
     title = os.path.basename(os.path.normpath(run))
     plan = os.path.join(run, "plan.json")
@@ -62,7 +70,8 @@ def main(argv):
     fig.suptitle(f"{title} ({run})")
     fig.tight_layout()
     fig.savefig(out, dpi=110)
-    print(f"plot_run: {out}")
+    plt.close(fig)
+    return True
 
 
 if __name__ == "__main__":

@@ -21,6 +21,8 @@ const std::vector<CommandEntry>& AllCommands() {
       {"demo-video", AddDemoVideoCommand},
       {"imitate", AddImitateCommand},
       {"store", AddStoreCommand},
+      {"reproduce", AddReproduceCommand},
+      {"report", AddReportCommand},
       {"bench", AddBenchCommand},
   };
   return commands;

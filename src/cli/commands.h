@@ -29,5 +29,7 @@ void AddBcProbeCommand(CLI::App& app, const GlobalOptions& global);
 void AddDemoVideoCommand(CLI::App& app, const GlobalOptions& global);
 void AddImitateCommand(CLI::App& app, const GlobalOptions& global);
 void AddStoreCommand(CLI::App& app, const GlobalOptions& global);
+void AddReproduceCommand(CLI::App& app, const GlobalOptions& global);
+void AddReportCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace lcagent::cli

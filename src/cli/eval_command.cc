@@ -1,4 +1,5 @@
 // `lcagent eval RUN`: what a trained policy does: success rate and a breakdown of its picks and places.
+#include <algorithm>
 #include <memory>
 
 #include <fmt/format.h>
@@ -6,8 +7,11 @@
 
 #include "agent/behaviour.h"
 #include "agent/collect_infer.h"
+#include "agent/recorded_episode.h"
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/task.h"
+#include "policy/action_grid.h"
 
 namespace lcagent::cli {
 
@@ -18,6 +22,8 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     uint64_t seed = 7000001;
     bool sample = false;
     int horizon = 0;
+    std::string video;
+    int video_episodes = 3;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -31,6 +37,11 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--horizon", opt->horizon,
                   "Episode step limit (default: the run's; e.g. the scheduler's budget, to compare with lcagent run)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--video", opt->video,
+                  "Directory for the first --video-episodes episodes: episode_NN/episode.mp4 and a PNG per step each");
+  sub->add_option("--video-episodes", opt->video_episodes, "Episodes written with --video")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   AddJsonFlag(*sub, global);
   sub->callback([opt, &global] {
     auto run = agent::CollectInferRun::Open(opt->run, opt->horizon);
@@ -39,6 +50,22 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     act.greedy = !opt->sample;
     const auto episodes = run->Rollouts(act, opt->seed, opt->episodes);
     const agent::BehaviourCounts c = agent::CountBehaviour(episodes);
+    // The episodes replayed from their reset seeds and actions (the env is deterministic), filmed.
+    nlohmann::json videos = nlohmann::json::array();
+    for (int k = 0; !opt->video.empty() && k < std::min<int>(opt->video_episodes, episodes.size()); ++k) {
+      agent::RecordingSpec spec;
+      spec.env = run->config().env;
+      spec.task = ParseTask(run->config().task);
+      spec.seed = episodes[k].reset_seed;
+      const policy::ActionGrid grid = run->grid();
+      for (int32_t cell : episodes[k].cells) {
+        const auto xy = grid.CenterOf(cell);
+        spec.actions.push_back({xy[0], xy[1]});
+      }
+      spec.out_dir = fmt::format("{}/episode_{:02d}", opt->video, k);
+      agent::RecordEpisode(spec);
+      videos.push_back(spec.out_dir + "/episode.mp4");
+    }
     nlohmann::json places = nlohmann::json::object();
     for (Color col : kAllColors) {
       const int i = ColorIndex(col);
@@ -55,7 +82,7 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     const nlohmann::json j = {{"run", dir}, {"task", run->config().task},
                               {"policy", opt->sample ? "sampled" : "greedy"}, {"round", run->history().back().round},
                               {"episodes", c.episodes}, {"success", c.episodes ? double(c.solved) / c.episodes : 0.0},
-                              {"steps", c.steps}, {"picks", picks}, {"places", places}};
+                              {"steps", c.steps}, {"picks", picks}, {"places", places}, {"videos", videos}};
     PrintResult(global, j,
                 fmt::format("eval {} (round {}, {} policy): {}\n", dir, run->history().back().round,
                             opt->sample ? "sampled" : "greedy", run->config().task) +

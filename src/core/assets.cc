@@ -30,6 +30,12 @@ std::string AssetDir() {
   return LCAGENT_ASSET_DIR;
 }
 
+std::string ScriptDir() {
+  if (const char* env = std::getenv("LCAGENT_SCRIPTS"); env && *env) return env;
+  if (std::string installed = InstalledPath("share/lcagent/scripts"); !installed.empty()) return installed;
+  return LCAGENT_SCRIPT_DIR;
+}
+
 std::string AssetPath(const std::string& relative) {
   const std::filesystem::path p = std::filesystem::path(AssetDir()) / relative;
   if (!std::filesystem::exists(p)) {

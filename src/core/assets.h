@@ -15,6 +15,11 @@ std::string AssetDir();
 // an installed lcagent finds what was installed beside it, wherever the prefix.
 std::string InstalledPath(const std::string& relative);
 
+// The directory of the Python scripts the binary runs (the report writer, scripts/report.py):
+// $LCAGENT_SCRIPTS when set; else share/lcagent/scripts beside an installed lcagent; else the
+// source tree's scripts/ (set at build time).
+std::string ScriptDir();
+
 // Path of a file inside the asset directory; throws lcagent::Error when it does not exist.
 std::string AssetPath(const std::string& relative);
 

@@ -240,6 +240,14 @@ void Renderer::Release() {
   }
 }
 
+std::string Renderer::GlVersion() {
+  egl_->MakeCurrent();
+  const GLubyte* v = glGetString(GL_VERSION);
+  std::string text = v ? reinterpret_cast<const char*>(v) : "unknown";
+  Release();
+  return text;
+}
+
 std::string Renderer::Vendor() const {
   const char* v = eglQueryString(egl_->display, EGL_VENDOR);
   return v ? v : "unknown";

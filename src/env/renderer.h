@@ -54,6 +54,9 @@ class Renderer {
   const RenderConfig& config() const { return config_; }
   // The EGL vendor string, e.g. "Mesa Project" (for logs and benchmarks).
   std::string Vendor() const;
+  // The GL version string of its context, e.g. "4.5 (Core Profile) Mesa 22.3.6" (the Mesa version
+  // a report records).
+  std::string GlVersion();
   // Which display this renderer draws on: 0 the first, k > 0 the k-th other one (see the constructor).
   int display_index() const { return display_index_; }
 

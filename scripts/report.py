@@ -1,0 +1,740 @@
+#!/usr/bin/python3
+"""The report pages of lcagent: DIR/report.md and DIR/report.html (one self-contained file: the
+figures inline as PNG, a few episodes inline as MP4, the tables), for
+
+- a reproduction (`lcagent reproduce --out DIR`, which runs this with --reproduce): each of the
+  paper's claims beside what was measured, with a verdict by the paper's own measure;
+- a run (`lcagent train`), a skills directory (`lcagent train-skills`) or a curriculum
+  (`lcagent curriculum`): its curves, plan, per-round figures and episodes.
+
+    usage: scripts/report.py DIR [--reproduce] [--quiet]
+
+`lcagent report DIR` runs it. The figures are PNGs in DIR/report_files/ (report.md links them).
+Episode videos are made with the lcagent binary ($LCAGENT_BIN, set by `lcagent report`). The HTML
+records, in <body data-check>, how many images and videos loaded and any script error, which
+scripts/check_html.py reads in headless Chromium.
+"""
+import base64
+import csv
+import datetime
+import html
+import json
+import math
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_run  # noqa: E402
+import runs  # noqa: E402
+
+COLORS = {"vlm": "tab:blue", "env": "tab:red", "oracle": "tab:green"}
+LABELS = {"vlm": "ours (VLM sub-goal rewards)", "env": "baseline (env reward)", "oracle": "oracle (true captions)"}
+TASKS = [("grasp_red", "Grasp the red object", 0.9), ("stack_red_on_blue", "Stack the red object on the blue object", 0.9),
+         ("triple_stack", "Stack all three objects", 0.5)]
+# The paper's random-policy sparseness (its Figure 4), as an order of magnitude.
+PAPER_SPARSENESS = {"grasp_red": "~10^1", "stack_red_on_blue": "~10^3", "triple_stack": "> 10^6"}
+
+
+# ---------------------------------------------------------------------------------------------
+# A small document: blocks rendered both as Markdown and as HTML.
+
+class Doc:
+    def __init__(self, out_dir):
+        self.blocks = []
+        self.files = os.path.join(out_dir, "report_files")
+        self.out_dir = out_dir
+        os.makedirs(self.files, exist_ok=True)
+
+    def h(self, level, text, anchor=None):
+        self.blocks.append(("h", level, text, anchor))
+
+    def p(self, text):
+        self.blocks.append(("p", text))
+
+    def bullets(self, items):
+        self.blocks.append(("ul", list(items)))
+
+    def table(self, header, rows):
+        self.blocks.append(("table", header, [[str(c) for c in r] for r in rows]))
+
+    def figure(self, fig, name, caption):
+        path = os.path.join(self.files, name + ".png")
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        self.image(path, caption)
+
+    def image(self, path, caption):
+        self.blocks.append(("img", path, caption))
+
+    def video(self, path, caption):
+        if os.path.isfile(path) and os.path.getsize(path) > 0:
+            self.blocks.append(("video", path, caption))
+
+    def markdown(self):
+        out = []
+        for b in self.blocks:
+            if b[0] == "h":
+                out.append("#" * b[1] + " " + b[2])
+            elif b[0] == "p":
+                out.append(b[1])
+            elif b[0] == "ul":
+                out.append("\n".join("- " + i for i in b[1]))
+            elif b[0] == "table":
+                out.append("| " + " | ".join(b[1]) + " |\n|" + "---|" * len(b[1]) + "\n" +
+                           "\n".join("| " + " | ".join(c.replace("|", "/") for c in r) + " |" for r in b[2]))
+            elif b[0] == "img":
+                out.append(f"![{b[2]}]({os.path.relpath(b[1], self.out_dir)})")
+            elif b[0] == "video":
+                out.append(f"[video: {b[2]}]({os.path.relpath(b[1], self.out_dir)})")
+        return "\n\n".join(out) + "\n"
+
+    def html(self, title):
+        def inline(text):  # **bold** and `code` of the Markdown, escaped
+            parts, out, bold = html.escape(text).split("**"), [], False
+            for i, part in enumerate(parts):
+                if i:
+                    out.append("<b>" if not bold else "</b>")
+                    bold = not bold
+                code = part.split("`")
+                out.append("".join(f"<code>{c}</code>" if k % 2 else c for k, c in enumerate(code)))
+            if bold:
+                out.append("</b>")
+            return "".join(out)
+
+        body = []
+        for b in self.blocks:
+            if b[0] == "h":
+                anchor = f' id="{b[3]}"' if b[3] else ""
+                body.append(f"<h{b[1]}{anchor}>{inline(b[2])}</h{b[1]}>")
+            elif b[0] == "p":
+                body.append(f"<p>{inline(b[1])}</p>")
+            elif b[0] == "ul":
+                body.append("<ul>" + "".join(f"<li>{inline(i)}</li>" for i in b[1]) + "</ul>")
+            elif b[0] == "table":
+                head = "".join(f"<th>{inline(c)}</th>" for c in b[1])
+                rows = "".join("<tr>" + "".join(f"<td class=\"{verdict_class(c)}\">{inline(c)}</td>" for c in r) + "</tr>"
+                               for r in b[2])
+                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+            elif b[0] == "img":
+                with open(b[1], "rb") as f:
+                    data = base64.b64encode(f.read()).decode()
+                body.append(f'<figure><img alt="{html.escape(b[2])}" src="data:image/png;base64,{data}">'
+                            f"<figcaption>{inline(b[2])}</figcaption></figure>")
+            elif b[0] == "video":
+                with open(b[1], "rb") as f:
+                    data = base64.b64encode(f.read()).decode()
+                body.append(f'<figure><video controls muted loop preload="auto" src="data:video/mp4;base64,{data}">'
+                            f"</video><figcaption>{inline(b[2])}</figcaption></figure>")
+        return HTML_PAGE.format(title=html.escape(title), body="\n".join(body))
+
+
+def verdict_class(cell):
+    c = cell.strip("*").lower()
+    if c.startswith("holds"):
+        return "holds"
+    if c.startswith("partly"):
+        return "partly"
+    if c.startswith("does not hold"):
+        return "fails"
+    return ""
+
+
+# The page checks itself: every image decoded, every video able to play, no script error; the
+# result goes into <body data-check> for scripts/check_html.py (headless Chromium) to read.
+HTML_PAGE = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>{title}</title>
+<script>
+window.lcagentErrors = [];
+window.addEventListener("error", e => lcagentErrors.push(String(e.message || (e.target && e.target.tagName))), true);
+const lcagentConsoleError = console.error;
+console.error = (...a) => {{ lcagentErrors.push(a.join(" ")); lcagentConsoleError.apply(console, a); }};
+function lcagentCheck() {{
+  const im = [...document.images], vs = [...document.querySelectorAll("video")];
+  document.body.setAttribute("data-check", JSON.stringify({{
+    images: im.length, images_loaded: im.filter(i => i.complete && i.naturalWidth > 0).length,
+    videos: vs.length, videos_loaded: vs.filter(v => v.readyState >= 2 && v.videoWidth > 0).length,
+    errors: lcagentErrors}}));
+}}
+window.addEventListener("load", () => setTimeout(lcagentCheck, 500));
+</script>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.92em; }}
+th, td {{ border: 1px solid #ccc; padding: 4px 8px; text-align: left; vertical-align: top; }}
+th {{ background: #f3f3f3; }}
+td.holds {{ background: #e3f6e3; }} td.partly {{ background: #fff4d6; }} td.fails {{ background: #fbe1e1; }}
+figure {{ margin: 1em 0; }} img, video {{ max-width: 100%; border: 1px solid #ddd; }}
+figcaption {{ font-size: 0.9em; color: #555; }} code {{ background: #f5f5f5; padding: 0 3px; }}
+</style></head>
+<body>
+{body}
+</body></html>
+"""
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading runs.
+
+def load_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def metrics(run):
+    try:
+        return runs.read_metrics(os.path.join(run, "metrics.csv"))
+    except (OSError, ValueError):
+        return []
+
+
+def evaluated(rows, key="eval_success"):
+    return [r for r in rows if isinstance(r.get(key), (int, float)) and not math.isnan(r[key])]
+
+
+def steps_to(rows, level, key="eval_success"):
+    for r in evaluated(rows, key):
+        if r[key] >= level:
+            return r["env_steps"]
+    return None
+
+
+def value_at(rows, steps, key):
+    v = rows[0][key] if rows else None
+    for r in rows:
+        if r["env_steps"] <= steps:
+            v = r[key]
+    return v
+
+
+def fmt_steps(v):
+    return "-" if v is None else f"{v:,}"
+
+
+def mean(xs):
+    xs = [x for x in xs if x is not None]
+    return sum(xs) / len(xs) if xs else None
+
+
+def summary(values, budget=None):
+    """'1,146 (985..1,914)' over the seeds; runs that never got there count as not reached."""
+    got = [v for v in values if v is not None]
+    missed = len(values) - len(got)
+    if not got:
+        return f"not reached in {len(values)}" + (f" (budget {budget:,})" if budget else "")
+    text = f"{round(mean(got)):,}" + (f" ({min(got):,}..{max(got):,})" if len(got) > 1 else "")
+    return text + (f"; not reached in {missed} of {len(values)}" if missed else "")
+
+
+def fig_curves(groups, title, level=None):
+    """One panel per (task title, {rewards: [rows per seed]}) in `groups`."""
+    fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 3.8), squeeze=False)
+    for ax, (name, by_rewards) in zip(axes[0], groups):
+        for rewards, seeds in by_rewards.items():
+            for k, rows in enumerate(seeds):
+                e = evaluated(rows)
+                ax.plot([r["env_steps"] for r in e], [r["eval_success"] for r in e], color=COLORS.get(rewards, "gray"),
+                        alpha=0.85, lw=1.4, label=LABELS.get(rewards, rewards) if k == 0 else None)
+        if level:
+            ax.axhline(level, color="gray", ls=":", lw=1)
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("training env steps")
+        ax.set_ylabel("greedy success")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# The reproduction: one section per stage, each returning its rows of the verdict table.
+
+class Reproduction:
+    def __init__(self, out):
+        self.out = out
+        self.plan = load_json(os.path.join(out, "reproduction.json")) or {"stages": []}
+        self.stages = {s["name"]: s for s in self.plan["stages"]}
+        self.verdicts = []  # (claim, paper, measured, verdict)
+        self.extras = []    # what the paper did not measure
+
+    def path(self, *parts):
+        return os.path.join(self.out, *parts)
+
+    def job_ids(self, stage):
+        return [j["id"] for j in self.stages.get(stage, {}).get("jobs", [])]
+
+    def done(self, job_id):
+        return os.path.isfile(self.path(job_id + ".json"))
+
+    def verdict(self, claim, paper, measured, verdict):
+        self.verdicts.append((claim, paper, measured, verdict))
+
+    # -- sparseness
+    def sparseness(self, doc):
+        rows, found = [], {}
+        for job in self.job_ids("sparseness"):
+            j = load_json(self.path(job + ".json"))
+            if not j:
+                continue
+            slug = os.path.basename(job)
+            found[slug] = j
+            v = j.get("steps_per_success")
+            bound = j.get("lower_bound_only")
+            rows.append([j.get("task", slug), f"{v:,.0f}" if v else "-",
+                         f"{j.get('ci95_low', 0):,.0f} .. {j.get('ci95_high', 0):,.0f}" if v else "-",
+                         f"10^{math.log10(v):.1f}" + (" (lower bound)" if bound else "") if v else "-",
+                         PAPER_SPARSENESS.get(slug, "?"), f"{j.get('successes', '-')}", f"{j.get('steps', 0):,}"])
+        if not rows:
+            return found
+        doc.h(2, "Sparseness of the tasks (5.1)", "sparseness")
+        doc.p("Env steps a uniform random policy needs per success (`lcagent sparseness`), 95% intervals exact Poisson.")
+        doc.table(["task", "steps per success", "95% interval", "order", "paper", "successes", "env steps"], rows)
+        orders_ok = all(abs(math.log10(found[s]["steps_per_success"]) - e) < 1 for s, e in
+                        (("grasp_red", 1), ("stack_red_on_blue", 3)) if s in found and found[s].get("steps_per_success"))
+        measured = "; ".join(f"{r[0]}: {r[3]}" for r in rows)
+        verdict = ("holds" if orders_ok else "does not hold") + (
+            "" if "triple_stack" in found else " for grasp and stack (Triple Stack's estimate is in --full)")
+        if "triple_stack" in found and found["triple_stack"].get("steps_per_success", 0) < 1e6:
+            verdict = "partly: grasp and stack as the paper; Triple Stack sparse but under the paper's 10^6"
+        self.verdict("Sparseness: 10^1 (grasp), 10^3 (stack), 10^6 (Triple Stack) random steps per success (5.1)",
+                     "~10^1, ~10^3, > 10^6", measured, verdict)
+        return found
+
+    # -- exploration
+    def explore(self, doc, head, sparseness):
+        stage = "explore-" + head
+        ids = self.job_ids(stage)
+        if not ids:
+            return None
+        doc.h(2, f"Exploration, {head} head (5.1)", stage)
+        head_note = {"pointer": "the object-centric default head: it points at objects, so it explores well by itself",
+                     "grid": "the prior-free grid head, the paper's regime",
+                     "mixture": "the mixture head with BC on the scene's symmetries (no object prior)"}[head]
+        doc.p(f"Ours (VLM sub-goal rewards plus the env reward) against the baseline (env reward only), {head_note}. "
+              "Steps are training env steps to the greedy success level; a run stops at its target.")
+        table, groups, results = [], [], {}
+        for slug, text, target in TASKS:
+            by = {}
+            for rewards in ("vlm", "env", "oracle"):
+                for job in ids:
+                    if f"/{slug}/{rewards}_seed" in job and self.done(job):
+                        by.setdefault(rewards, []).append(metrics(self.path(job)))
+            if not by:
+                continue
+            groups.append((text, by))
+            results[slug] = by
+            for rewards, seeds in by.items():
+                table.append([text, LABELS[rewards], len(seeds), summary([steps_to(r, 0.5) for r in seeds]),
+                              summary([steps_to(r, 0.9) for r in seeds]),
+                              f"{mean([r[-1]['eval_success'] for r in seeds if evaluated(r)]):.2f}" if seeds else "-",
+                              f"{mean([r[-1]['env_rewards'] for r in seeds if r]):.0f}"])
+        if not groups:
+            doc.p("No run of this stage has finished yet.")
+            return None
+        doc.table(["task", "rewards", "seeds", "steps to 50%", "steps to 90%", "final success", "env rewards seen"],
+                  table)
+        doc.figure(fig_curves(groups, f"{head} head: greedy success against env steps"), f"explore_{head}",
+                   f"Learning curves, {head} head (one line per seed).")
+        for slug, text, target in TASKS:
+            by = results.get(slug)
+            if not by or "vlm" not in by or "env" not in by:
+                continue
+            level = 0.5 if slug == "triple_stack" else 0.9
+            ours = [steps_to(r, level) for r in by["vlm"]]
+            base = [steps_to(r, level) for r in by["env"]]
+            budget = max((r[-1]["env_steps"] for r in by["vlm"] + by["env"] if r), default=0)
+            mo = mean([x if x is not None else budget for x in ours])
+            mb = mean([x if x is not None else budget for x in base])
+            ratio = mb / mo if mo else None
+            both_missed = all(x is None for x in ours + base)
+            env_at = []
+            for ro, rb in zip(by["vlm"], by["env"]):
+                s = steps_to(ro, level)
+                if s is not None and rb:
+                    env_at.append(value_at(rb, s, "env_rewards"))
+            measured = (f"steps to {level:.0%}: ours {summary(ours)}, baseline {summary(base)}"
+                        + (f"; ratio {ratio:.2f}x on the means" if ratio and not both_missed else "")
+                        + (f"; the baseline's env rewards when ours got there: {', '.join(map(str, env_at))}"
+                           if slug == "triple_stack" and env_at else ""))
+            if slug == "grasp_red":
+                verdict = "n/a: the one sub-goal is the task, so ours is the baseline"
+            elif both_missed:
+                verdict = "does not hold: neither reaches the level within the budget"
+            elif slug == "triple_stack":
+                never = env_at and all(e == 0 for e in env_at)
+                verdict = ("holds" if never and all(x is not None for x in ours) else
+                           "partly: ours is faster, but the baseline is rewarded too" if ratio and ratio > 1.1 else
+                           "does not hold")
+            else:
+                verdict = ("holds" if ratio and ratio >= 2 else "partly: ours is faster, by less than 2x" if ratio and
+                           ratio > 1.1 else "does not hold: ours is no faster")
+            paper = ("ours learns Triple Stack; the baseline never receives a reward in 10^6 steps" if slug ==
+                     "triple_stack" else "ours learns several times faster than the baseline")
+            self.verdict(f"Exploration, {text}, {head} head (5.1)", paper, measured, verdict)
+            if "oracle" in by:
+                self.extras.append(f"Oracle ablation ({head} head, {text}): true captions reach {level:.0%} at "
+                                   f"{summary([steps_to(r, level) for r in by['oracle']])} env steps, ours at "
+                                   f"{summary(ours)}: the VLM's errors cost {'little' if mean([x for x in ours if x]) and mean([steps_to(r, level) for r in by['oracle']]) and mean([x for x in ours if x]) <= 1.3 * mean([steps_to(r, level) for r in by['oracle']]) else 'steps'}.")
+        return results
+
+    def relation(self, doc, sparseness, explored):
+        rows, holds = [], []
+        for head, results in explored.items():
+            if not results:
+                continue
+            pts = []
+            for slug, text, _ in TASKS:
+                if slug in results and slug in sparseness and "vlm" in results[slug]:
+                    s = steps_to_mean = mean([steps_to(r, 0.5) for r in results[slug]["vlm"]])
+                    if s and sparseness[slug].get("steps_per_success"):
+                        pts.append((slug, sparseness[slug]["steps_per_success"], steps_to_mean))
+            if len(pts) < 2:
+                continue
+            (a, sa, la), (b, sb, lb) = pts[0], pts[-1]
+            grow_sparse, grow_learn = sb / sa, lb / la
+            holds.append(grow_learn < grow_sparse)
+            rows.append([head, f"{a} -> {b}", f"{grow_sparse:,.0f}x", f"{grow_learn:,.1f}x"])
+        if not rows:
+            return
+        doc.h(2, "Steps to learn against sparseness (5.1)", "relation")
+        doc.table(["head", "tasks", "sparseness grows", "ours' steps to 50% grow"], rows)
+        self.verdict("Steps to a success rate grow more slowly than sparseness (5.1)", "sub-linear growth",
+                     "; ".join(f"{r[0]}: sparseness x{r[2][:-1]}, steps x{r[3][:-1]}" for r in rows),
+                     "holds" if all(holds) else "partly" if any(holds) else "does not hold")
+
+    # -- reuse
+    def reuse(self, doc):
+        ids = self.job_ids("reuse")
+        if not ids:
+            return
+        doc.h(2, "Reuse of the lifelong buffer (5.2)", "reuse")
+        doc.p("Three tasks learned in sequence over one lifelong store (T_RB, T_BG, T_GR); with reuse each task "
+              "first extracts what the earlier ones stored, from scratch it does not. The paper's measure: "
+              "steps to 50% success.")
+        heads = sorted({j.split("/")[1] for j in ids})
+        for head in heads:
+            per = {"reuse": {}, "scratch": {}}
+            for job in ids:
+                if f"reuse/{head}/" not in job or not self.done(job):
+                    continue
+                cond = os.path.basename(job)
+                for t in sorted(os.listdir(self.path(job))):
+                    if os.path.isfile(self.path(job, t, "metrics.csv")):
+                        per[cond].setdefault(t, []).append(metrics(self.path(job, t)))
+            tasks = sorted(set(per["reuse"]) | set(per["scratch"]))
+            if not tasks:
+                continue
+            table, better = [], []
+            for i, t in enumerate(tasks):
+                r50 = [steps_to(r, 0.5) for r in per["reuse"].get(t, [])]
+                s50 = [steps_to(r, 0.5) for r in per["scratch"].get(t, [])]
+                r90 = [steps_to(r, 0.9) for r in per["reuse"].get(t, [])]
+                s90 = [steps_to(r, 0.9) for r in per["scratch"].get(t, [])]
+                start = mean([evaluated(r)[0]["eval_success"] for r in per["reuse"].get(t, []) if evaluated(r)])
+                table.append([t, summary(r50), summary(s50), summary(r90), summary(s90),
+                              f"{start:.2f}" if start is not None else "-"])
+                if i > 0 and r50 and s50:
+                    better.append((mean([x if x is not None else 10**9 for x in r50]) <
+                                   mean([x if x is not None else 10**9 for x in s50])))
+            doc.h(3, f"{head} head")
+            doc.table(["task", "to 50% with reuse", "to 50% from scratch", "to 90% with reuse", "to 90% from scratch",
+                       "success at round 0 with reuse"], table)
+            groups = [(t, {"vlm": per["reuse"].get(t, []), "env": per["scratch"].get(t, [])}) for t in tasks]
+            fig = fig_curves(groups, f"reuse ({head} head): blue with reuse, red from scratch")
+            doc.figure(fig, f"reuse_{head}", f"Each task's curves with reuse (blue) and from scratch (red), {head} head.")
+            verdict = ("holds" if better and all(better) else "partly: faster for some tasks" if any(better) else
+                       "does not hold")
+            self.verdict(f"Reuse: tasks 2 and 3 learned faster from the lifelong store, {head} head (5.2)",
+                         "fewer steps to 50% with reuse", "; ".join(f"{r[0]}: {r[1]} with, {r[2]} without" for r in table[1:]),
+                         verdict)
+
+    # -- skills
+    def skills(self, doc):
+        ids = [j for j in self.job_ids("skills") if "/train/" not in j]
+        results = [(j, load_json(self.path(j + ".json"))) for j in ids if self.done(j)]
+        if not results:
+            return
+        doc.h(2, "Scheduling learned skills for new commands (5.3)", "skills")
+        plan_args = {j["id"]: j["args"] for j in self.stages["skills"]["jobs"]}
+        rows, successes, closed = [], [], {}
+        for job, r in results:
+            args = plan_args.get(job, [])
+            command = args[1] if len(args) > 1 else job
+            loop = "closed" if "--recover" in args else "open"
+            skills = "shipped" if "--skills" not in args else args[args.index("--skills") + 1].split("/")[-1]
+            s = r.get("success")
+            successes.append(s)
+            closed.setdefault(loop, []).append(s)
+            rows.append([command, loop, skills, r.get("episodes", "-"), f"{s:.2f}" if s is not None else "-",
+                         ", ".join(f"{k} {v}" for k, v in (r.get("failures") or {}).items()) or "-"])
+            self_video = self.path(job, "episodes.mp4")
+            if os.path.isfile(self_video):
+                doc.video(self_video, f"`lcagent run \"{command}\"` ({loop}-loop), the first episodes")
+        doc.table(["command", "loop", "skills", "episodes", "success", "failures"], rows)
+        lo = min(s for s in successes if s is not None)
+        self.verdict("Learned skills scheduled for commands never trained as tasks (5.3)",
+                     "the scheduled skills carry out new commands", f"success {lo:.2f}..{max(successes):.2f} over "
+                     f"{len(successes)} command runs", "holds" if lo >= 0.9 else "partly" if lo >= 0.5 else "does not hold")
+        if "open" in closed and "closed" in closed:
+            self.extras.append(f"Closed-loop scheduling (re-entering the plan where the VLM misses an effect): mean "
+                               f"success {mean(closed['closed']):.2f} against {mean(closed['open']):.2f} open-loop.")
+
+    # -- imitation
+    def imitation(self, doc):
+        ids = self.job_ids("imitation")
+        reads = [j for j in ids if "/read/" in j and self.done(j)]
+        if not reads:
+            return
+        doc.h(2, "Imitating a video demonstration (5.4)", "imitation")
+        doc.p("A scripted expert's video (`lcagent demo-video`) is read into sub-goals by the VLM and reproduced by the "
+              "skills from a new start (`lcagent imitate`). The hand and the gripper are never in the VLM's training data.")
+        by = {}
+        for j in reads:
+            emb = j.split("/")[2]
+            by.setdefault(emb, []).append((j, load_json(self.path(j + ".json")) or {}))
+        rows = []
+        for emb, items in by.items():
+            n = len(items)
+            read = sum(1 for _, r in items if r.get("matched") or r.get("sequence_matched"))
+            reproduced = sum(1 for _, r in items if (r.get("reproduction") or {}).get("success", 0) >= 1 or
+                             r.get("success", 0) >= 1)
+            refused = sum(1 for _, r in items if "error" in r)
+            rows.append([emb, n, f"{read}/{n} ({read / n:.2f})", f"{reproduced}/{n} ({reproduced / n:.2f})", refused])
+            for j, r in items[:1]:
+                strip = self.path(j, "strip.png")
+                if os.path.isfile(strip):
+                    doc.image(strip, f"{emb}: the demonstration's key frames (top) and the reproduction (bottom)")
+                doc.video(self.path(j, "imitation.mp4"), f"{emb}: the demonstration above its reproduction")
+            if emb in ("hand", "gripper"):
+                self.extras.append(f"Held-out embodiment ({emb}, never in the VLM's training data): sequence read exactly "
+                                   f"in {read} of {n}, reproduced in {reproduced} of {n}.")
+        doc.table(["who demonstrates", "demonstrations", "sub-goal sequence read exactly", "reproduced",
+                   "refused readings"], rows)
+        hand = next((r for r in rows if r[0] == "hand"), None)
+        if hand:
+            n = hand[1]
+            frac = int(hand[3].split("/")[0]) / n
+            verdict = "holds" if frac >= 0.9 else "partly" if frac >= 0.5 else "does not hold"
+            if n < 10:
+                verdict += f" (on {n} demonstration{'s' if n > 1 else ''}: not a rate; --full reads 50)"
+            self.verdict("Imitation of a video of a hand (5.4)", "the demonstrated task is reproduced",
+                         f"hand: read {hand[2]}, reproduced {hand[3]}", verdict)
+
+    # -- the VLM study
+    def vlm_study(self, doc):
+        study = self.path("vlm-study", "study", "study.csv")
+        if not os.path.isfile(study):
+            return
+        with open(study) as f:
+            rows = sorted(csv.DictReader(f), key=lambda r: int(r["size"]))
+        if not rows:
+            return
+        doc.h(2, "The VLM's precision and recall against training pairs (appendix)", "vlm-study")
+        doc.table(["pairs", "epochs", "precision", "recall", "seconds"],
+                  [[r["size"], r["epochs"], r["precision"], r["recall"], r.get("seconds", "-")] for r in rows])
+        png = os.path.join(doc.files, "vlm_study.png")
+        subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plot_vlm_study.py"),
+                        study, png], check=True, stdout=subprocess.DEVNULL)
+        doc.image(png, "Held-out precision and recall against training pairs (`scripts/plot_vlm_study.py`).")
+        k = next((r for r in rows if int(r["size"]) == 1000), None)
+        grows = all(float(b["precision"]) >= float(a["precision"]) - 0.01 for a, b in zip(rows, rows[1:]))
+        enough = k and float(k["precision"]) >= 0.95 and float(k["recall"]) >= 0.95
+        self.verdict("The VLM: precision and recall grow with data, ~10^3 pairs enough (appendix)",
+                     "~10^3 pairs give high precision and recall (fine-tuned from pretrained CLIP)",
+                     f"1,000 pairs: precision {k['precision']}, recall {k['recall']}" if k else "no 1,000-pair point",
+                     "holds" if grows and enough else "partly: it grows, but 10^3 pairs from scratch are not enough"
+                     if grows else "does not hold")
+
+    def timings(self):
+        per = {}
+        path = self.path("jobs.csv")
+        if os.path.isfile(path):
+            with open(path) as f:
+                for r in csv.DictReader(f):
+                    d = per.setdefault(r["stage"], {"ran": 0, "adopted": 0, "failed": 0, "seconds": 0.0})
+                    state = r["state"] if r["state"] in d else "ran"
+                    d[state] += 1
+                    d["seconds"] += float(r["wall_s"] or 0)
+        return per
+
+
+def reproduction_report(out, quiet):
+    rep = Reproduction(out)
+    doc = Doc(out)
+    settings = {}
+    toml_path = os.path.join(out, "reproduce.toml")
+    if os.path.isfile(toml_path):
+        with open(toml_path) as f:
+            for line in f:
+                if "=" in line and not line.startswith("#"):
+                    k, v = line.split("=", 1)
+                    settings[k.strip()] = v.strip().strip('"')
+    machine = load_json(os.path.join(out, "machine.json")) or {}
+    scale = rep.plan.get("scale", "?")
+    command = f"lcagent reproduce --{scale}" + (f" --seeds {rep.plan.get('seeds')}" if rep.plan.get("seeds") else "") + \
+        (f" --only {','.join(s['name'] for s in rep.plan['stages'])}" if settings.get("only", "[]") != "[]" else "") + \
+        f" --out {os.path.basename(os.path.normpath(out))}"
+    sections = Doc(out)
+    found = rep.sparseness(sections)
+    explored = {h: rep.explore(sections, h, found) for h in ("pointer", "grid", "mixture")}
+    rep.relation(sections, found, explored)
+    rep.reuse(sections)
+    rep.skills(sections)
+    rep.imitation(sections)
+    rep.vlm_study(sections)
+
+    doc.h(1, "lcagent: the paper's claims, reproduced")
+    doc.p(f"Written {datetime.date.today().isoformat()} by `{command}`, lcagent revision `{rep.plan.get('revision', '?')}`, "
+          f"on {machine.get('cores', '?')} cores ({machine.get('cpu', '?')}), {machine.get('memory_gib', 0):.0f} GiB; "
+          f"libtorch {machine.get('libtorch', '?')}, MuJoCo {machine.get('mujoco', '?')}, GL `{machine.get('gl_version', '?')}`.")
+    if scale == "quick":
+        doc.p("**Quick scale**: in minutes on a laptop only the pointer (object-centric) head learns; the paper's "
+              "regime (the prior-free grid head near 10^6 env steps), the VLM study and the trained imitation VLM "
+              "are in `--full`.")
+    doc.h(2, "Verdicts", "verdicts")
+    doc.table(["claim (paper section)", "the paper", "measured here", "verdict"], rep.verdicts)
+    doc.h(2, "What the paper did not measure", "beyond")
+    doc.bullets(rep.extras or ["Nothing beyond the paper in this report: the oracle, head and closed-loop ablations "
+                               "and the held-out gripper are in --full."])
+    doc.blocks += sections.blocks
+    per = rep.timings()
+    if per:
+        doc.h(2, "Time", "time")
+        doc.table(["stage", "jobs run", "adopted", "failed", "seconds of the jobs run (summed)"],
+                  [[s, d["ran"], d["adopted"], d["failed"], f"{d['seconds']:.0f}"] for s, d in per.items()])
+    write(doc, out, "lcagent reproduction", quiet)
+    with open(os.path.join(out, "verdicts.txt"), "w") as f:
+        for claim, _, measured, verdict in rep.verdicts:
+            f.write(f"  {verdict.split(':')[0]:<14} {claim}: {measured}\n")
+
+
+# ---------------------------------------------------------------------------------------------
+# One run, skills or curriculum directory.
+
+def lcagent_bin():
+    return os.environ.get("LCAGENT_BIN") or "lcagent"
+
+
+def run_section(doc, run, name):
+    config = load_json(os.path.join(run, "config.json")) or {}
+    plan = load_json(os.path.join(run, "plan.json"))
+    skills = load_json(os.path.join(run, "skills.json"))
+    rows = metrics(run)
+    items = [f"seed {config.get('seed', '?')}", f"rewards `{config.get('rewards', '?')}`",
+             f"policy head `{config.get('policy', {}).get('head', '?')}`", f"budget {config.get('max_env_steps', 0):,} env steps"]
+    doc.p(", ".join(items) + f"; directory `{run}`.")
+    if plan:
+        doc.p("The plan (the LLM's sub-goals): " + "; ".join(f"{i + 1}. {s}" for i, s in
+                                                            enumerate(plan.get("subgoals", []))))
+    if skills:
+        doc.p("Skills: " + "; ".join(s.get("caption", str(s)) if isinstance(s, dict) else str(s)
+                                     for s in (skills.get("skills") or skills.get("goals") or [])))
+    if not rows:
+        doc.p("No round has finished yet.")
+        return rows
+    png = os.path.join(doc.files, name + "_curve.png")
+    if plot_run.plot(run, png):
+        doc.image(png, "Greedy success after each round, and the rewards exploration found (`scripts/plot_run.py`).")
+    keys = [k for k in ("round", "env_steps", "eval_success", "mean_success", "min_success", "env_rewards",
+                        "subgoal_rewards", "reward_precision", "bc_loss", "wall_s") if k in rows[0]]
+    step = max(1, len(rows) // 40)
+    shown = rows[::step] + ([rows[-1]] if (len(rows) - 1) % step else [])
+
+    def cell(v):
+        return f"{v:.3g}" if isinstance(v, float) else str(v)
+    doc.table(keys, [[cell(r[k]) for k in keys] for r in shown])
+    return rows
+
+
+def episodes_video(doc, run, name, kind):
+    """A few greedy episodes of a trained policy or skills, as video (`lcagent eval --video`, `lcagent run --video`)."""
+    if kind == "skills":
+        video = os.path.join(doc.files, name + "_episodes.mp4")
+        cmd = [lcagent_bin(), "run", "Stack all three objects", "--skills", run, "--episodes", "3", "--video", video,
+               "--video-episodes", "3", "--quiet"]
+        videos = [(video, "`lcagent run \"Stack all three objects\"` with these skills: 3 episodes")]
+    else:
+        folder = os.path.join(doc.files, name + "_episodes")
+        cmd = [lcagent_bin(), "eval", run, "--episodes", "3", "--video", folder, "--quiet"]
+        videos = [(os.path.join(folder, f"episode_{k:02d}", "episode.mp4"),
+                   f"Greedy episode {k} of the policy (`lcagent eval --video`)") for k in range(3)]
+    try:
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=600)
+        for path, caption in videos:
+            doc.video(path, caption)
+    except (OSError, subprocess.SubprocessError) as e:
+        err = getattr(e, "stderr", b"") or b""
+        doc.p(f"(No episode video: `{' '.join(cmd[:3])} ...` failed: {err.decode(errors='replace').strip()[-300:] or e}.)")
+
+
+def run_report(out, quiet):
+    doc = Doc(out)
+    curriculum = load_json(os.path.join(out, "curriculum.json"))
+    if os.path.isfile(os.path.join(out, "skills.json")):
+        doc.h(1, f"Skills: {os.path.basename(os.path.normpath(out))}")
+        run_section(doc, out, "skills")
+        episodes_video(doc, out, "skills", "skills")
+        title = "lcagent skills"
+    elif curriculum is not None or any(os.path.isfile(os.path.join(out, d, "metrics.csv")) for d in os.listdir(out)):
+        doc.h(1, f"Curriculum: {os.path.basename(os.path.normpath(out))}")
+        tasks = sorted(d for d in os.listdir(out) if os.path.isfile(os.path.join(out, d, "metrics.csv")))
+        table = []
+        for t in tasks:
+            rows = metrics(os.path.join(out, t))
+            table.append([t, len(rows), fmt_steps(steps_to(rows, 0.5)), fmt_steps(steps_to(rows, 0.9)),
+                          f"{evaluated(rows)[-1]['eval_success']:.2f}" if evaluated(rows) else "-"])
+        doc.table(["task", "rounds", "steps to 50%", "steps to 90%", "final success"], table)
+        for t in tasks:
+            doc.h(2, t)
+            run_section(doc, os.path.join(out, t), t)
+        title = "lcagent curriculum"
+    elif os.path.isfile(os.path.join(out, "config.json")) and os.path.isfile(os.path.join(out, "metrics.csv")):
+        plan = load_json(os.path.join(out, "plan.json")) or {}
+        doc.h(1, f"Run: {plan.get('task', os.path.basename(os.path.normpath(out)))}")
+        rows = run_section(doc, out, "run")
+        if rows and os.path.isfile(os.path.join(out, "policy.safetensors")):
+            episodes_video(doc, out, "run", "run")
+        title = "lcagent run"
+    else:
+        sys.exit(f"report: {out} is not a run (config.json and metrics.csv), skills (skills.json), curriculum or "
+                 "reproduction (reproduction.json) directory of lcagent")
+    doc.p(f"Written {datetime.date.today().isoformat()} by `lcagent report {out}`.")
+    write(doc, out, title, quiet)
+
+
+def write(doc, out, title, quiet):
+    for name, text in (("report.md", doc.markdown()), ("report.html", doc.html(title))):
+        tmp = os.path.join(out, name + ".tmp")
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, os.path.join(out, name))
+    if not quiet:
+        print(f"report: {os.path.join(out, 'report.html')} and report.md", file=sys.stderr)
+
+
+def main(argv):
+    args = [a for a in argv[1:] if not a.startswith("--")]
+    flags = {a for a in argv[1:] if a.startswith("--")}
+    if len(args) != 1 or flags - {"--reproduce", "--quiet"}:
+        sys.exit(__doc__.strip())
+    out = args[0]
+    if not os.path.isdir(out):
+        sys.exit(f"report: {out} is not a directory")
+    if "--reproduce" in flags or os.path.isfile(os.path.join(out, "reproduction.json")):
+        reproduction_report(out, "--quiet" in flags)
+    else:
+        run_report(out, "--quiet" in flags)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
