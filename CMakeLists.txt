@@ -270,6 +270,13 @@ if(LCAGENT_PYTHON)
   set_tests_properties(python PROPERTIES LABELS slow COST 20 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LCAGENT_BINARY=$<TARGET_FILE:lcagent>")
 endif()
 
+# The report pages end to end (lcagent report, lcagent reproduce), checked in headless Chromium.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_env.sh /usr/bin/python3 -m pytest -q
+                               -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/report)
+  set_tests_properties(report PROPERTIES LABELS slow COST 25 ENVIRONMENT "LCAGENT_BINARY=$<TARGET_FILE:lcagent>")
+endif()
+
 # `cmake --install build [--prefix P]`: the binary, the SentencePiece shim, the assets, the Python
 # package (above), and the layers as a CMake package: find_package(lcagent) gives lcagent::core,
 # lcagent::env, ... (tests/install/ builds a consumer against an installed tree). An installed

@@ -21,6 +21,8 @@ PACKAGES=(
   pybind11-dev python3-dev
   # a TrueType font for the text drawn on videos (stb_truetype)
   fonts-dejavu-core
+  # a headless browser that checks the report pages (scripts/check_html.py)
+  chromium
 )
 
 missing=()

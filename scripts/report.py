@@ -37,6 +37,9 @@ COLORS = {"vlm": "tab:blue", "env": "tab:red", "oracle": "tab:green"}
 LABELS = {"vlm": "ours (VLM sub-goal rewards)", "env": "baseline (env reward)", "oracle": "oracle (true captions)"}
 TASKS = [("grasp_red", "Grasp the red object", 0.9), ("stack_red_on_blue", "Stack the red object on the blue object", 0.9),
          ("triple_stack", "Stack all three objects", 0.5)]
+# The paper's curriculum (5.2): its task directories in a curriculum, and their names.
+CURRICULUM = {"00_stack_red_on_blue": "T_RB: red on blue", "01_stack_blue_on_green": "T_BG: blue on green",
+              "02_stack_green_on_red": "T_GR: green on red"}
 # The paper's random-policy sparseness (its Figure 4), as an order of magnitude.
 PAPER_SPARSENESS = {"grasp_red": "~10^1", "stack_red_on_blue": "~10^3", "triple_stack": "> 10^6"}
 
@@ -235,15 +238,15 @@ def summary(values, budget=None):
     return text + (f"; not reached in {missed} of {len(values)}" if missed else "")
 
 
-def fig_curves(groups, title, level=None):
-    """One panel per (task title, {rewards: [rows per seed]}) in `groups`."""
+def fig_curves(groups, title, level=None, labels=LABELS):
+    """One panel per (task title, {rewards: [rows per seed]}) in `groups`; `labels` names each key."""
     fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 3.8), squeeze=False)
     for ax, (name, by_rewards) in zip(axes[0], groups):
         for rewards, seeds in by_rewards.items():
             for k, rows in enumerate(seeds):
                 e = evaluated(rows)
                 ax.plot([r["env_steps"] for r in e], [r["eval_success"] for r in e], color=COLORS.get(rewards, "gray"),
-                        alpha=0.85, lw=1.4, label=LABELS.get(rewards, rewards) if k == 0 else None)
+                        alpha=0.85, lw=1.4, label=labels.get(rewards, rewards) if k == 0 else None)
         if level:
             ax.axhline(level, color="gray", ls=":", lw=1)
         ax.set_title(name, fontsize=10)
@@ -362,7 +365,9 @@ class Reproduction:
                 s = steps_to(ro, level)
                 if s is not None and rb:
                     env_at.append(value_at(rb, s, "env_rewards"))
-            measured = (f"steps to {level:.0%}: ours {summary(ours)}, baseline {summary(base)}"
+            seeds = len(by["vlm"])
+            measured = (f"{seeds} seed{'s' if seeds > 1 else ''}: steps to {level:.0%}: ours {summary(ours)}, "
+                        f"baseline {summary(base)}"
                         + (f"; ratio {ratio:.2f}x on the means" if ratio and not both_missed else "")
                         + (f"; the baseline's env rewards when ours got there: {', '.join(map(str, env_at))}"
                            if slug == "triple_stack" and env_at else ""))
@@ -380,6 +385,8 @@ class Reproduction:
                            ratio > 1.1 else "does not hold: ours is no faster")
             paper = ("ours learns Triple Stack; the baseline never receives a reward in 10^6 steps" if slug ==
                      "triple_stack" else "ours learns several times faster than the baseline")
+            if seeds < 3 and not verdict.startswith("n/a"):
+                verdict += f" (on {seeds} seed{'s' if seeds > 1 else ''}; --full runs 3)"
             self.verdict(f"Exploration, {text}, {head} head (5.1)", paper, measured, verdict)
             if "oracle" in by:
                 self.extras.append(f"Oracle ablation ({head} head, {text}): true captions reach {level:.0%} at "
@@ -441,7 +448,7 @@ class Reproduction:
                 r90 = [steps_to(r, 0.9) for r in per["reuse"].get(t, [])]
                 s90 = [steps_to(r, 0.9) for r in per["scratch"].get(t, [])]
                 start = mean([evaluated(r)[0]["eval_success"] for r in per["reuse"].get(t, []) if evaluated(r)])
-                table.append([t, summary(r50), summary(s50), summary(r90), summary(s90),
+                table.append([CURRICULUM.get(t, t), summary(r50), summary(s50), summary(r90), summary(s90),
                               f"{start:.2f}" if start is not None else "-"])
                 if i > 0 and r50 and s50:
                     better.append((mean([x if x is not None else 10**9 for x in r50]) <
@@ -449,8 +456,10 @@ class Reproduction:
             doc.h(3, f"{head} head")
             doc.table(["task", "to 50% with reuse", "to 50% from scratch", "to 90% with reuse", "to 90% from scratch",
                        "success at round 0 with reuse"], table)
-            groups = [(t, {"vlm": per["reuse"].get(t, []), "env": per["scratch"].get(t, [])}) for t in tasks]
-            fig = fig_curves(groups, f"reuse ({head} head): blue with reuse, red from scratch")
+            groups = [(CURRICULUM.get(t, t), {"vlm": per["reuse"].get(t, []), "env": per["scratch"].get(t, [])})
+                      for t in tasks]
+            fig = fig_curves(groups, f"reuse ({head} head): blue with reuse, red from scratch",
+                             labels={"vlm": "with reuse", "env": "from scratch"})
             doc.figure(fig, f"reuse_{head}", f"Each task's curves with reuse (blue) and from scratch (red), {head} head.")
             verdict = ("holds" if better and all(better) else "partly: faster for some tasks" if any(better) else
                        "does not hold")
@@ -500,15 +509,21 @@ class Reproduction:
               "skills from a new start (`lcagent imitate`). The hand and the gripper are never in the VLM's training data.")
         by = {}
         for j in reads:
-            emb = j.split("/")[2]
+            emb = j.split("/read/")[1].split("/")[0]
             by.setdefault(emb, []).append((j, load_json(self.path(j + ".json")) or {}))
         rows = []
         for emb, items in by.items():
+            # As scripts/imitation_report.py: read exactly, the sequence is the expert's plan;
+            # reproduced, the reproduction's final "on top" relations are the demonstration's.
             n = len(items)
-            read = sum(1 for _, r in items if r.get("matched") or r.get("sequence_matched"))
-            reproduced = sum(1 for _, r in items if (r.get("reproduction") or {}).get("success", 0) >= 1 or
-                             r.get("success", 0) >= 1)
-            refused = sum(1 for _, r in items if "error" in r)
+            read = reproduced = refused = 0
+            for j, r in items:
+                demo = load_json(self.path(j.replace("/read/", "/demos/") + ".json")) or {}
+                if "error" in r or not r.get("reproductions"):
+                    refused += "error" in r
+                    continue
+                read += r.get("sequence") == demo.get("plan")
+                reproduced += sorted(r["reproductions"][0].get("final_on_top", [])) == sorted(demo.get("final_on_top", []))
             rows.append([emb, n, f"{read}/{n} ({read / n:.2f})", f"{reproduced}/{n} ({reproduced / n:.2f})", refused])
             for j, r in items[:1]:
                 strip = self.path(j, "strip.png")
@@ -615,7 +630,8 @@ def reproduction_report(out, quiet):
     write(doc, out, "lcagent reproduction", quiet)
     with open(os.path.join(out, "verdicts.txt"), "w") as f:
         for claim, _, measured, verdict in rep.verdicts:
-            f.write(f"  {verdict.split(':')[0]:<14} {claim}: {measured}\n")
+            word = next((w for w in ("holds", "partly", "does not hold", "n/a") if verdict.startswith(w)), verdict)
+            f.write(f"  {word:<14} {claim}: {measured}\n")
 
 
 # ---------------------------------------------------------------------------------------------

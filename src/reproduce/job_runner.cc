@@ -355,11 +355,18 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
         }
       }
     }
-    for (size_t i = 0; i < jobs.size() && static_cast<int>(slots.size()) < std::max(1, o.parallel); ++i) {
-      if (phase[i] != Phase::kPending) continue;
-      bool ready = true;
-      for (const std::string& a : jobs[i].after) ready &= succeeded(index[a]);
-      if (ready) start_job(i);
+    // The costliest ready job first (longest processing time first): the long runs start at once
+    // and the short ones fill the other cores around them, so the whole ends sooner.
+    while (static_cast<int>(slots.size()) < std::max(1, o.parallel)) {
+      size_t best = jobs.size();
+      for (size_t i = 0; i < jobs.size(); ++i) {
+        if (phase[i] != Phase::kPending) continue;
+        bool ready = true;
+        for (const std::string& a : jobs[i].after) ready &= succeeded(index[a]);
+        if (ready && (best == jobs.size() || jobs[i].cost_s > jobs[best].cost_s)) best = i;
+      }
+      if (best == jobs.size()) break;
+      start_job(best);
     }
     if (slots.empty()) break;
 

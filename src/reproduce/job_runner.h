@@ -1,5 +1,5 @@
 // Carries out the jobs of a reproduction: each as a child process of the lcagent binary, a few at a
-// time, in order of the table but after the jobs it reads. What survives an interruption:
+// time, the costliest ready one first, each after the jobs it reads. What survives an interruption:
 //   REPORT/<id>.json      the job's --json output, renamed into place when it ended: the job is done
 //   REPORT/<id>.job.json  the flags, revision, time and how it ended (ran, adopted)
 //   REPORT/<id>/          what the command wrote (a run directory, a video)

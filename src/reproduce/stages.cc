@@ -27,8 +27,8 @@ struct ExploreTask {
 const std::vector<ExploreTask>& ExploreTasks() {
   static const std::vector<ExploreTask> tasks = {
       {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 45, 1200, 120},
-      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 50, 3600, 180},
-      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 55, 4000, 900},
+      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 55, 3600, 180},
+      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 60, 4000, 900},
   };
   return tasks;
 }
@@ -114,8 +114,8 @@ std::vector<Job> SparsenessJobs(const PlanOptions& o) {
     double cost_s;
   };
   std::vector<Row> rows = {
-      {"grasp_red", "Grasp the red object", {"--steps", "20000"}, 15},
-      {"stack_red_on_blue", "Stack the red object on the blue object", {"--steps", "50000"}, 40},
+      {"grasp_red", "Grasp the red object", {"--steps", "20000"}, 25},
+      {"stack_red_on_blue", "Stack the red object on the blue object", {"--steps", "50000"}, 65},
   };
   // Too sparse to count directly: two-level splitting (src/env/sparseness.h), ~8.5 min.
   if (full)
@@ -154,7 +154,7 @@ std::vector<Job> ReuseJobs(const PlanOptions& o) {
     int64_t steps;
     double cost_s;
   };
-  std::vector<Head> heads = {{"pointer", {}, 20000, 200}};
+  std::vector<Head> heads = {{"pointer", {}, 20000, 300}};
   if (o.scale == Scale::kFull)
     heads.push_back({"mixture", {"--policy-head", "mixture", "--bc-symmetry", "true", "--bc-shift", "4"}, 500000, 300});
   std::vector<Job> jobs;
@@ -172,7 +172,8 @@ std::vector<Job> ReuseJobs(const PlanOptions& o) {
                         kQuiet);
         j.resume_args = j.args;  // the same command continues a curriculum
         j.resume_marker = ".";
-        j.cost_s = h.cost_s;
+        // With reuse, a task's round 0 first trains on what the store extracted (--reuse-bc-steps).
+        j.cost_s = h.cost_s * (name == "reuse" ? 1.6 : 1.0);
         jobs.push_back(j);
       }
     }
@@ -262,18 +263,20 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
   const std::vector<std::string> embodiments =
       full ? std::vector<std::string>{"hand", "tool", "gripper"} : std::vector<std::string>{"hand"};
   const int demos = full ? 50 : 1;
+  // Quick reads with the shipped skills and VLM, full with the ones it trained: other jobs.
+  const std::string base = full ? "imitation" : "imitation/shipped";
   // The demonstrated commands: the six two-object stacks, Triple Stack and the two sequences.
   const std::vector<std::string> commands(NewCommands().begin(), NewCommands().begin() + 9);
   for (const std::string& e : embodiments) {
     for (int i = 0; i < demos; ++i) {
       const std::string& command = full ? commands[DeriveSeed(17, i) % commands.size()] : commands[6];
-      Job demo = NewJob(fmt::format("imitation/demos/{}/demo{:02d}", e, i), "imitation");
+      Job demo = NewJob(fmt::format("{}/demos/{}/demo{:02d}", base, e, i), "imitation");
       demo.args = Concat({"demo-video", "--command", command, "--embodiment", e, "--seed",
                           std::to_string(6000000 + i), "--out", "{dir}/demo.mp4"},
                          kQuiet);
       demo.failure_is_result = true;  // the expert failed: the video is kept, not solved
-      demo.cost_s = 3;
-      Job read = NewJob(fmt::format("imitation/read/{}/demo{:02d}", e, i), "imitation");
+      demo.cost_s = 6;
+      Job read = NewJob(fmt::format("{}/read/{}/demo{:02d}", base, e, i), "imitation");
       read.args = {"imitate", "--video", "{report}/" + demo.id + "/demo.mp4", "--seed", std::to_string(9000000 + i)};
       if (!skills.empty()) read.args.insert(read.args.end(), {"--skills", skills});
       if (i == 0) read.args.insert(read.args.end(), {"--out-video", "{dir}/imitation.mp4", "--strip", "{dir}/strip.png"});
@@ -281,7 +284,7 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
       read.failure_is_result = true;  // a refused reading is a measured failure
       read.after = {demo.id};
       if (!skills.empty()) read.after.push_back("imitation/skills");
-      read.cost_s = 3;
+      read.cost_s = 5;
       jobs.push_back(demo);
       jobs.push_back(read);
     }

@@ -1,0 +1,89 @@
+"""The report pages end to end: `lcagent report` of a run, `lcagent reproduce` of the cheap stages,
+each page loaded in headless Chromium (scripts/check_html.py): every image and video loads, no
+script or console error. Needs Debian's chromium (scripts/install-deps.sh installs it)."""
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BINARY = os.environ.get("LCAGENT_BINARY", os.path.join(ROOT, "build", "lcagent"))
+CHECK = os.path.join(ROOT, "scripts", "check_html.py")
+
+
+def lcagent(*args, check=True):
+    r = subprocess.run([BINARY, *args], capture_output=True, text=True, timeout=600)
+    if check and r.returncode != 0:
+        raise AssertionError(f"lcagent {' '.join(args)} failed ({r.returncode}):\n{r.stderr[-2000:]}")
+    return r
+
+
+def browser_check(page, tmp_path):
+    shot = str(tmp_path / "shot.png")
+    r = subprocess.run([sys.executable, CHECK, page, shot, "--json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode != 2, "no Chromium: apt-get install chromium (scripts/install-deps.sh has it)"
+    assert r.returncode == 0, r.stderr
+    result = json.loads(r.stdout)
+    assert os.path.getsize(shot) > 10000, "the screenshot is empty"
+    return result
+
+
+def self_contained(page):
+    with open(page) as f:
+        text = f.read()
+    sources = re.findall(r'\bsrc="([^"]*)"', text)
+    assert sources, "no figure or video in the page"
+    assert all(s.startswith("data:") for s in sources), [s[:60] for s in sources if not s.startswith("data:")]
+    assert "<link" not in text and "http://" not in text and "https://" not in text
+    return text
+
+
+def test_a_runs_report_shows_its_curve_table_and_episodes_and_loads_in_chromium(tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(os.path.join(ROOT, "assets", "models", "policy_stack"), run)
+    lcagent("report", str(run))
+    md = (run / "report.md").read_text()
+    assert md.startswith("# Run: Stack the red object on the blue object")
+    assert "| round | env_steps | eval_success |" in md
+    assert "report_files/run_curve.png" in md
+    self_contained(str(run / "report.html"))
+    result = browser_check(str(run / "report.html"), tmp_path)
+    assert result["images"] == 1 and result["videos"] == 3, result
+
+
+def test_reproduce_runs_the_skills_and_imitation_stages_writes_verdicts_and_resumes(tmp_path):
+    out = tmp_path / "report"
+    r = lcagent("reproduce", "--only", "skills,imitation", "--out", str(out), "--json")
+    result = json.loads(r.stdout)
+    assert [j["state"] for j in result["jobs"]] == ["ran"] * 3, result["jobs"]
+    for name in ("reproduce.toml", "machine.json", "reproduction.json", "jobs.csv", "bin/lcagent", "bin/REVISION"):
+        assert (out / name).exists(), name
+    machine = json.loads((out / "machine.json").read_text())
+    assert machine["cores"] >= 1 and machine["libtorch"] and machine["mujoco"] and "gl_version" in machine
+    md = (out / "report.md").read_text()
+    assert "## Verdicts" in md
+    rows = [l for l in md.splitlines() if l.startswith("| Learned skills scheduled") or l.startswith("| Imitation of")]
+    assert len(rows) == 2, md
+    assert all(re.search(r"\| (holds|partly|does not hold)[^|]*\|$", row) for row in rows), rows
+    page = self_contained(str(out / "report.html"))
+    assert 'class="holds"' in page or 'class="partly"' in page or 'class="fails"' in page
+    check = browser_check(str(out / "report.html"), tmp_path)
+    assert check["videos"] == 2 and check["images"] == 1, check  # the run's episodes, the imitation; its strip
+
+    again = json.loads(lcagent("reproduce", "--only", "skills,imitation", "--out", str(out), "--json").stdout)
+    assert [j["state"] for j in again["jobs"]] == ["done before"] * 3
+
+
+def test_bad_input_is_refused_with_the_fix(tmp_path):
+    r = lcagent("reproduce", "--only", "explore-pointr", "--out", str(tmp_path / "x"), check=False)
+    assert r.returncode != 0 and "did you mean 'explore-pointer'" in r.stderr, r.stderr
+    assert not (tmp_path / "x").exists(), "nothing is written for a refused plan"
+    (tmp_path / "empty").mkdir()
+    r = lcagent("report", str(tmp_path / "empty"), check=False)
+    assert r.returncode != 0 and "is not a run" in r.stderr, r.stderr
+    r = lcagent("report", str(tmp_path / "missing"), check=False)
+    assert r.returncode != 0
