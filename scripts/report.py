@@ -348,6 +348,13 @@ class Reproduction:
                   table)
         doc.figure(fig_curves(groups, f"{head} head: greedy success against env steps"), f"explore_{head}",
                    f"Learning curves, {head} head (one line per seed).")
+        for slug, text, _ in TASKS:  # what ours learned: two greedy episodes of its first seed's policy
+            run = next((self.path(j) for j in ids if f"/{slug}/vlm_seed" in j and self.done(j)), None)
+            if run and os.path.isfile(os.path.join(run, "policy.safetensors")):
+                folder = os.path.join(doc.files, f"explore_{head}_{slug}")
+                if eval_video(run, folder, 2):
+                    doc.video(os.path.join(folder, "episode_00", "episode.mp4"),
+                              f"{text}, {head} head: a greedy episode of ours' trained policy (`lcagent eval --video`)")
         for slug, text, target in TASKS:
             by = results.get(slug)
             if not by or "vlm" not in by or "env" not in by:
@@ -670,6 +677,18 @@ def run_section(doc, run, name):
         return f"{v:.3g}" if isinstance(v, float) else str(v)
     doc.table(keys, [[cell(r[k]) for k in keys] for r in shown])
     return rows
+
+
+def eval_video(run, folder, episodes):
+    """Writes FOLDER/episode_NN/episode.mp4 for the first greedy episodes of a run's policy; False
+    (and a line on stderr) when `lcagent eval` fails."""
+    if os.path.isfile(os.path.join(folder, "episode_00", "episode.mp4")):
+        return True
+    cmd = [lcagent_bin(), "eval", run, "--episodes", str(episodes), "--video", folder, "--quiet"]
+    r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, timeout=600)
+    if r.returncode != 0:
+        print(f"report: no episode video of {run}: {r.stderr.strip()[-300:]}", file=sys.stderr)
+    return r.returncode == 0
 
 
 def episodes_video(doc, run, name, kind):

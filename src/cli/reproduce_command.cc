@@ -60,13 +60,6 @@ nlohmann::json MachineInfo() {
   return m;
 }
 
-std::string SelfBinary() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Error("reproduce: cannot find this binary's path (/proc/self/exe): " + ec.message());
-  return exe.string();
-}
-
 }  // namespace
 
 void AddReproduceCommand(CLI::App& app, const GlobalOptions& global) {
@@ -137,7 +130,7 @@ void AddReproduceCommand(CLI::App& app, const GlobalOptions& global) {
       PrintResult(global, {{"scale", reproduce::ScaleName(o.plan.scale)}, {"jobs", list}, {"cost_s", total}}, human);
       return;
     }
-    o.binary = SelfBinary();
+    o.binary = reproduce::SelfBinary();
     o.assets = AssetDir();
     o.machine = MachineInfo();
     const reproduce::ReproduceResult r = reproduce::Reproduce(o);
@@ -188,7 +181,7 @@ void AddReportCommand(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::ExistingDirectory);
   sub->callback([dir, &global] {
     const bool reproduction = std::filesystem::exists(std::filesystem::path(*dir) / "reproduction.json");
-    const std::string html = reproduce::WriteReport(*dir, reproduction, global.quiet);
+    const std::string html = reproduce::WriteReport(*dir, reproduction, global.quiet, reproduce::SelfBinary());
     PrintResult(global, {{"report", html}}, "the report: " + html + "\n");
   });
 }

@@ -25,7 +25,18 @@ std::string ReportPython() {
   return "python3";
 }
 
-std::string WriteReport(const std::string& dir, bool reproduction, bool quiet) {
+std::string SelfBinary() {
+  std::error_code ec;
+  const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (ec) throw Error("cannot find this binary's path (/proc/self/exe): " + ec.message());
+  const std::string deleted = " (deleted)";
+  if (exe.size() > deleted.size() && exe.compare(exe.size() - deleted.size(), deleted.size(), deleted) == 0)
+    throw Error("this binary (" + exe.substr(0, exe.size() - deleted.size()) +
+                ") was replaced on disk while it ran (a rebuild); run the command again");
+  return exe;
+}
+
+std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary) {
   const std::string script = (std::filesystem::path(ScriptDir()) / "report.py").string();
   if (!std::filesystem::exists(script))
     throw Error("report: the report writer " + script + " is missing; set LCAGENT_SCRIPTS to the scripts/ folder of "
@@ -36,14 +47,11 @@ std::string WriteReport(const std::string& dir, bool reproduction, bool quiet) {
   std::vector<char*> argv;
   for (std::string& a : owned) argv.push_back(a.data());
   argv.push_back(nullptr);
-  // The script films episodes with this binary (LCAGENT_BIN), unless the caller named another.
+  // The script films episodes with `binary`.
   std::vector<std::string> env_owned;
-  for (char** e = environ; *e; ++e) env_owned.emplace_back(*e);
-  if (!std::getenv("LCAGENT_BIN")) {
-    std::error_code ec;
-    const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-    if (!ec) env_owned.push_back("LCAGENT_BIN=" + self);
-  }
+  for (char** e = environ; *e; ++e)
+    if (std::string(*e).rfind("LCAGENT_BIN=", 0) != 0) env_owned.emplace_back(*e);
+  env_owned.push_back("LCAGENT_BIN=" + binary);
   std::vector<char*> envp;
   for (std::string& e : env_owned) envp.push_back(e.data());
   envp.push_back(nullptr);

@@ -11,8 +11,13 @@ namespace lcagent::reproduce {
 std::string ReportPython();
 
 // Runs `python ScriptDir()/report.py DIR` (with `--reproduce` for a reproduction's directory) and
-// returns the path of DIR/report.html. Throws lcagent::Error naming the command and its exit when it
-// fails (the script prints why on stderr).
-std::string WriteReport(const std::string& dir, bool reproduction, bool quiet);
+// returns the path of DIR/report.html. The script films episodes with `binary` (LCAGENT_BIN; a
+// reproduction's pinned copy, so a rebuild meanwhile does not matter). Throws lcagent::Error naming
+// the command and its exit when it fails (the script prints why on stderr).
+std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary);
+
+// This process's binary (/proc/self/exe); throws lcagent::Error when it cannot be read or was
+// replaced on disk since it started (a rebuild), naming the fix.
+std::string SelfBinary();
 
 }  // namespace lcagent::reproduce

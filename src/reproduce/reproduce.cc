@@ -63,6 +63,9 @@ ReproduceResult Reproduce(const ReproduceOptions& o) {
   ReproduceResult r;
   r.jobs = PlanJobs(o.plan, o.only);
   if (r.jobs.empty()) throw Error("reproduce: the chosen stages have no jobs at this scale (--full has them all)");
+  if (fs::exists(o.out) && !fs::is_empty(o.out) && !fs::exists(fs::path(o.out) / "reproduction.json"))
+    throw Error("reproduce: " + o.out + " holds other files and is not a reproduction (no reproduction.json); give a "
+                "new directory to --out, or the --out of an earlier reproduction to continue it");
   fs::create_directories(o.out);
   CheckPlan(r.jobs, o.out);
   r.pinned_revision = Pin(o);
@@ -88,7 +91,7 @@ ReproduceResult Reproduce(const ReproduceOptions& o) {
   run.adopt = o.adopt;
   run.adopt_any_revision = o.adopt_any_revision;
   r.outcomes = RunJobs(r.jobs, run);
-  if (o.write_report) r.report_html = WriteReport(run.report, true, !o.progress);
+  if (o.write_report) r.report_html = WriteReport(run.report, true, !o.progress, run.binary);
   r.wall_s = SecondsSince(start);
   return r;
 }
