@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -72,10 +73,10 @@ TEST(JobRunner, RunsEveryJobAndASecondCallSkipsWhatIsDone) {
   EXPECT_EQ(out[1].state, JobState::kRan);
   EXPECT_EQ(ReadJsonFile(o.report + "/a/one.json")["ok"], true);
   EXPECT_TRUE(fs::is_directory(o.report + "/a/one"));
-  const std::vector<std::string> calls = Calls(tmp);
-  ASSERT_EQ(calls.size(), 2u);
-  EXPECT_EQ(calls[0], "ok " + o.report + "/a/one");  // {dir} and {report} expanded
-  EXPECT_EQ(calls[1], "ok " + o.report);
+  std::vector<std::string> calls = Calls(tmp);
+  std::sort(calls.begin(), calls.end());  // the two ran at once, in either order
+  EXPECT_EQ(calls, (std::vector<std::string>{"ok " + o.report, "ok " + o.report + "/a/one"}))
+      << "{dir} and {report} expanded";
   EXPECT_EQ(ReadJsonFile(o.report + "/a/one.job.json")["revision"], "abc");
 
   out = RunJobs(jobs, o);
