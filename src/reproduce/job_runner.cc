@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +24,7 @@
 #include "core/files.h"
 #include "core/progress.h"
 #include "core/text.h"
+#include "reproduce/child_process.h"
 
 namespace lcagent::reproduce {
 
@@ -113,43 +113,6 @@ class ReportLock {
  private:
   int fd_ = -1;
 };
-
-// Starts `argv` with stdout to `out_path` (truncated) and stderr appended to `err_path`.
-pid_t Spawn(const std::string& binary, const std::vector<std::string>& args, const std::string& out_path,
-            const std::string& err_path, const std::string& assets) {
-  std::vector<std::string> owned = {binary};
-  owned.insert(owned.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : owned) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (out < 0 || err < 0) {
-    if (out >= 0) ::close(out);
-    if (err >= 0) ::close(err);
-    throw Error(fmt::format("reproduce: cannot open {} or {}: {}", out_path, err_path, std::strerror(errno)));
-  }
-  const std::string assets_env = "LCAGENT_ASSETS=" + assets;
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw Error(fmt::format("reproduce: fork failed: {}", std::strerror(errno)));
-  if (pid == 0) {
-    // Only async-signal-safe calls until exec. A runner killed with -9 takes its jobs with it, so a
-    // second call never finds one still writing.
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);
-    ::dup2(out, 1);
-    ::dup2(err, 2);
-    if (!assets.empty()) ::putenv(const_cast<char*>(assets_env.c_str()));
-    ::execv(argv[0], argv.data());
-    const char msg[] = "reproduce: cannot start the lcagent binary\n";
-    (void)!::write(2, msg, sizeof(msg) - 1);
-    ::_exit(127);
-  }
-  ::close(out);
-  ::close(err);
-  return pid;
-}
 
 struct Slot {
   size_t job;
@@ -331,8 +294,14 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     const std::vector<std::string> args = ExpandArgs(resume ? j.resume_args : j.args, o.report, j.id, o.assets);
     AppendLine(Path(o.report, j.id, ".log"),
                fmt::format("== {} attempt {}: lcagent {}", NowText(), attempts[i], Join(args, " ")));
-    slots.push_back({i, Spawn(o.binary, args, Path(o.report, j.id, ".json.tmp"), Path(o.report, j.id, ".log"), o.assets),
-                     std::chrono::steady_clock::now(), attempts[i]});
+    ChildSpec child;
+    child.argv = {o.binary};
+    child.argv.insert(child.argv.end(), args.begin(), args.end());
+    if (!o.assets.empty()) child.env = {"LCAGENT_ASSETS=" + o.assets};
+    child.stdout_path = Path(o.report, j.id, ".json.tmp");
+    child.stderr_path = Path(o.report, j.id, ".log");
+    child.die_with_parent = true;  // a second call never finds a job of a killed runner still writing
+    slots.push_back({i, StartChild(child), std::chrono::steady_clock::now(), attempts[i]});
     phase[i] = Phase::kRunning;
   };
   auto finish = [&](size_t i, JobState state, double wall) {

@@ -3,8 +3,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-extern char** environ;
-
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +14,7 @@ extern char** environ;
 #include "core/assets.h"
 #include "core/error.h"
 #include "core/text.h"
+#include "reproduce/child_process.h"
 
 namespace lcagent::reproduce {
 
@@ -44,29 +43,13 @@ std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, c
   std::vector<std::string> owned = {ReportPython(), script, dir};
   if (reproduction) owned.push_back("--reproduce");
   if (quiet) owned.push_back("--quiet");
-  std::vector<char*> argv;
-  for (std::string& a : owned) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  // The script films episodes with `binary`.
-  std::vector<std::string> env_owned;
-  for (char** e = environ; *e; ++e)
-    if (std::string(*e).rfind("LCAGENT_BIN=", 0) != 0) env_owned.emplace_back(*e);
-  env_owned.push_back("LCAGENT_BIN=" + binary);
-  std::vector<char*> envp;
-  for (std::string& e : env_owned) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw Error(fmt::format("report: fork failed: {}", std::strerror(errno)));
-  if (pid == 0) {
-    ::execvpe(argv[0], argv.data(), envp.data());
-    const char msg[] = "report: cannot start Python (set LCAGENT_PYTHON, or install python3-matplotlib)\n";
-    (void)!::write(2, msg, sizeof(msg) - 1);
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw Error(fmt::format("report: waitpid failed: {}", std::strerror(errno)));
-  }
+  ChildSpec child;
+  child.argv = owned;
+  child.env = {"LCAGENT_BIN=" + binary};  // the script films episodes with it
+  const int status = WaitChild(StartChild(child));
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+    throw Error("report: cannot start " + owned[0] + " (set LCAGENT_PYTHON to a Python 3 with matplotlib, or run "
+                "scripts/install-deps.sh)");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw Error(fmt::format("report: `{}` failed ({}); its error is above", Join(owned, " "),
                             WIFEXITED(status) ? fmt::format("exit {}", WEXITSTATUS(status)) : "killed"));

@@ -98,7 +98,9 @@ TEST(EmbodimentTest, NoTrainingSceneHoldsAGeomOfAHeldOutEmbodiment) {
     // Every holder geom of a training scene is hidden unless the variety draws it.
     for (int k = 0; k < t->ngeom; ++k) {
       const char* name = mj_id2name(t, mjOBJ_GEOM, k);
-      if (name != nullptr && std::string(name).rfind("holder_", 0) == 0) EXPECT_EQ(t->geom_group[k], 5) << name;
+      if (name != nullptr && std::string(name).rfind("holder_", 0) == 0) {
+        EXPECT_EQ(t->geom_group[k], 5) << name;
+      }
     }
   }
   EXPECT_GE(training_scenes, 1);  // the stack scene at least

@@ -54,7 +54,9 @@ TEST(Stages, IdsAreUniqueAndEveryJobReadsOnlyEarlierOnes) {
       EXPECT_TRUE(seen.insert(j.id).second) << j.id;
       for (const std::string& a : j.after) EXPECT_TRUE(seen.count(a)) << j.id << " reads " << a;
       EXPECT_GT(j.cost_s, 0) << j.id;
-      if (!j.resume_args.empty()) EXPECT_FALSE(j.resume_marker.empty()) << j.id;
+      if (!j.resume_args.empty()) {
+        EXPECT_FALSE(j.resume_marker.empty()) << j.id;
+      }
     }
   }
 }
