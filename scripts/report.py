@@ -470,6 +470,9 @@ class Reproduction:
             doc.figure(fig, f"reuse_{head}", f"Each task's curves with reuse (blue) and from scratch (red), {head} head.")
             verdict = ("holds" if better and all(better) else "partly: faster for some tasks" if any(better) else
                        "does not hold")
+            seeds = max(len(per["reuse"].get(t, [])) for t in tasks)
+            if seeds < 3:
+                verdict += f" (on {seeds} seed{'s' if seeds > 1 else ''}; --full runs 3)"
             self.verdict(f"Reuse: tasks 2 and 3 learned faster from the lifelong store, {head} head (5.2)",
                          "fewer steps to 50% with reuse", "; ".join(f"{r[0]}: {r[1]} with, {r[2]} without" for r in table[1:]),
                          verdict)
@@ -498,9 +501,10 @@ class Reproduction:
                 doc.video(self_video, f"`lcagent run \"{command}\"` ({loop}-loop), the first episodes")
         doc.table(["command", "loop", "skills", "episodes", "success", "failures"], rows)
         lo = min(s for s in successes if s is not None)
+        starts = sum(r.get("episodes", 0) for _, r in results)
         self.verdict("Learned skills scheduled for commands never trained as tasks (5.3)",
                      "the scheduled skills carry out new commands", f"success {lo:.2f}..{max(successes):.2f} over "
-                     f"{len(successes)} command runs", "holds" if lo >= 0.9 else "partly" if lo >= 0.5 else "does not hold")
+                     f"{len(successes)} command run{'s' if len(successes) > 1 else ''}, {starts} starts", "holds" if lo >= 0.9 else "partly" if lo >= 0.5 else "does not hold")
         if "open" in closed and "closed" in closed:
             self.extras.append(f"Closed-loop scheduling (re-entering the plan where the VLM misses an effect): mean "
                                f"success {mean(closed['closed']):.2f} against {mean(closed['open']):.2f} open-loop.")
