@@ -391,13 +391,17 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     for (const Slot& s : slots) {
       const Job& j = jobs[s.job];
       std::string what = j.id;
+      // How far it is: its env steps where it logs them, else its time against its expected cost
+      // (never quite done until it ends).
+      double fraction = std::min(0.95, SecondsSince(s.start) / std::max(1.0, j.cost_s));
       if (j.steps > 0) {
         const int64_t steps = LastEnvSteps(Path(o.report, j.id) + "/metrics.csv");
         if (steps >= 0) {
-          running_cost += j.cost_s * std::min(1.0, static_cast<double>(steps) / j.steps);
+          fraction = std::min(1.0, static_cast<double>(steps) / j.steps);
           what += fmt::format(" {}/{} steps", steps, j.steps);
         }
       }
+      running_cost += j.cost_s * fraction;
       running.push_back(what + " " + DurationText(SecondsSince(s.start)));
     }
     size_t n_ended = 0;
