@@ -254,14 +254,11 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
         outcomes[i].note = fmt::format("not adopted from {}: {}", run.string(), mismatch);
         continue;
       }
-      // A copy without the checkpoints: the run is finished, and the report reads its records.
+      // A whole copy, its last checkpoint included (what `lcagent eval` opens for the report's episodes).
       const fs::path dest = Path(o.report, j.id);
       fs::remove_all(dest);
-      fs::create_directories(dest);
-      for (const fs::directory_entry& e : fs::directory_iterator(run)) {
-        if (e.path().filename() == "checkpoints") continue;
-        fs::copy(e.path(), dest / e.path().filename(), fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-      }
+      fs::create_directories(dest.parent_path());
+      fs::copy(run, dest, fs::copy_options::recursive);
       record(i, JobState::kAdopted, 0, 0, {{"adopted_from", fs::absolute(run).string()}, {"revision", revision}});
       fs::copy_file(json, Path(o.report, j.id, ".json"), fs::copy_options::overwrite_existing);
       outcomes[i].state = JobState::kAdopted;

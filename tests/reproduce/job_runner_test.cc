@@ -167,7 +167,7 @@ TEST(JobRunner, AFinishedRunElsewhereIsAdoptedWhenItsConfigAndRevisionMatch) {
   const std::vector<JobOutcome> out = RunJobs({job("0", 0), job("1", 2)}, o);
   EXPECT_EQ(out[0].state, JobState::kAdopted) << out[0].note;
   EXPECT_TRUE(fs::exists(o.report + "/explore/grid/stack/vlm_seed0/metrics.csv"));
-  EXPECT_FALSE(fs::exists(o.report + "/explore/grid/stack/vlm_seed0/checkpoints")) << "a finished run's copy";
+  EXPECT_TRUE(fs::exists(o.report + "/explore/grid/stack/vlm_seed0/checkpoints/round_000001")) << "a whole copy";
   EXPECT_EQ(out[1].state, JobState::kRan);
   EXPECT_NE(out[1].note.find("seed is 1, the job's 2"), std::string::npos) << out[1].note;
   EXPECT_EQ(Calls(tmp).size(), 1u) << "only the unmatched job ran";
