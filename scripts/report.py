@@ -581,16 +581,22 @@ class Reproduction:
                      "holds" if grows and enough else "partly: it grows, but 10^3 pairs from scratch are not enough"
                      if grows else "does not hold")
 
+    def jobs_rows(self):
+        """jobs.csv's rows, a job's last line only (a job failed, then ran, counts as ran)."""
+        path = self.path("jobs.csv")
+        if not os.path.isfile(path):
+            return []
+        with open(path) as f:
+            last = {r["id"]: r for r in csv.DictReader(f)}
+        return list(last.values())
+
     def timings(self):
         per = {}
-        path = self.path("jobs.csv")
-        if os.path.isfile(path):
-            with open(path) as f:
-                for r in csv.DictReader(f):
-                    d = per.setdefault(r["stage"], {"ran": 0, "adopted": 0, "failed": 0, "seconds": 0.0})
-                    state = r["state"] if r["state"] in d else "ran"
-                    d[state] += 1
-                    d["seconds"] += float(r["wall_s"] or 0)
+        for r in self.jobs_rows():
+            d = per.setdefault(r["stage"], {"ran": 0, "adopted": 0, "failed": 0, "seconds": 0.0})
+            state = r["state"] if r["state"] in d else "ran"
+            d[state] += 1
+            d["seconds"] += float(r["wall_s"] or 0)
         return per
 
 
@@ -623,6 +629,17 @@ def reproduction_report(out, quiet):
     doc.p(f"Written {datetime.date.today().isoformat()} by `{command}`, lcagent revision `{rep.plan.get('revision', '?')}`, "
           f"on {machine.get('cores', '?')} cores ({machine.get('cpu', '?')}), {machine.get('memory_gib', 0):.0f} GiB; "
           f"libtorch {machine.get('libtorch', '?')}, MuJoCo {machine.get('mujoco', '?')}, GL `{machine.get('gl_version', '?')}`.")
+    adopted = {}
+    for r in rep.jobs_rows():
+        if r["state"] == "adopted":
+            adopted.setdefault((r["stage"], r["revision"]), 0)
+            adopted[(r["stage"], r["revision"])] += 1
+    if adopted:
+        doc.p("**Adopted runs**: " + "; ".join(
+            f"{n} runs of `{stage}` made earlier by revision `{rev}`" + (" (this report's)" if rev == rep.plan.get("revision")
+                                                                      else "")
+            for (stage, rev), n in adopted.items()) +
+            ". They were taken because their config matched the job's (`--adopt`); the rest ran here.")
     if scale == "quick":
         doc.p("**Quick scale**: in minutes on a laptop only the pointer (object-centric) head learns; the paper's "
               "regime (the prior-free grid head near 10^6 env steps), the VLM study and the trained imitation VLM "

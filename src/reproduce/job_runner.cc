@@ -114,6 +114,21 @@ class ReportLock {
   int fd_ = -1;
 };
 
+// The revision a bin/ folder records: REVISION (a report's), or COMMIT (the result scripts': a
+// commit, then "dirty: ..." lines).
+std::string RevisionIn(const fs::path& bin) {
+  if (fs::exists(bin / "REVISION")) return Trim(ReadTextFile((bin / "REVISION").string()));
+  if (fs::exists(bin / "COMMIT")) {
+    std::istringstream in(ReadTextFile((bin / "COMMIT").string()));
+    std::string commit, more;
+    std::getline(in, commit);
+    bool dirty = false;
+    while (std::getline(in, more)) dirty |= more.rfind("dirty:", 0) == 0;
+    return Trim(commit) + (dirty ? "-dirty" : "");
+  }
+  return "";
+}
+
 struct Slot {
   size_t job;
   pid_t pid;
@@ -165,15 +180,12 @@ std::vector<std::string> ExpandArgs(const std::vector<std::string>& args, const 
 }
 
 std::string RecordedRevision(const std::string& dir) {
-  const fs::path bin = fs::path(dir) / "bin";
-  if (fs::exists(bin / "REVISION")) return Trim(ReadTextFile((bin / "REVISION").string()));
-  if (fs::exists(bin / "COMMIT")) {
-    std::istringstream in(ReadTextFile((bin / "COMMIT").string()));
-    std::string commit, more;
-    std::getline(in, commit);
-    bool dirty = false;
-    while (std::getline(in, more)) dirty |= more.rfind("dirty:", 0) == 0;
-    return Trim(commit) + (dirty ? "-dirty" : "");
+  // The result scripts pin their binary at their OUT; an --adopt PREFIX=DIR may name a folder
+  // inside it (OUT/mixture), so the nearest of DIR and its parents that has one counts.
+  const fs::path start = fs::absolute(dir).lexically_normal();
+  for (fs::path at = start; !at.empty(); at = at.parent_path()) {
+    if (fs::exists(at / "bin" / "REVISION") || fs::exists(at / "bin" / "COMMIT")) return RevisionIn(at / "bin");
+    if (at == at.parent_path()) break;
   }
   return "";
 }

@@ -63,7 +63,8 @@ std::vector<std::string> ExpandArgs(const std::vector<std::string>& args, const 
                                     const std::string& id, const std::string& assets);
 
 // The revision recorded beside a directory of runs: DIR/bin/COMMIT (the result scripts' pinned
-// binary: a commit, then "dirty: ..." lines) or DIR/bin/REVISION (a report's); "" when neither.
+// binary: a commit, then "dirty: ..." lines) or DIR/bin/REVISION (a report's), in DIR or the
+// nearest folder above it that has one; "" when none does.
 std::string RecordedRevision(const std::string& dir);
 
 }  // namespace lcagent::reproduce

@@ -183,6 +183,7 @@ TEST(JobRunner, ARunOfAnotherRevisionIsAdoptedOnlyWhenAskedAndSaysWhichRevision)
   fs::create_directories(src + "/bin");
   WriteTextFile(src + "/bin/COMMIT", "def\ndirty:  M README.md\n");
   EXPECT_EQ(RecordedRevision(src), "def-dirty");
+  EXPECT_EQ(RecordedRevision(src + "/r"), "def-dirty") << "the pin of the folder above";
   Job j = MakeJob("r", {"ok"});
   j.expect = {{"seed", 0}};
   o.adopt = {ParseAdoptSource(src)};
