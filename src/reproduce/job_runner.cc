@@ -283,7 +283,10 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
 
   ProgressLine progress("reproduce", o.progress);
   const auto start = std::chrono::steady_clock::now();
-  double done_cost = 0;
+  // The ETA counts this call's work only: what a resumed job had done before (its env steps against
+  // its budget) is neither left to do nor done now.
+  double done_cost = 0, resumed_cost = 0;
+  std::vector<double> first_fraction(jobs.size(), 0.0);
   std::vector<Slot> slots;
   std::vector<int> attempts(jobs.size(), 0);
   auto ended = [&](size_t i) { return phase[i] == Phase::kEnded; };
@@ -310,6 +313,12 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     child.stdout_path = Path(o.report, j.id, ".json.tmp");
     child.stderr_path = Path(o.report, j.id, ".log");
     child.die_with_parent = true;  // a second call never finds a job of a killed runner still writing
+    const int64_t before = j.steps > 0 ? LastEnvSteps(dir.string() + "/metrics.csv") : -1;
+    const double start_fraction = before > 0 ? std::min(1.0, static_cast<double>(before) / j.steps) : 0.0;
+    if (attempts[i] == 1) {
+      first_fraction[i] = start_fraction;
+      resumed_cost += j.cost_s * start_fraction;
+    }
     slots.push_back({i, StartChild(child), std::chrono::steady_clock::now(), attempts[i]});
     phase[i] = Phase::kRunning;
   };
@@ -317,7 +326,7 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     phase[i] = Phase::kEnded;
     outcomes[i].state = state;
     outcomes[i].wall_s += wall;
-    done_cost += jobs[i].cost_s;
+    done_cost += jobs[i].cost_s * (1 - first_fraction[i]);
   };
 
   for (;;) {
@@ -410,13 +419,13 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
           what += fmt::format(" {}/{} steps", steps, j.steps);
         }
       }
-      running_cost += j.cost_s * fraction;
+      running_cost += j.cost_s * std::max(0.0, fraction - first_fraction[s.job]);
       running.push_back(what + " " + DurationText(SecondsSince(s.start)));
     }
     size_t n_ended = 0;
     for (size_t i = 0; i < jobs.size(); ++i) n_ended += ended(i);
     progress.Update(fmt::format("{}/{} jobs, running: {}{}", n_ended, jobs.size(), Join(running, "; "),
-                                EtaSuffix(done_cost + running_cost, to_run_cost, SecondsSince(start))));
+                                EtaSuffix(done_cost + running_cost, to_run_cost - resumed_cost, SecondsSince(start))));
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   size_t ran = 0;
