@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sets up a fresh machine, builds lcagent and runs the main job: the quick reproduction of the
-# paper (`lcagent reproduce --quick`, about 10 minutes on 2 cores after the build): the tasks'
+# paper (`lcagent reproduce --quick`, about 7 minutes on 2 cores after the build): the tasks'
 # sparseness; ours against the env-reward baseline on stack and Triple Stack with the pointer
 # head (in minutes only this object-centric head learns; the paper's regime is --full); reuse of
 # the lifelong store over three tasks; a new command scheduled with the shipped skills; a hand
