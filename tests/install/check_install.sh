@@ -19,6 +19,11 @@ echo "== the binary on PATH"
 PATH="$prefix/bin:$PATH" lcagent plan "Stack all three objects"
 PATH="$prefix/bin:$PATH" lcagent episode --seed 1 --out "$prefix/episode" --quiet > /dev/null
 test -f "$prefix/episode/episode.mp4"
+# The report writer is installed beside the assets (share/lcagent/scripts) and films with this binary.
+cp -r "$prefix/share/lcagent/assets/models/policy_stack" "$prefix/policy_run"
+PATH="$prefix/bin:$PATH" lcagent report "$prefix/policy_run" --quiet
+grep -q "^# Run: Stack the red object on the blue object" "$prefix/policy_run/report.md"
+test -f "$prefix/policy_run/report_files/run_episodes/episode_00/episode.mp4"
 
 echo "== the Python package"
 PYTHONPATH="$prefix/$site" "$python" - "$prefix" <<'PY'
