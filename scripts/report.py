@@ -7,7 +7,10 @@ figures inline as PNG, a few episodes inline as MP4, the tables), for
 - a run (`lcagent train`), a skills directory (`lcagent train-skills`) or a curriculum
   (`lcagent curriculum`): its curves, plan, per-round figures and episodes.
 
-    usage: scripts/report.py DIR [--reproduce] [--quiet]
+    usage: scripts/report.py DIR [--reproduce] [--quiet] [--docs DOCS_DIR]
+
+--docs (a reproduction only) also writes DOCS_DIR/reproduction.md, the manual's results page: the
+same page with its figures copied beside it (DOCS_DIR/reproduction_files/), its videos named.
 
 `lcagent report DIR` runs it. The figures are PNGs in DIR/report_files/ (report.md links them).
 Episode videos are made with the lcagent binary ($LCAGENT_BIN, set by `lcagent report`). The HTML
@@ -21,6 +24,7 @@ import html
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -80,7 +84,10 @@ class Doc:
         if os.path.isfile(path) and os.path.getsize(path) > 0:
             self.blocks.append(("video", path, caption))
 
-    def markdown(self):
+    def markdown(self, docs_dir=None):
+        """The page as Markdown, its figures linked relative to the report directory; with
+        `docs_dir`, relative to DOCS_DIR, where the figures are copied (DOCS_DIR/reproduction_files/)
+        and the videos, which stay in the report directory, are named but not linked."""
         out = []
         for b in self.blocks:
             if b[0] == "h":
@@ -92,8 +99,15 @@ class Doc:
             elif b[0] == "table":
                 out.append("| " + " | ".join(b[1]) + " |\n|" + "---|" * len(b[1]) + "\n" +
                            "\n".join("| " + " | ".join(c.replace("|", "/") for c in r) + " |" for r in b[2]))
+            elif b[0] == "img" and docs_dir:
+                name = os.path.relpath(b[1], self.out_dir).replace(os.sep, "_")
+                os.makedirs(os.path.join(docs_dir, "reproduction_files"), exist_ok=True)
+                shutil.copyfile(b[1], os.path.join(docs_dir, "reproduction_files", name))
+                out.append(f"![{b[2]}](reproduction_files/{name})")
             elif b[0] == "img":
                 out.append(f"![{b[2]}]({os.path.relpath(b[1], self.out_dir)})")
+            elif b[0] == "video" and docs_dir:
+                out.append(f"(Video in the report directory: {b[2]}, `{os.path.relpath(b[1], self.out_dir)}`.)")
             elif b[0] == "video":
                 out.append(f"[video: {b[2]}]({os.path.relpath(b[1], self.out_dir)})")
         return "\n\n".join(out) + "\n"
@@ -600,7 +614,7 @@ class Reproduction:
         return per
 
 
-def reproduction_report(out, quiet):
+def reproduction_report(out, quiet, docs_dir=None):
     rep = Reproduction(out)
     doc = Doc(out)
     settings = {}
@@ -656,6 +670,15 @@ def reproduction_report(out, quiet):
         doc.table(["stage", "jobs run", "adopted", "failed", "seconds of the jobs run (summed)"],
                   [[s, d["ran"], d["adopted"], d["failed"], f"{d['seconds']:.0f}"] for s, d in per.items()])
     write(doc, out, "lcagent reproduction", quiet)
+    if docs_dir:  # the results page of the manual: the same page, its figures beside it
+        os.makedirs(docs_dir, exist_ok=True)
+        shutil.rmtree(os.path.join(docs_dir, "reproduction_files"), ignore_errors=True)
+        tmp = os.path.join(docs_dir, "reproduction.md.tmp")
+        with open(tmp, "w") as f:
+            f.write(doc.markdown(docs_dir))
+        os.replace(tmp, os.path.join(docs_dir, "reproduction.md"))
+        if not quiet:
+            print(f"report: {os.path.join(docs_dir, 'reproduction.md')}", file=sys.stderr)
     with open(os.path.join(out, "verdicts.txt"), "w") as f:
         for claim, _, measured, verdict in rep.verdicts:
             word = next((w for w in ("holds", "partly", "does not hold", "n/a") if verdict.startswith(w)), verdict)
@@ -779,15 +802,25 @@ def write(doc, out, title, quiet):
 
 
 def main(argv):
-    args = [a for a in argv[1:] if not a.startswith("--")]
-    flags = {a for a in argv[1:] if a.startswith("--")}
+    argv = list(argv[1:])
+    docs_dir = None
+    if "--docs" in argv:
+        i = argv.index("--docs")
+        if i + 1 >= len(argv):
+            sys.exit("report: --docs needs a directory")
+        docs_dir = argv[i + 1]
+        del argv[i:i + 2]
+    args = [a for a in argv if not a.startswith("--")]
+    flags = {a for a in argv if a.startswith("--")}
     if len(args) != 1 or flags - {"--reproduce", "--quiet"}:
         sys.exit(__doc__.strip())
     out = args[0]
     if not os.path.isdir(out):
         sys.exit(f"report: {out} is not a directory")
     if "--reproduce" in flags or os.path.isfile(os.path.join(out, "reproduction.json")):
-        reproduction_report(out, "--quiet" in flags)
+        reproduction_report(out, "--quiet" in flags, docs_dir)
+    elif docs_dir:
+        sys.exit("report: --docs is for a reproduction's directory (lcagent reproduce --out)")
     else:
         run_report(out, "--quiet" in flags)
 

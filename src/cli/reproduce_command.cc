@@ -172,6 +172,7 @@ void AddReproduceCommand(CLI::App& app, const GlobalOptions& global) {
 
 void AddReportCommand(CLI::App& app, const GlobalOptions& global) {
   auto dir = std::make_shared<std::string>();
+  auto docs = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand(
       "report",
       "Write DIR/report.html (one self-contained page: curves, plan, per-round figures, episodes as video) and "
@@ -179,9 +180,15 @@ void AddReportCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("dir", *dir, "The directory (lcagent train, train-skills, curriculum or reproduce --out)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  sub->callback([dir, &global] {
+  sub->add_option("--docs", *docs,
+                  "A reproduction's directory only: also write DOCS/reproduction.md, the manual's results page, with "
+                  "its figures beside it (e.g. --docs docs/results)");
+  sub->callback([dir, docs, &global] {
     const bool reproduction = std::filesystem::exists(std::filesystem::path(*dir) / "reproduction.json");
-    const std::string html = reproduce::WriteReport(*dir, reproduction, global.quiet, reproduce::SelfBinary());
+    if (!docs->empty() && !reproduction)
+      throw Error(*dir + " is not a reproduction (no reproduction.json): --docs writes a reproduction's results page");
+    const std::string html =
+        reproduce::WriteReport(*dir, reproduction, global.quiet, reproduce::SelfBinary(), *docs);
     PrintResult(global, {{"report", html}}, "the report: " + html + "\n");
   });
 }

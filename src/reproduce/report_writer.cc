@@ -35,7 +35,8 @@ std::string SelfBinary() {
   return exe;
 }
 
-std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary) {
+std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary,
+                        const std::string& docs_dir) {
   const std::string script = (std::filesystem::path(ScriptDir()) / "report.py").string();
   if (!std::filesystem::exists(script))
     throw Error("report: the report writer " + script + " is missing; set LCAGENT_SCRIPTS to the scripts/ folder of "
@@ -43,6 +44,7 @@ std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, c
   std::vector<std::string> owned = {ReportPython(), script, dir};
   if (reproduction) owned.push_back("--reproduce");
   if (quiet) owned.push_back("--quiet");
+  if (!docs_dir.empty()) owned.insert(owned.end(), {"--docs", docs_dir});
   ChildSpec child;
   child.argv = owned;
   child.env = {"LCAGENT_BIN=" + binary};  // the script films episodes with it

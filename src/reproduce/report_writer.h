@@ -14,7 +14,9 @@ std::string ReportPython();
 // returns the path of DIR/report.html. The script films episodes with `binary` (LCAGENT_BIN; a
 // reproduction's pinned copy, so a rebuild meanwhile does not matter). Throws lcagent::Error naming
 // the command and its exit when it fails (the script prints why on stderr).
-std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary);
+// With `docs_dir` (a reproduction only), also DOCS_DIR/reproduction.md with its figures beside it.
+std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary,
+                        const std::string& docs_dir = "");
 
 // This process's binary (/proc/self/exe); throws lcagent::Error when it cannot be read or was
 // replaced on disk since it started (a rebuild), naming the fix.

@@ -77,6 +77,16 @@ def test_reproduce_runs_the_skills_and_imitation_stages_writes_verdicts_and_resu
     again = json.loads(lcagent("reproduce", "--only", "skills,imitation", "--out", str(out), "--json").stdout)
     assert [j["state"] for j in again["jobs"]] == ["done before"] * 3
 
+    # The manual's results page: the same page, its figures copied beside it, no link out of it.
+    docs = tmp_path / "docs"
+    lcagent("report", str(out), "--docs", str(docs))
+    page = (docs / "reproduction.md").read_text()
+    assert "## Verdicts" in page and "Written " in page
+    links = re.findall(r"\]\(([^)]*)\)", page)
+    assert links and all(l.startswith("reproduction_files/") and (docs / l).is_file() for l in links), links
+    r = lcagent("report", str(out / "skills"), "--docs", str(docs), check=False)
+    assert r.returncode != 0 and "not a reproduction" in r.stderr, r.stderr
+
 
 def test_bad_input_is_refused_with_the_fix(tmp_path):
     r = lcagent("reproduce", "--only", "explore-pointr", "--out", str(tmp_path / "x"), check=False)
