@@ -52,12 +52,12 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     const agent::BehaviourCounts c = agent::CountBehaviour(episodes);
     // The episodes replayed from their reset seeds and actions (the env is deterministic), filmed.
     nlohmann::json videos = nlohmann::json::array();
+    const policy::ActionGrid grid = run->grid();
     for (int k = 0; !opt->video.empty() && k < std::min<int>(opt->video_episodes, episodes.size()); ++k) {
       agent::RecordingSpec spec;
       spec.env = run->config().env;
       spec.task = ParseTask(run->config().task);
       spec.seed = episodes[k].reset_seed;
-      const policy::ActionGrid grid = run->grid();
       for (int32_t cell : episodes[k].cells) {
         const auto xy = grid.CenterOf(cell);
         spec.actions.push_back({xy[0], xy[1]});

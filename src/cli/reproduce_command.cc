@@ -142,17 +142,15 @@ void AddReproduceCommand(CLI::App& app, const GlobalOptions& global) {
       outcomes.push_back({{"id", oc.id}, {"state", reproduce::JobStateName(oc.state)}, {"wall_s", oc.wall_s},
                           {"note", oc.note}});
       ++counts[reproduce::JobStateName(oc.state)];
-      if (oc.state == reproduce::JobState::kFailed || oc.state == reproduce::JobState::kBlocked) {
-        ++failed;
+      const bool bad = oc.state == reproduce::JobState::kFailed || oc.state == reproduce::JobState::kBlocked;
+      failed += bad;
+      if (bad || (!oc.note.empty() && oc.state != reproduce::JobState::kDoneBefore))
         human += fmt::format("  {}: {}\n", oc.id, oc.note);
-      } else if (!oc.note.empty() && oc.state != reproduce::JobState::kDoneBefore) {
-        human += fmt::format("  {}: {}\n", oc.id, oc.note);
-      }
     }
     std::vector<std::string> summary;
     for (const auto& [state, n] : counts) summary.push_back(fmt::format("{} {}", n, state));
-    const std::string report = r.report_html.empty() ? "" : r.report_html;
-    std::string md = (std::filesystem::path(o.out) / "report.md").string();
+    const std::string& report = r.report_html;  // "" with --no-report
+    const std::string md = (std::filesystem::path(o.out) / "report.md").string();
     std::string verdicts;
     if (!report.empty() && std::filesystem::exists(std::filesystem::path(o.out) / "verdicts.txt"))
       verdicts = ReadTextFile((std::filesystem::path(o.out) / "verdicts.txt").string());

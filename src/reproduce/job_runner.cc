@@ -23,6 +23,7 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "core/progress.h"
+#include "core/run_directory.h"
 #include "core/text.h"
 #include "reproduce/child_process.h"
 
@@ -72,47 +73,24 @@ std::string Tail(const std::string& path, size_t lines) {
   return Join(all, "\n");
 }
 
-// env_steps of the last complete row of a metrics.csv (the second column), or -1.
+// env_steps of the last row of a run's metrics.csv (the column of that name), or -1 when it has no
+// row yet.
 int64_t LastEnvSteps(const std::string& metrics) {
   std::ifstream in(metrics);
-  std::string line, last;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header) {
-      header = false;
-      continue;
-    }
+  std::string header, line, last;
+  if (!std::getline(in, header)) return -1;
+  while (std::getline(in, line))
     if (!line.empty()) last = line;
-  }
-  const size_t a = last.find(','), b = last.find(',', a == std::string::npos ? 0 : a + 1);
-  if (a == std::string::npos || b == std::string::npos) return -1;
+  const std::vector<std::string> names = SplitCsvLine(header), cells = SplitCsvLine(last);
+  const auto column = std::find(names.begin(), names.end(), "env_steps");
+  const size_t c = static_cast<size_t>(column - names.begin());
+  if (column == names.end() || c >= cells.size()) return -1;
   try {
-    return std::stoll(last.substr(a + 1, b - a - 1));
+    return std::stoll(cells[c]);
   } catch (...) {
     return -1;
   }
 }
-
-class ReportLock {
- public:
-  explicit ReportLock(const std::string& report) {
-    const std::string path = (fs::path(report) / ".reproduce.lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw Error(fmt::format("reproduce: cannot open {}: {}", path, std::strerror(errno)));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw Error(fmt::format("reproduce: another reproduction is running in {} (it holds {}); wait for it or "
-                              "give another --out",
-                              report, path));
-    }
-  }
-  ~ReportLock() { ::close(fd_); }
-  ReportLock(const ReportLock&) = delete;
-  ReportLock& operator=(const ReportLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 // The revision a bin/ folder records: REVISION (a report's), or COMMIT (the result scripts': a
 // commit, then "dirty: ..." lines).
@@ -149,6 +127,21 @@ const char* JobStateName(JobState s) {
   return "?";
 }
 
+ReportLock::ReportLock(const std::string& report) {
+  fs::create_directories(report);
+  const std::string path = (fs::path(report) / ".reproduce.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(fmt::format("reproduce: cannot open {}: {}", path, std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    throw Error(fmt::format("reproduce: another reproduction is running in {} (it holds {}); wait for it or "
+                            "give another --out",
+                            report, path));
+  }
+}
+
+ReportLock::~ReportLock() { ::close(fd_); }
+
 AdoptSource ParseAdoptSource(const std::string& text) {
   const size_t eq = text.find('=');
   AdoptSource s;
@@ -184,7 +177,7 @@ std::string RecordedRevision(const std::string& dir) {
   // inside it (OUT/mixture), so the nearest of DIR and its parents that has one counts.
   const fs::path start = fs::absolute(dir).lexically_normal();
   for (fs::path at = start; !at.empty(); at = at.parent_path()) {
-    if (fs::exists(at / "bin" / "REVISION") || fs::exists(at / "bin" / "COMMIT")) return RevisionIn(at / "bin");
+    if (std::string revision = RevisionIn(at / "bin"); !revision.empty()) return revision;
     if (at == at.parent_path()) break;
   }
   return "";
@@ -211,11 +204,19 @@ void CheckPlan(const std::vector<Job>& jobs, const std::string& report) {
 }
 
 std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOptions& o) {
-  fs::create_directories(o.report);
-  ReportLock lock(o.report);
+  const ReportLock lock(o.report);
+  return RunJobs(jobs, o, lock);
+}
+
+std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOptions& o, const ReportLock&) {
   CheckPlan(jobs, o.report);
   const std::string jobs_csv = (fs::path(o.report) / "jobs.csv").string();
   if (!fs::exists(jobs_csv)) AppendLine(jobs_csv, "ended,id,stage,state,wall_s,attempts,revision");
+  // One line of jobs.csv as a job ends (ran, adopted or failed), in the order they end.
+  auto log_line = [&](size_t i, const char* state, double wall_s, int attempts, const std::string& revision) {
+    AppendLine(jobs_csv, fmt::format("{},{},{},{},{:.1f},{},{}", NowText(), jobs[i].id, jobs[i].stage, state, wall_s,
+                                     attempts, revision));
+  };
 
   std::vector<JobOutcome> outcomes(jobs.size());
   std::map<std::string, size_t> index;
@@ -227,8 +228,7 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
                              {"attempts", attempts}, {"ended", NowText()}, {"revision", o.revision}};
     if (extra.is_object()) marker.update(extra);
     WriteFileAtomically(Path(o.report, jobs[i].id, ".job.json"), marker.dump(2) + "\n");
-    AppendLine(jobs_csv, fmt::format("{},{},{},{},{:.1f},{},{}", NowText(), jobs[i].id, jobs[i].stage,
-                                     JobStateName(state), wall_s, attempts, marker.value("revision", "")));
+    log_line(i, JobStateName(state), wall_s, attempts, marker.value("revision", ""));
   };
 
   // What is done already, and what can be adopted.
@@ -392,8 +392,7 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
           phase[i] = Phase::kPending;  // started again next loop, from its checkpoint when it has one
         } else {
           finish(i, JobState::kFailed, 0);
-          AppendLine(jobs_csv, fmt::format("{},{},{},failed,{:.1f},{},{}", NowText(), j.id, j.stage,
-                                           outcomes[i].wall_s, attempts[i], o.revision));
+          log_line(i, JobStateName(JobState::kFailed), outcomes[i].wall_s, attempts[i], o.revision);
           outcomes[i].note = fmt::format("failed ({} after {} attempts): {}", why, attempts[i],
                                          Tail(Path(o.report, j.id, ".log"), 1));
         }

@@ -53,9 +53,25 @@ struct JobOutcome {
 // REPORT/<id>*). Throws lcagent::Error.
 void CheckPlan(const std::vector<Job>& jobs, const std::string& report);
 
+// The one-writer lock of a report directory (flock on REPORT/.reproduce.lock), held for as long as
+// the object lives. Creates REPORT. Throws lcagent::Error when another reproduction holds it.
+class ReportLock {
+ public:
+  explicit ReportLock(const std::string& report);
+  ~ReportLock();
+  ReportLock(const ReportLock&) = delete;
+  ReportLock& operator=(const ReportLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Runs every job not yet done; returns one outcome per job, in the order of `jobs`. Throws
-// lcagent::Error only for what stops everything (a report directory it cannot write, another
-// reproduction holding REPORT's lock); a job that fails after its attempts is an outcome.
+// lcagent::Error only for what stops everything (a report directory it cannot write, a plan
+// CheckPlan refuses); a job that fails after its attempts is an outcome. `lock` is REPORT's, held
+// by the caller (who may write the report's own files under it first).
+std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOptions& options, const ReportLock& lock);
+// The same, taking REPORT's lock for the run (and refusing when another reproduction holds it).
 std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOptions& options);
 
 // The job's flags with "{dir}", "{report}" and "{assets}" replaced.

@@ -66,7 +66,9 @@ ReproduceResult Reproduce(const ReproduceOptions& o) {
   if (fs::exists(o.out) && !fs::is_empty(o.out) && !fs::exists(fs::path(o.out) / "reproduction.json"))
     throw Error("reproduce: " + o.out + " holds other files and is not a reproduction (no reproduction.json); give a "
                 "new directory to --out, or the --out of an earlier reproduction to continue it");
-  fs::create_directories(o.out);
+  // Locked before anything is written: a second reproduction here is refused before it changes
+  // the first one's settings or plan. The plan is checked here too, for the same reason.
+  const ReportLock lock(o.out);
   CheckPlan(r.jobs, o.out);
   r.pinned_revision = Pin(o);
   WriteFileAtomically((fs::path(o.out) / "reproduce.toml").string(), SettingsToml(o, r.pinned_revision));
@@ -90,7 +92,7 @@ ReproduceResult Reproduce(const ReproduceOptions& o) {
   run.progress = o.progress;
   run.adopt = o.adopt;
   run.adopt_any_revision = o.adopt_any_revision;
-  r.outcomes = RunJobs(r.jobs, run);
+  r.outcomes = RunJobs(r.jobs, run, lock);
   if (o.write_report) r.report_html = WriteReport(run.report, true, !o.progress, run.binary);
   r.wall_s = SecondsSince(start);
   return r;

@@ -1,7 +1,6 @@
 #include "reproduce/stages.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include <fmt/format.h>
 
@@ -60,9 +59,7 @@ const std::vector<std::string> kQuiet = {"--quiet", "--json"};
 Job TrainJob(const std::string& stage, const std::string& id, const ExploreTask& t, const std::string& head,
              const std::string& rewards, int seed, int64_t steps, double cost_s,
              const std::vector<std::string>& flags = {}) {
-  Job j;
-  j.id = id;
-  j.stage = stage;
+  Job j = NewJob(id, stage);
   j.args = Concat(Concat({"train", "--task", t.text, "--policy-head", head, "--rewards", rewards, "--seed",
                           std::to_string(seed), "--steps", std::to_string(steps), "--target-success",
                           fmt::format("{}", t.target), "--out", "{dir}"},
@@ -92,14 +89,13 @@ std::vector<Job> ExploreJobs(const PlanOptions& o, const std::string& head, bool
     const bool pointer = head == "pointer";
     const int64_t steps = pointer ? t.pointer_steps : t.regime_steps;
     const double cost = pointer ? t.pointer_cost_s : head == "grid" ? t.grid_cost_s : t.mixture_cost_s;
-    std::vector<std::string> rewards = {"vlm", "env"};
     for (int s : Seeds(o)) {
+      std::vector<std::string> rewards = {"vlm", "env"};
       if (oracle && s == 0) rewards.push_back("oracle");
       for (const std::string& r : rewards) {
         jobs.push_back(TrainJob(stage, fmt::format("explore/{}/{}/{}_seed{}", head, t.slug, r, s), t, head, r, s,
                                 steps, cost, flags));
       }
-      rewards.resize(2);
     }
   }
   return jobs;
@@ -123,9 +119,7 @@ std::vector<Job> SparsenessJobs(const PlanOptions& o) {
                     {"--method", "split", "--episodes", "15000", "--continuations", "30"}, 520});
   std::vector<Job> jobs;
   for (const Row& r : rows) {
-    Job j;
-    j.id = std::string("sparseness/") + r.slug;
-    j.stage = "sparseness";
+    Job j = NewJob(std::string("sparseness/") + r.slug, "sparseness");
     j.args = Concat(Concat({"sparseness", "--task", r.task, "--seed", "0", "--threads", "2"}, r.flags), kQuiet);
     j.cost_s = r.cost_s;
     jobs.push_back(j);
@@ -135,9 +129,7 @@ std::vector<Job> SparsenessJobs(const PlanOptions& o) {
 
 std::vector<Job> VlmStudyJobs(const PlanOptions& o) {
   if (o.scale != Scale::kFull) return {};
-  Job j;
-  j.id = "vlm-study/study";
-  j.stage = "vlm-study";
+  Job j = NewJob("vlm-study/study", "vlm-study");
   j.args = Concat({"vlm-study", "--out", "{dir}", "--sizes", "100,300,1000,3000,10000", "--heldout", "2000",
                    "--min-epochs", "40", "--min-samples", "40000", "--threads", "1"},
                   kQuiet);
@@ -161,10 +153,8 @@ std::vector<Job> ReuseJobs(const PlanOptions& o) {
   for (const Head& h : heads) {
     for (int s : Seeds(o)) {
       for (const char* reuse : {"on", "off"}) {
-        Job j;
         const std::string name = std::string(reuse) == "on" ? "reuse" : "scratch";
-        j.id = fmt::format("reuse/{}/seed{}/{}", h.name, s, name);
-        j.stage = "reuse";
+        Job j = NewJob(fmt::format("reuse/{}/seed{}/{}", h.name, s, name), "reuse");
         j.args = Concat(Concat({"curriculum", "--tasks", kCurriculum, "--reuse", reuse, "--store", "{dir}_store",
                                 "--out", "{dir}", "--seed", std::to_string(s), "--steps", std::to_string(h.steps),
                                 "--target-success", "0.9"},
@@ -181,12 +171,25 @@ std::vector<Job> ReuseJobs(const PlanOptions& o) {
   return jobs;
 }
 
+// `lcagent train-skills` of the 9 skills for 20,000 env steps (`flags` first, e.g. --vlm), resumed
+// from its checkpoint after an interruption.
+Job TrainSkillsJob(const std::string& id, const std::string& stage, const std::vector<std::string>& flags, int seed,
+                   double cost_s) {
+  Job j = NewJob(id, stage);
+  j.args = Concat(Concat(Concat({"train-skills"}, flags), {"--seed", std::to_string(seed), "--steps", "20000", "--out",
+                                                          "{dir}"}),
+                  kQuiet);
+  j.resume_args = Concat({"train-skills", "--resume", "{dir}", "--steps", "20000"}, kQuiet);
+  j.resume_marker = "config.json";
+  j.steps = 20000;
+  j.cost_s = cost_s;
+  return j;
+}
+
 // `lcagent run` of one command, open- or closed-loop; the first also writes a few episodes as video.
 Job ScheduleJob(const std::string& id, const std::string& skills, const std::string& command, bool closed,
                 int episodes, bool video) {
-  Job j;
-  j.id = id;
-  j.stage = "skills";
+  Job j = NewJob(id, "skills");
   j.args = {"run", command, "--episodes", std::to_string(episodes), "--seed", "7000001"};
   if (!skills.empty()) j.args.insert(j.args.end(), {"--skills", skills});
   if (closed) j.args.push_back("--recover");
@@ -201,14 +204,7 @@ std::vector<Job> SkillsJobs(const PlanOptions& o) {
     return {ScheduleJob("skills/shipped/stack_all_three_closed", "", "Stack all three objects", true, 20, true)};
   std::vector<Job> jobs;
   for (int s : Seeds(o)) {
-    Job t;
-    t.id = fmt::format("skills/train/seed{}", s);
-    t.stage = "skills";
-    t.args = Concat({"train-skills", "--seed", std::to_string(s), "--steps", "20000", "--out", "{dir}"}, kQuiet);
-    t.resume_args = Concat({"train-skills", "--resume", "{dir}", "--steps", "20000"}, kQuiet);
-    t.resume_marker = "config.json";
-    t.steps = 20000;
-    t.cost_s = 900;
+    const Job t = TrainSkillsJob(fmt::format("skills/train/seed{}", s), "skills", {}, s, 900);
     jobs.push_back(t);
     int n = 0;
     for (const std::string& c : NewCommands()) {
@@ -248,15 +244,8 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
     vlm.resume_marker = "checkpoint";
     vlm.after = {data.id, held.id};
     vlm.cost_s = 800;
-    Job sk = NewJob("imitation/skills", "imitation");
-    sk.args = Concat({"train-skills", "--vlm", "{report}/" + vlm.id, "--seed", "0", "--steps", "20000", "--out",
-                      "{dir}"},
-                     kQuiet);
-    sk.resume_args = Concat({"train-skills", "--resume", "{dir}", "--steps", "20000"}, kQuiet);
-    sk.resume_marker = "config.json";
+    Job sk = TrainSkillsJob("imitation/skills", "imitation", {"--vlm", "{report}/" + vlm.id}, 0, 300);
     sk.after = {vlm.id};
-    sk.steps = 20000;
-    sk.cost_s = 300;
     skills = "{report}/" + sk.id;
     jobs.insert(jobs.end(), {data, held, vlm, sk});
   }
