@@ -38,13 +38,6 @@ def read_run(path):
     return rows
 
 
-def steps_to(rows, level):
-    for r in rows:
-        if r["eval_success"] >= level:
-            return r["env_steps"]
-    return None
-
-
 def at(rows, x):
     """The run's greedy success at env step X: that of its last row at or before X (X must not be past
     the run's last row: a stopped run has no value there)."""
@@ -68,8 +61,8 @@ def main(out):
             by_rewards.setdefault(rewards, {})[seed] = rows
             last = rows[-1]
             summary.append({"task": task, "rewards": rewards, "seed": seed, "env_steps": last["env_steps"],
-                            "final_success": last["eval_success"], "steps_to_50": steps_to(rows, 0.5),
-                            "steps_to_90": steps_to(rows, 0.9), "env_rewards": last["env_rewards"],
+                            "final_success": last["eval_success"], "steps_to_50": runs.steps_to(rows, 0.5),
+                            "steps_to_90": runs.steps_to(rows, 0.9), "env_rewards": last["env_rewards"],
                             "subgoal_rewards": last["subgoal_rewards"], "reward_precision": last["reward_precision"],
                             "wall_s": round(last["wall_s"], 1)})
         if not by_rewards:

@@ -56,8 +56,8 @@ def read(run):
     rows = runs.read_metrics(os.path.join(run, "metrics.csv"))
     ex = os.path.join(run, "extraction.json")
     extraction = json.load(open(ex)) if os.path.exists(ex) else None
-    first = lambda lvl: next((r["env_steps"] for r in rows if r["eval_success"] >= lvl), None)  # noqa: E731
-    return {"steps_to_50": first(0.5), "steps_to_90": first(0.9), "budget": rows[-1]["env_steps"],
+    return {"steps_to_50": runs.steps_to(rows, 0.5), "steps_to_90": runs.steps_to(rows, 0.9),
+            "budget": rows[-1]["env_steps"],
             "before": float(rows[0]["eval_success"]), "final": float(rows[-1]["eval_success"]),
             "wall": float(rows[-1]["wall_s"]), "extraction": extraction}
 

@@ -218,13 +218,6 @@ def evaluated(rows, key="eval_success"):
     return [r for r in rows if isinstance(r.get(key), (int, float)) and not math.isnan(r[key])]
 
 
-def steps_to(rows, level, key="eval_success"):
-    for r in evaluated(rows, key):
-        if r[key] >= level:
-            return r["env_steps"]
-    return None
-
-
 def value_at(rows, steps, key):
     v = rows[0][key] if rows else None
     for r in rows:
@@ -351,8 +344,8 @@ class Reproduction:
             groups.append((text, by))
             results[slug] = by
             for rewards, seeds in by.items():
-                table.append([text, LABELS[rewards], len(seeds), summary([steps_to(r, 0.5) for r in seeds]),
-                              summary([steps_to(r, 0.9) for r in seeds]),
+                table.append([text, LABELS[rewards], len(seeds), summary([runs.steps_to(r, 0.5) for r in seeds]),
+                              summary([runs.steps_to(r, 0.9) for r in seeds]),
                               f"{mean([r[-1]['eval_success'] for r in seeds if evaluated(r)]):.2f}" if seeds else "-",
                               f"{mean([r[-1]['env_rewards'] for r in seeds if r]):.0f}"])
         if not groups:
@@ -374,8 +367,8 @@ class Reproduction:
             if not by or "vlm" not in by or "env" not in by:
                 continue
             level = 0.5 if slug == "triple_stack" else 0.9
-            ours = [steps_to(r, level) for r in by["vlm"]]
-            base = [steps_to(r, level) for r in by["env"]]
+            ours = [runs.steps_to(r, level) for r in by["vlm"]]
+            base = [runs.steps_to(r, level) for r in by["env"]]
             budget = max((r[-1]["env_steps"] for r in by["vlm"] + by["env"] if r), default=0)
             mo = mean([x if x is not None else budget for x in ours])
             mb = mean([x if x is not None else budget for x in base])
@@ -383,7 +376,7 @@ class Reproduction:
             both_missed = all(x is None for x in ours + base)
             env_at = []
             for ro, rb in zip(by["vlm"], by["env"]):
-                s = steps_to(ro, level)
+                s = runs.steps_to(ro, level)
                 if s is not None and rb:
                     env_at.append(value_at(rb, s, "env_rewards"))
             seeds = len(by["vlm"])
@@ -411,8 +404,8 @@ class Reproduction:
             self.verdict(f"Exploration, {text}, {head} head (5.1)", paper, measured, verdict)
             if "oracle" in by:
                 self.extras.append(f"Oracle ablation ({head} head, {text}): true captions reach {level:.0%} at "
-                                   f"{summary([steps_to(r, level) for r in by['oracle']])} env steps, ours at "
-                                   f"{summary(ours)}: the VLM's errors cost {'little' if mean([x for x in ours if x]) and mean([steps_to(r, level) for r in by['oracle']]) and mean([x for x in ours if x]) <= 1.3 * mean([steps_to(r, level) for r in by['oracle']]) else 'steps'}.")
+                                   f"{summary([runs.steps_to(r, level) for r in by['oracle']])} env steps, ours at "
+                                   f"{summary(ours)}: the VLM's errors cost {'little' if mean([x for x in ours if x]) and mean([runs.steps_to(r, level) for r in by['oracle']]) and mean([x for x in ours if x]) <= 1.3 * mean([runs.steps_to(r, level) for r in by['oracle']]) else 'steps'}.")
         return results
 
     def relation(self, doc, sparseness, explored):
@@ -423,7 +416,7 @@ class Reproduction:
             pts = []
             for slug, text, _ in TASKS:
                 if slug in results and slug in sparseness and "vlm" in results[slug]:
-                    s = steps_to_mean = mean([steps_to(r, 0.5) for r in results[slug]["vlm"]])
+                    s = steps_to_mean = mean([runs.steps_to(r, 0.5) for r in results[slug]["vlm"]])
                     if s and sparseness[slug].get("steps_per_success"):
                         pts.append((slug, sparseness[slug]["steps_per_success"], steps_to_mean))
             if len(pts) < 2:
@@ -464,10 +457,10 @@ class Reproduction:
                 continue
             table, better = [], []
             for i, t in enumerate(tasks):
-                r50 = [steps_to(r, 0.5) for r in per["reuse"].get(t, [])]
-                s50 = [steps_to(r, 0.5) for r in per["scratch"].get(t, [])]
-                r90 = [steps_to(r, 0.9) for r in per["reuse"].get(t, [])]
-                s90 = [steps_to(r, 0.9) for r in per["scratch"].get(t, [])]
+                r50 = [runs.steps_to(r, 0.5) for r in per["reuse"].get(t, [])]
+                s50 = [runs.steps_to(r, 0.5) for r in per["scratch"].get(t, [])]
+                r90 = [runs.steps_to(r, 0.9) for r in per["reuse"].get(t, [])]
+                s90 = [runs.steps_to(r, 0.9) for r in per["scratch"].get(t, [])]
                 start = mean([evaluated(r)[0]["eval_success"] for r in per["reuse"].get(t, []) if evaluated(r)])
                 table.append([CURRICULUM.get(t, t), summary(r50), summary(s50), summary(r90), summary(s90),
                               f"{start:.2f}" if start is not None else "-"])
@@ -770,7 +763,7 @@ def run_report(out, quiet):
         table = []
         for t in tasks:
             rows = metrics(os.path.join(out, t))
-            table.append([t, len(rows), fmt_steps(steps_to(rows, 0.5)), fmt_steps(steps_to(rows, 0.9)),
+            table.append([t, len(rows), fmt_steps(runs.steps_to(rows, 0.5)), fmt_steps(runs.steps_to(rows, 0.9)),
                           f"{evaluated(rows)[-1]['eval_success']:.2f}" if evaluated(rows) else "-"])
         doc.table(["task", "rounds", "steps to 50%", "steps to 90%", "final success"], table)
         for t in tasks:

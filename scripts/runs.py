@@ -139,3 +139,10 @@ def seed_runs(task_dir):
         rewards, seed = os.path.basename(os.path.dirname(path)).rsplit("_seed", 1)
         found.append((rewards, seed, path))
     return found
+
+
+def steps_to(rows, level, key="eval_success"):
+    """env_steps of the first row (metrics.csv rows, read_metrics) whose KEY, the greedy success,
+    is at least LEVEL; None when no row reaches it. Rows without an evaluation (nan: --eval-every)
+    never count."""
+    return next((r["env_steps"] for r in rows if isinstance(r.get(key), (int, float)) and r[key] >= level), None)
