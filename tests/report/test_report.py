@@ -92,6 +92,12 @@ def test_bad_input_is_refused_with_the_fix(tmp_path):
     r = lcagent("reproduce", "--only", "explore-pointr", "--out", str(tmp_path / "x"), check=False)
     assert r.returncode != 0 and "did you mean 'explore-pointer'" in r.stderr, r.stderr
     assert not (tmp_path / "x").exists(), "nothing is written for a refused plan"
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    r = lcagent("reproduce", "--only", "skills", "--out", str(other), check=False)
+    assert r.returncode != 0 and "not a reproduction" in r.stderr, r.stderr
+    assert sorted(p.name for p in other.iterdir()) == ["notes.txt"], "nothing is written into it"
     (tmp_path / "empty").mkdir()
     r = lcagent("report", str(tmp_path / "empty"), check=False)
     assert r.returncode != 0 and "is not a run" in r.stderr, r.stderr
