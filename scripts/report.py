@@ -597,6 +597,22 @@ class Reproduction:
             last = {r["id"]: r for r in csv.DictReader(f)}
         return list(last.values())
 
+    def progress(self):
+        """A line saying which stages are still running, or None when every planned job is done: a
+        page written part way through a reproduction says so instead of passing for the whole."""
+        pending, total, done = [], 0, 0
+        for stage in self.plan["stages"]:
+            ids = self.job_ids(stage["name"])
+            n = sum(self.done(j) for j in ids)
+            total, done = total + len(ids), done + n
+            if n < len(ids):
+                pending.append(f"`{stage['name']}` ({n} of {len(ids)} job{'s' if len(ids) != 1 else ''})")
+        if not pending:
+            return None
+        return (f"**In progress**: {done} of {total} jobs done. Not finished: {', '.join(pending)}; "
+                "their sections and verdicts rest on the runs done so far. The same `lcagent reproduce` "
+                "command continues it.")
+
     def timings(self):
         per = {}
         for r in self.jobs_rows():
@@ -647,6 +663,9 @@ def reproduction_report(out, quiet, docs_dir=None):
                                                                       else "")
             for (stage, rev), n in adopted.items()) +
             ". They were taken because their config matched the job's (`--adopt`); the rest ran here.")
+    progress = rep.progress()
+    if progress:
+        doc.p(progress)
     if scale == "quick":
         doc.p("**Quick scale**: in minutes on a laptop only the pointer (object-centric) head learns; the paper's "
               "regime (the prior-free grid head near 10^6 env steps), the VLM study and the trained imitation VLM "

@@ -87,6 +87,15 @@ def test_reproduce_runs_the_skills_and_imitation_stages_writes_verdicts_and_resu
     r = lcagent("report", str(out / "skills"), "--docs", str(docs), check=False)
     assert r.returncode != 0 and "not a reproduction" in r.stderr, r.stderr
 
+    # A page written part way through says so, and names what is not finished.
+    assert "In progress" not in md
+    plan = json.loads((out / "reproduction.json").read_text())
+    last = [s for s in plan["stages"] if s["name"] == "imitation"][0]["jobs"][-1]["id"]
+    (out / (last + ".json")).rename(out / (last + ".json.aside"))
+    lcagent("report", str(out))
+    md = (out / "report.md").read_text()
+    assert "**In progress**: 2 of 3 jobs done. Not finished: `imitation` (1 of 2 jobs)" in md, md
+
 
 def test_bad_input_is_refused_with_the_fix(tmp_path):
     r = lcagent("reproduce", "--only", "explore-pointr", "--out", str(tmp_path / "x"), check=False)
