@@ -492,7 +492,9 @@ class Reproduction:
             return
         doc.h(2, "Scheduling learned skills for new commands (5.3)", "skills")
         plan_args = {j["id"]: j["args"] for j in self.stages["skills"]["jobs"]}
-        rows, successes, closed = [], [], {}
+        # One row per command and loop, over the skills of every seed: the full scale schedules 11
+        # commands both ways with 3 seeds' skills, 66 runs a table of that many rows would list.
+        groups, successes, closed = {}, [], {}
         for job, r in results:
             args = plan_args.get(job, [])
             command = args[1] if len(args) > 1 else job
@@ -501,12 +503,25 @@ class Reproduction:
             s = r.get("success")
             successes.append(s)
             closed.setdefault(loop, []).append(s)
-            rows.append([command, loop, skills, r.get("episodes", "-"), f"{s:.2f}" if s is not None else "-",
-                         ", ".join(f"{k} {v}" for k, v in (r.get("failures") or {}).items()) or "-"])
+            g = groups.setdefault((command, loop), {"skills": [], "success": [], "episodes": 0, "failures": {}})
+            g["skills"].append(skills)
+            g["success"].append(s)
+            g["episodes"] += r.get("episodes", 0) or 0
+            for k, v in (r.get("failures") or {}).items():
+                g["failures"][k] = g["failures"].get(k, 0) + v
             self_video = self.path(job, "episodes.mp4")
             if os.path.isfile(self_video):
                 doc.video(self_video, f"`lcagent run \"{command}\"` ({loop}-loop), the first episodes")
-        doc.table(["command", "loop", "skills", "episodes", "success", "failures"], rows)
+
+        def spread(xs):
+            xs = [x for x in xs if x is not None]
+            if not xs:
+                return "-"
+            return f"{mean(xs):.2f}" + (f" ({min(xs):.2f}..{max(xs):.2f})" if len(xs) > 1 else "")
+        rows = [[command, loop, ", ".join(g["skills"]), g["episodes"], spread(g["success"]),
+                 ", ".join(f"{k} {v}" for k, v in g["failures"].items()) or "-"]
+                for (command, loop), g in groups.items()]
+        doc.table(["command", "loop", "skills", "episodes", "success (min..max over the skills)", "failures"], rows)
         lo = min(s for s in successes if s is not None)
         starts = sum(r.get("episodes", 0) for _, r in results)
         self.verdict("Learned skills scheduled for commands never trained as tasks (5.3)",
