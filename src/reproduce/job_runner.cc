@@ -107,6 +107,12 @@ std::string RevisionIn(const fs::path& bin) {
   return "";
 }
 
+// " (ETA 2h 05m)", or "" before anything is left to estimate.
+std::string EtaFor(double done_cost, double total_cost, double elapsed_s, int parallel) {
+  if (!(total_cost > done_cost)) return "";
+  return " (ETA " + DurationText(RemainingSeconds(done_cost, total_cost, elapsed_s, parallel)) + ")";
+}
+
 struct Slot {
   size_t job;
   pid_t pid;
@@ -170,6 +176,14 @@ std::vector<std::string> ExpandArgs(const std::vector<std::string>& args, const 
     out.push_back(a);
   }
   return out;
+}
+
+double RemainingSeconds(double done_cost, double total_cost, double elapsed_s, int parallel, double prior_cost_s) {
+  const double left = std::max(0.0, total_cost - std::max(0.0, done_cost));
+  // Wall seconds per second of cost: the table's pace counted as PRIOR_COST_S of work already done.
+  const double pace = (std::max(0.0, elapsed_s) + prior_cost_s / std::max(1, parallel)) /
+                      (std::max(0.0, done_cost) + prior_cost_s);
+  return left * pace;
 }
 
 std::string RecordedRevision(const std::string& dir) {
@@ -424,7 +438,8 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     size_t n_ended = 0;
     for (size_t i = 0; i < jobs.size(); ++i) n_ended += ended(i);
     progress.Update(fmt::format("{}/{} jobs, running: {}{}", n_ended, jobs.size(), Join(running, "; "),
-                                EtaSuffix(done_cost + running_cost, to_run_cost - resumed_cost, SecondsSince(start))));
+                                EtaFor(done_cost + running_cost, to_run_cost - resumed_cost, SecondsSince(start),
+                                       o.parallel)));
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   size_t ran = 0;

@@ -78,6 +78,13 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
 std::vector<std::string> ExpandArgs(const std::vector<std::string>& args, const std::string& report,
                                     const std::string& id, const std::string& assets);
 
+// Seconds left of a reproduction: the cost still to do at the pace measured so far, where the
+// pace starts at the stage table's (PRIOR_COST_S of cost at `parallel` jobs at a time) and the
+// measured one takes over as work is done. A pace from the first seconds alone said 50 h for a
+// 12 h plan: a resumed training logs its first steps before its first gradient step.
+double RemainingSeconds(double done_cost, double total_cost, double elapsed_s, int parallel,
+                        double prior_cost_s = 1800);
+
 // The revision recorded beside a directory of runs: DIR/bin/COMMIT (the result scripts' pinned
 // binary: a commit, then "dirty: ..." lines) or DIR/bin/REVISION (a report's), in DIR or the
 // nearest folder above it that has one; "" when none does.

@@ -217,5 +217,18 @@ TEST(JobRunner, AdoptSourcesAreParsedAndAnEmptyPartIsRefused) {
   EXPECT_THROW(ParseAdoptSource("explore="), Error);
 }
 
+TEST(JobRunner, TheEtaStartsAtTheTablesPaceAndFollowsTheMeasuredOne) {
+  // Nothing done yet: the table's cost, two jobs at a time.
+  EXPECT_DOUBLE_EQ(RemainingSeconds(0, 36000, 0, 2), 18000);
+  // A few seconds in, a resumed run that has logged no work yet: still about the table's pace,
+  // where elapsed / done alone would say nothing or days.
+  EXPECT_NEAR(RemainingSeconds(1, 36000, 10, 2), 18000, 300);
+  // Much done, at half the table's pace: the measured pace is what counts.
+  EXPECT_NEAR(RemainingSeconds(18000, 36000, 18000, 2), 18000 * 0.95, 18000 * 0.06);
+  // Done is done, whatever the pace.
+  EXPECT_DOUBLE_EQ(RemainingSeconds(36000, 36000, 100, 2), 0);
+  EXPECT_DOUBLE_EQ(RemainingSeconds(40000, 36000, 100, 2), 0);
+}
+
 }  // namespace
 }  // namespace lcagent::reproduce
