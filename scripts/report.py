@@ -7,10 +7,14 @@ figures inline as PNG, a few episodes inline as MP4, the tables), for
 - a run (`lcagent train`), a skills directory (`lcagent train-skills`) or a curriculum
   (`lcagent curriculum`): its curves, plan, per-round figures and episodes.
 
-    usage: scripts/report.py DIR [--reproduce] [--quiet] [--docs DOCS_DIR]
+    usage: scripts/report.py DIR [--reproduce] [--quiet] [--docs DOCS_DIR] [--readme FILE]
 
 --docs (a reproduction only) also writes DOCS_DIR/reproduction.md, the manual's results page: the
 same page with its figures copied beside it (DOCS_DIR/reproduction_files/), its videos named.
+--readme (a reproduction only) rewrites the region of FILE between the two lines
+`<!-- verdicts: lcagent reproduce SCALE, begin ... -->` and `<!-- verdicts: lcagent reproduce SCALE, end -->`
+with the verdict table, the command, the dates and the time per stage; its claims link to the
+sections of DOCS_DIR/reproduction.md when --docs is given too.
 
 `lcagent report DIR` runs it. The figures are PNGs in DIR/report_files/ (report.md links them).
 Episode videos are made with the lcagent binary ($LCAGENT_BIN, set by `lcagent report`). The HTML
@@ -24,6 +28,7 @@ import html
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -276,6 +281,8 @@ class Reproduction:
         self.stages = {s["name"]: s for s in self.plan["stages"]}
         self.verdicts = []  # (claim, paper, measured, verdict)
         self.extras = []    # what the paper did not measure
+        self.sections = []  # the section heading of each verdict
+        self.section = None
 
     def path(self, *parts):
         return os.path.join(self.out, *parts)
@@ -286,8 +293,14 @@ class Reproduction:
     def done(self, job_id):
         return os.path.isfile(self.path(job_id + ".json"))
 
+    def heading(self, doc, text, anchor):
+        """A stage's section; the verdicts given after it link to it from the README."""
+        self.section = text
+        doc.h(2, text, anchor)
+
     def verdict(self, claim, paper, measured, verdict):
         self.verdicts.append((claim, paper, measured, verdict))
+        self.sections.append(self.section)
 
     # -- sparseness
     def sparseness(self, doc):
@@ -306,7 +319,7 @@ class Reproduction:
                          PAPER_SPARSENESS.get(slug, "?"), f"{j.get('successes', '-')}", f"{j.get('steps', 0):,}"])
         if not rows:
             return found
-        doc.h(2, "Sparseness of the tasks (5.1)", "sparseness")
+        self.heading(doc, "Sparseness of the tasks (5.1)", "sparseness")
         doc.p("Env steps a uniform random policy needs per success (`lcagent sparseness`), 95% intervals exact Poisson.")
         doc.table(["task", "steps per success", "95% interval", "order", "paper", "successes", "env steps"], rows)
         orders_ok = all(abs(math.log10(found[s]["steps_per_success"]) - e) < 1 for s, e in
@@ -326,7 +339,7 @@ class Reproduction:
         ids = self.job_ids(stage)
         if not ids:
             return None
-        doc.h(2, f"Exploration, {head} head (5.1)", stage)
+        self.heading(doc, f"Exploration, {head} head (5.1)", stage)
         head_note = {"pointer": "the object-centric default head: it points at objects, so it explores well by itself",
                      "grid": "the prior-free grid head, the paper's regime",
                      "mixture": "the mixture head with BC on the scene's symmetries (no object prior)"}[head]
@@ -427,7 +440,7 @@ class Reproduction:
             rows.append([head, f"{a} -> {b}", f"{grow_sparse:,.0f}x", f"{grow_learn:,.1f}x"])
         if not rows:
             return
-        doc.h(2, "Steps to learn against sparseness (5.1)", "relation")
+        self.heading(doc, "Steps to learn against sparseness (5.1)", "relation")
         doc.table(["head", "tasks", "sparseness grows", "ours' steps to 50% grow"], rows)
         self.verdict("Steps to a success rate grow more slowly than sparseness (5.1)", "sub-linear growth",
                      "; ".join(f"{r[0]}: sparseness x{r[2][:-1]}, steps x{r[3][:-1]}" for r in rows),
@@ -438,7 +451,7 @@ class Reproduction:
         ids = self.job_ids("reuse")
         if not ids:
             return
-        doc.h(2, "Reuse of the lifelong buffer (5.2)", "reuse")
+        self.heading(doc, "Reuse of the lifelong buffer (5.2)", "reuse")
         doc.p("Three tasks learned in sequence over one lifelong store (T_RB, T_BG, T_GR); with reuse each task "
               "first extracts what the earlier ones stored, from scratch it does not. The paper's measure: "
               "steps to 50% success.")
@@ -490,7 +503,7 @@ class Reproduction:
         results = [(j, load_json(self.path(j + ".json"))) for j in ids if self.done(j)]
         if not results:
             return
-        doc.h(2, "Scheduling learned skills for new commands (5.3)", "skills")
+        self.heading(doc, "Scheduling learned skills for new commands (5.3)", "skills")
         plan_args = {j["id"]: j["args"] for j in self.stages["skills"]["jobs"]}
         # One row per command and loop, over the skills of every seed: the full scale schedules 11
         # commands both ways with 3 seeds' skills, 66 runs a table of that many rows would list.
@@ -537,7 +550,7 @@ class Reproduction:
         reads = [j for j in ids if "/read/" in j and self.done(j)]
         if not reads:
             return
-        doc.h(2, "Imitating a video demonstration (5.4)", "imitation")
+        self.heading(doc, "Imitating a video demonstration (5.4)", "imitation")
         doc.p("A scripted expert's video (`lcagent demo-video`) is read into sub-goals by the VLM and reproduced by the "
               "skills from a new start (`lcagent imitate`). The hand and the gripper are never in the VLM's training data.")
         by = {}
@@ -587,7 +600,7 @@ class Reproduction:
             rows = sorted(csv.DictReader(f), key=lambda r: int(r["size"]))
         if not rows:
             return
-        doc.h(2, "The VLM's precision and recall against training pairs (appendix)", "vlm-study")
+        self.heading(doc, "The VLM's precision and recall against training pairs (appendix)", "vlm-study")
         doc.table(["pairs", "epochs", "precision", "recall", "seconds"],
                   [[r["size"], r["epochs"], r["precision"], r["recall"], r.get("seconds", "-")] for r in rows])
         png = os.path.join(doc.files, "vlm_study.png")
@@ -638,7 +651,60 @@ class Reproduction:
         return per
 
 
-def reproduction_report(out, quiet, docs_dir=None):
+def github_anchor(text):
+    """The anchor GitHub gives a Markdown heading: lower case, punctuation dropped, spaces as hyphens."""
+    return re.sub(r"[^\w\- ]", "", text.strip().lower()).replace(" ", "-")
+
+
+def readme_markers(scale):
+    return (f"<!-- verdicts: lcagent reproduce {scale}, begin (lcagent report --readme writes these lines) -->",
+            f"<!-- verdicts: lcagent reproduce {scale}, end -->")
+
+
+def stage_times(per):
+    """'sparseness 10 min, vlm-study 1.3 h, ...': the seconds of each stage's jobs, summed."""
+    def text(sec):
+        return f"{sec / 3600:.1f} h" if sec >= 5400 else f"{sec / 60:.0f} min" if sec >= 90 else f"{sec:.0f} s"
+    return ", ".join(f"{s} {text(d['seconds'])}" + (f" ({d['adopted']} runs adopted)" if d["adopted"] else "")
+                     for s, d in per.items())
+
+
+def write_readme_region(readme, rep, command, dates, progress, docs_dir):
+    """Replaces the README's region between the scale's two marker lines with the verdict table (its
+    claims linked to the results page's sections when there is one), the command and the dates."""
+    scale = rep.plan.get("scale", "?")
+    begin, end = readme_markers(scale)
+    with open(readme) as f:
+        text = f.read()
+    i, j = text.find(begin), text.find(end)
+    if i < 0 or j < i:
+        sys.exit(f"report: {readme} has no region for the {scale} verdicts; put these two lines where the table "
+                 f"goes:\n{begin}\n{end}")
+    page = os.path.relpath(os.path.join(docs_dir, "reproduction.md"), os.path.dirname(os.path.abspath(readme))) \
+        if docs_dir else None
+    per = rep.timings()
+    lines = [f"Written by `{command}`, its jobs run {dates}" +
+             (f"; every table, figure and the seeds behind each verdict: [its results page]({page})." if page else ".")]
+    if per:
+        lines.append(f"Time of each stage (its jobs' own seconds, summed, on {rep.cores} cores, {rep.parallel} jobs at a time): "
+                     f"{stage_times(per)}.")
+    if progress:
+        lines.append(progress)
+    rows = []
+    for (claim, paper, measured, verdict), section in zip(rep.verdicts, rep.sections):
+        if page and section:
+            claim = f"[{claim}]({page}#{github_anchor(section)})"
+        rows.append("| " + " | ".join(c.replace("|", "/") for c in (claim, paper, measured, verdict)) + " |")
+    region = "\n\n".join(lines) + "\n\n| claim (paper section) | the paper | measured here | verdict |\n|---|---|---|---|\n" + \
+        "\n".join(rows)
+    text = text[:i + len(begin)] + "\n" + region + "\n" + text[j:]
+    tmp = readme + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, readme)
+
+
+def reproduction_report(out, quiet, docs_dir=None, readme=None):
     rep = Reproduction(out)
     doc = Doc(out)
     settings = {}
@@ -664,7 +730,11 @@ def reproduction_report(out, quiet, docs_dir=None):
     rep.vlm_study(sections)
 
     doc.h(1, "lcagent: the paper's claims, reproduced")
-    doc.p(f"Written {datetime.date.today().isoformat()} by `{command}`, lcagent revision `{rep.plan.get('revision', '?')}`, "
+    ended = sorted(r["ended"][:10] for r in rep.jobs_rows() if r["state"] == "ran" and r.get("ended"))
+    dates = (f"{ended[0]} to {ended[-1]}" if ended[0] != ended[-1] else f"on {ended[0]}") if ended else "(none yet)"
+    rep.cores, rep.parallel = machine.get("cores", "?"), settings.get("parallel", "?")
+    doc.p(f"Written {datetime.date.today().isoformat()} by `{command}` (its jobs run {dates}), lcagent revision "
+          f"`{rep.plan.get('revision', '?')}`, "
           f"on {machine.get('cores', '?')} cores ({machine.get('cpu', '?')}), {machine.get('memory_gib', 0):.0f} GiB; "
           f"libtorch {machine.get('libtorch', '?')}, MuJoCo {machine.get('mujoco', '?')}, GL `{machine.get('gl_version', '?')}`.")
     adopted = {}
@@ -706,6 +776,10 @@ def reproduction_report(out, quiet, docs_dir=None):
         os.replace(tmp, os.path.join(docs_dir, "reproduction.md"))
         if not quiet:
             print(f"report: {os.path.join(docs_dir, 'reproduction.md')}", file=sys.stderr)
+    if readme:
+        write_readme_region(readme, rep, command, dates, progress, docs_dir)
+        if not quiet:
+            print(f"report: the {scale} verdicts in {readme}", file=sys.stderr)
     with open(os.path.join(out, "verdicts.txt"), "w") as f:
         for claim, _, measured, verdict in rep.verdicts:
             word = next((w for w in ("holds", "partly", "does not hold", "n/a") if verdict.startswith(w)), verdict)
@@ -830,13 +904,17 @@ def write(doc, out, title, quiet):
 
 def main(argv):
     argv = list(argv[1:])
-    docs_dir = None
-    if "--docs" in argv:
-        i = argv.index("--docs")
+    def option(name, what):
+        if name not in argv:
+            return None
+        i = argv.index(name)
         if i + 1 >= len(argv):
-            sys.exit("report: --docs needs a directory")
-        docs_dir = argv[i + 1]
+            sys.exit(f"report: {name} needs {what}")
+        value = argv[i + 1]
         del argv[i:i + 2]
+        return value
+    docs_dir = option("--docs", "a directory")
+    readme = option("--readme", "a Markdown file")
     args = [a for a in argv if not a.startswith("--")]
     flags = {a for a in argv if a.startswith("--")}
     if len(args) != 1 or flags - {"--reproduce", "--quiet"}:
@@ -845,9 +923,11 @@ def main(argv):
     if not os.path.isdir(out):
         sys.exit(f"report: {out} is not a directory")
     if "--reproduce" in flags or os.path.isfile(os.path.join(out, "reproduction.json")):
-        reproduction_report(out, "--quiet" in flags, docs_dir)
-    elif docs_dir:
-        sys.exit("report: --docs is for a reproduction's directory (lcagent reproduce --out)")
+        if readme and not os.path.isfile(readme):
+            sys.exit(f"report: {readme} is not a file (--readme names the Markdown file whose verdicts region to write)")
+        reproduction_report(out, "--quiet" in flags, docs_dir, readme)
+    elif docs_dir or readme:
+        sys.exit("report: --docs and --readme are for a reproduction's directory (lcagent reproduce --out)")
     else:
         run_report(out, "--quiet" in flags)
 

@@ -170,7 +170,7 @@ void AddReproduceCommand(CLI::App& app, const GlobalOptions& global) {
 
 void AddReportCommand(CLI::App& app, const GlobalOptions& global) {
   auto dir = std::make_shared<std::string>();
-  auto docs = std::make_shared<std::string>();
+  auto options = std::make_shared<reproduce::ReportOptions>();
   CLI::App* sub = app.add_subcommand(
       "report",
       "Write DIR/report.html (one self-contained page: curves, plan, per-round figures, episodes as video) and "
@@ -178,15 +178,22 @@ void AddReportCommand(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("dir", *dir, "The directory (lcagent train, train-skills, curriculum or reproduce --out)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  sub->add_option("--docs", *docs,
+  sub->add_option("--docs", options->docs_dir,
                   "A reproduction's directory only: also write DOCS/reproduction.md, the manual's results page, with "
                   "its figures beside it (e.g. --docs docs/results)");
-  sub->callback([dir, docs, &global] {
-    const bool reproduction = std::filesystem::exists(std::filesystem::path(*dir) / "reproduction.json");
-    if (!docs->empty() && !reproduction)
-      throw Error(*dir + " is not a reproduction (no reproduction.json): --docs writes a reproduction's results page");
-    const std::string html =
-        reproduce::WriteReport(*dir, reproduction, global.quiet, reproduce::SelfBinary(), *docs);
+  sub->add_option("--readme", options->readme,
+                  "A reproduction's directory only: rewrite FILE's region between the lines `<!-- verdicts: lcagent "
+                  "reproduce SCALE, begin ... -->` and `<!-- verdicts: lcagent reproduce SCALE, end -->` with the "
+                  "verdict table, the command, the dates and the time per stage (linked to --docs's page)")
+      ->check(CLI::ExistingFile);
+  sub->callback([dir, options, &global] {
+    options->reproduction = std::filesystem::exists(std::filesystem::path(*dir) / "reproduction.json");
+    if ((!options->docs_dir.empty() || !options->readme.empty()) && !options->reproduction)
+      throw Error(*dir + " is not a reproduction (no reproduction.json): --docs and --readme write a reproduction's "
+                  "results page and verdicts");
+    options->quiet = global.quiet;
+    options->binary = reproduce::SelfBinary();
+    const std::string html = reproduce::WriteReport(*dir, *options);
     PrintResult(global, {{"report", html}}, "the report: " + html + "\n");
   });
 }

@@ -35,19 +35,19 @@ std::string SelfBinary() {
   return exe;
 }
 
-std::string WriteReport(const std::string& dir, bool reproduction, bool quiet, const std::string& binary,
-                        const std::string& docs_dir) {
+std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   const std::string script = (std::filesystem::path(ScriptDir()) / "report.py").string();
   if (!std::filesystem::exists(script))
     throw Error("report: the report writer " + script + " is missing; set LCAGENT_SCRIPTS to the scripts/ folder of "
                 "the lcagent source tree");
   std::vector<std::string> owned = {ReportPython(), script, dir};
-  if (reproduction) owned.push_back("--reproduce");
-  if (quiet) owned.push_back("--quiet");
-  if (!docs_dir.empty()) owned.insert(owned.end(), {"--docs", docs_dir});
+  if (o.reproduction) owned.push_back("--reproduce");
+  if (o.quiet) owned.push_back("--quiet");
+  if (!o.docs_dir.empty()) owned.insert(owned.end(), {"--docs", o.docs_dir});
+  if (!o.readme.empty()) owned.insert(owned.end(), {"--readme", o.readme});
   ChildSpec child;
   child.argv = owned;
-  child.env = {"LCAGENT_BIN=" + binary};  // the script films episodes with it
+  child.env = {"LCAGENT_BIN=" + o.binary};  // the script films episodes with it
   const int status = WaitChild(StartChild(child));
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
     throw Error("report: cannot start " + owned[0] + " (set LCAGENT_PYTHON to a Python 3 with matplotlib, or run "

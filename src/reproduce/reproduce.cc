@@ -93,7 +93,13 @@ ReproduceResult Reproduce(const ReproduceOptions& o) {
   run.adopt = o.adopt;
   run.adopt_any_revision = o.adopt_any_revision;
   r.outcomes = RunJobs(r.jobs, run, lock);
-  if (o.write_report) r.report_html = WriteReport(run.report, true, !o.progress, run.binary);
+  if (o.write_report) {
+    ReportOptions report;
+    report.reproduction = true;
+    report.quiet = !o.progress;
+    report.binary = run.binary;
+    r.report_html = WriteReport(run.report, report);
+  }
   r.wall_s = SecondsSince(start);
   return r;
 }

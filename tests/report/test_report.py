@@ -87,6 +87,24 @@ def test_reproduce_runs_the_skills_and_imitation_stages_writes_verdicts_and_resu
     r = lcagent("report", str(out / "skills"), "--docs", str(docs), check=False)
     assert r.returncode != 0 and "not a reproduction" in r.stderr, r.stderr
 
+    # The README's verdicts: the region between its markers is rewritten, the rest kept, each claim
+    # linked to its section of the results page.
+    readme = tmp_path / "README.md"
+    begin = "<!-- verdicts: lcagent reproduce quick, begin (lcagent report --readme writes these lines) -->"
+    end = "<!-- verdicts: lcagent reproduce quick, end -->"
+    readme.write_text(f"# top\n\n{begin}\nold table\n{end}\n\nbelow\n")
+    lcagent("report", str(out), "--docs", str(docs), "--readme", str(readme))
+    text = readme.read_text()
+    assert text.startswith(f"# top\n\n{begin}\n") and text.endswith(f"{end}\n\nbelow\n") and "old table" not in text
+    anchors = re.findall(r"\]\(docs/reproduction\.md#([^)]+)\)", text)
+    headings = {re.sub(r"[^\w\- ]", "", l[3:].strip().lower()).replace(" ", "-")
+                for l in page.splitlines() if l.startswith("## ")}
+    assert len(anchors) == 2 and set(anchors) <= headings, (anchors, headings)
+    assert "Time of each stage" in text and "Written by `lcagent reproduce --quick" in text, text
+    readme.write_text("no markers\n")
+    r = lcagent("report", str(out), "--readme", str(readme), check=False)
+    assert r.returncode != 0 and begin in r.stderr and readme.read_text() == "no markers\n", r.stderr
+
     # A page written part way through says so, and names what is not finished.
     assert "In progress" not in md
     plan = json.loads((out / "reproduction.json").read_text())
