@@ -537,9 +537,12 @@ class Reproduction:
         doc.table(["command", "loop", "skills", "episodes", "success (min..max over the skills)", "failures"], rows)
         lo = min(s for s in successes if s is not None)
         starts = sum(r.get("episodes", 0) for _, r in results)
+        hi = max(s for s in successes if s is not None)
+        span = f"{lo:.2f}" + (f"..{hi:.2f}" if hi > lo else "")
+        runs_text = f"{len(successes)} command run{'s' if len(successes) > 1 else ''}"
         self.verdict("Learned skills scheduled for commands never trained as tasks (5.3)",
-                     "the scheduled skills carry out new commands", f"success {lo:.2f}..{max(successes):.2f} over "
-                     f"{len(successes)} command run{'s' if len(successes) > 1 else ''}, {starts} starts", "holds" if lo >= 0.9 else "partly" if lo >= 0.5 else "does not hold")
+                     "the scheduled skills carry out new commands", f"success {span} over {runs_text}, {starts} starts",
+                     "holds" if lo >= 0.9 else "partly" if lo >= 0.5 else "does not hold")
         if "open" in closed and "closed" in closed:
             self.extras.append(f"Closed-loop scheduling (re-entering the plan where the VLM misses an effect): mean "
                                f"success {mean(closed['closed']):.2f} against {mean(closed['open']):.2f} open-loop.")
@@ -648,7 +651,8 @@ class Reproduction:
             state = r["state"] if r["state"] in d else "ran"
             d[state] += 1
             d["seconds"] += float(r["wall_s"] or 0)
-        return per
+        order = [st["name"] for st in self.plan["stages"]]  # the plan's order, then any other stage run here
+        return dict(sorted(per.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
 
 
 def github_anchor(text):
