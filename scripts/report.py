@@ -501,9 +501,20 @@ class Reproduction:
     def skills(self, doc):
         ids = [j for j in self.job_ids("skills") if "/train/" not in j]
         results = [(j, load_json(self.path(j + ".json"))) for j in ids if self.done(j)]
-        if not results:
+        trained = [(j, load_json(self.path(j + ".json")) or {}) for j in self.job_ids("skills")
+                   if "/train/" in j and self.done(j)]
+        if not results and not trained:
             return
         self.heading(doc, "Scheduling learned skills for new commands (5.3)", "skills")
+        if trained:
+            doc.p("The skills (`lcagent train-skills`: one policy for every grasp and every two-object stack, each "
+                  "rewarded by the VLM), their greedy success when training stopped:")
+            doc.table(["skills", "env steps", "skills in it", "mean success", "lowest (skill)"],
+                      [[os.path.basename(j), f"{t.get('env_steps', 0):,}", len(t.get("skills", {})),
+                        f"{t.get('mean_success', 0):.2f}",
+                        f"{t.get('min_success', 0):.2f} (" + ", ".join(
+                            k for k, v in t.get("skills", {}).items() if v.get("success") == t.get("min_success")) + ")"]
+                       for j, t in trained])
         plan_args = {j["id"]: j["args"] for j in self.stages["skills"]["jobs"]}
         # One row per command and loop, over the skills of every seed: the full scale schedules 11
         # commands both ways with 3 seeds' skills, 66 runs a table of that many rows would list.
@@ -534,6 +545,8 @@ class Reproduction:
         rows = [[command, loop, ", ".join(g["skills"]), g["episodes"], spread(g["success"]),
                  ", ".join(f"{k} {v}" for k, v in g["failures"].items()) or "-"]
                 for (command, loop), g in groups.items()]
+        if not results:
+            return
         doc.table(["command", "loop", "skills", "episodes", "success (min..max over the skills)", "failures"], rows)
         lo = min(s for s in successes if s is not None)
         starts = sum(r.get("episodes", 0) for _, r in results)
