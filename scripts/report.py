@@ -617,8 +617,10 @@ class Reproduction:
         if not rows:
             return
         self.heading(doc, "The VLM's precision and recall against training pairs (appendix)", "vlm-study")
-        doc.table(["pairs", "epochs", "precision", "recall", "seconds"],
-                  [[r["size"], r["epochs"], r["precision"], r["recall"], r.get("seconds", "-")] for r in rows])
+        # train_seconds, not wall_seconds: a size resumed after a kill has the wall time of its last part only.
+        doc.table(["pairs", "epochs", "precision", "recall", "training seconds"],
+                  [[r["size"], r["epochs"], r["precision"], r["recall"], r.get("train_seconds") or r.get("seconds", "-")]
+                   for r in rows])
         png = os.path.join(doc.files, "vlm_study.png")
         subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plot_vlm_study.py"),
                         study, png], check=True, stdout=subprocess.DEVNULL)
@@ -776,7 +778,9 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
     doc.table(["claim (paper section)", "the paper", "measured here", "verdict"], rep.verdicts)
     doc.h(2, "What the paper did not measure", "beyond")
     doc.bullets(rep.extras or ["Nothing beyond the paper in this report: the oracle, head and closed-loop ablations "
-                               "and the held-out gripper are in --full."])
+                               "and the held-out gripper are in --full." if scale == "quick" else
+                               "Nothing yet: the oracle, head and closed-loop ablations and the held-out gripper "
+                               "appear as their runs finish."])
     doc.blocks += sections.blocks
     per = rep.timings()
     if per:
