@@ -316,7 +316,13 @@ class Reproduction:
             rows.append([j.get("task", slug), f"{v:,.0f}" if v else "-",
                          f"{j.get('ci95_low', 0):,.0f} .. {j.get('ci95_high', 0):,.0f}" if v else "-",
                          f"10^{math.log10(v):.1f}" + (" (lower bound)" if bound else "") if v else "-",
-                         PAPER_SPARSENESS.get(slug, "?"), f"{j.get('successes', '-')}", f"{j.get('steps', 0):,}"])
+                         PAPER_SPARSENESS.get(slug, "?")] + (
+                            # Splitting: P(level 1) from whole episodes, then P(success | level 1) from
+                            # continuations of the level-1 states; the successes are the continuations'.
+                            [f"{j.get('continuation_successes', '-')} of {j.get('continuations', 0):,} continuations",
+                             f"{j.get('total_steps', 0):,} (split at \"{j.get('level1', '?')}\")"]
+                            if j.get("method") == "split" else
+                            [f"{j.get('successes', '-')}", f"{j.get('steps', 0):,}"]))
         if not rows:
             return found
         self.heading(doc, "Sparseness of the tasks (5.1)", "sparseness")
