@@ -366,11 +366,11 @@ class Reproduction:
                 table.append([text, LABELS[rewards], len(seeds), summary([runs.steps_to(r, 0.5) for r in seeds]),
                               summary([runs.steps_to(r, 0.9) for r in seeds]),
                               f"{mean([r[-1]['eval_success'] for r in seeds if evaluated(r)]):.2f}" if seeds else "-",
-                              f"{mean([r[-1]['env_rewards'] for r in seeds if r]):.0f}"])
+                              f"{mean([r[-1]['env_rewards'] for r in seeds if r]):,.0f}"])
         if not groups:
             doc.p("No run of this stage has finished yet.")
             return None
-        doc.table(["task", "rewards", "seeds", "steps to 50%", "steps to 90%", "final success", "env rewards seen"],
+        doc.table(["task", "rewards", "seeds", "steps to 50%", "steps to 90%", "final success", "env rewards seen (mean)"],
                   table)
         doc.figure(fig_curves(groups, f"{head} head: greedy success against env steps"), f"explore_{head}",
                    f"Learning curves, {head} head (one line per seed).")
