@@ -493,7 +493,8 @@ class Reproduction:
                       for t in tasks]
             fig = fig_curves(groups, f"reuse ({head} head): blue with reuse, red from scratch",
                              labels={"vlm": "with reuse", "env": "from scratch"})
-            doc.figure(fig, f"reuse_{head}", f"Each task's curves with reuse (blue) and from scratch (red), {head} head.")
+            doc.figure(fig, f"reuse_{head}", f"Each task's curves with reuse (blue) and from scratch (red), {head} head. "
+                       "T_RB, the first task, has nothing to reuse: its two curves are one run.")
             verdict = ("holds" if better and all(better) else "partly: faster for some tasks" if any(better) else
                        "does not hold")
             seeds = max(len(per["reuse"].get(t, [])) for t in tasks)
