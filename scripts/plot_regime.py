@@ -4,7 +4,7 @@
 usage: plot_regime.py OUT_DIR [POINTER_SUMMARY_CSV] [--head HEAD]
 Reads OUT_DIR/HEAD/<task>/<rewards>_seed<S>/metrics.csv (the training runs of HEAD, default grid), OUT_DIR/round0/<head>/<task>/
 seed<S>/metrics.csv (round 0: the untrained policy) and the pointer head's runs' summary
-(default docs/agent_summary.csv, written by plot_agent_results.py from scripts/agent_results.sh). Writes
+(default docs/agent_summary.csv, written by plot_agent_results.py from the pointer head's earlier runs). Writes
 - OUT_DIR/HEAD/<task>.png, summary.{csv,md}, sparseness.png (plot_agent_results.py on the runs)
 - OUT_DIR/HEAD/<task>_runs.png: per run, success and the env rewards seen against env steps (each line ends
   where its run stopped; dashed, and said in the title, only where some run is still in progress)
@@ -260,7 +260,7 @@ def main(out, pointer_csv):
                           f"{mean(rs, 'env_rewards'):,.0f} | "
                           f"{precision(rs)} | "
                           f"{mean(rs, 'wall_s'):,.0f} |")
-    md += ["", "Pointer-head rows: the runs of scripts/agent_results.sh (docs/agent_summary.csv), which stopped at their target "
+    md += ["", "Pointer-head rows: the earlier runs of docs/agent_summary.csv, which stopped at their target "
            "success or a budget of ~5k-16k steps; last 10 evaluations: " + HEAD + "-head runs, per seed."]
     if running:
         md += ["", "Runs in progress (left out of the table and the verdicts; their curves are in the figures so far): "

@@ -326,7 +326,7 @@ class Reproduction:
         if not rows:
             return found
         self.heading(doc, "Sparseness of the tasks (5.1)", "sparseness")
-        doc.p("Env steps a uniform random policy needs per success (`lcagent sparseness`), 95% intervals exact Poisson.")
+        doc.p("Env steps a uniform random policy needs per success (`lcagent sparseness`), 95% intervals: exact Poisson for a count of successes, the delta method for a split estimate (Triple Stack: whole episodes to the split level, then continuations from it).")
         doc.table(["task", "steps per success", "95% interval", "order", "paper", "successes", "env steps"], rows)
         orders_ok = all(abs(math.log10(found[s]["steps_per_success"]) - e) < 1 for s, e in
                         (("grasp_red", 1), ("stack_red_on_blue", 3)) if s in found and found[s].get("steps_per_success"))
@@ -561,7 +561,7 @@ class Reproduction:
         span = f"{lo:.2f}" + (f"..{hi:.2f}" if hi > lo else "")
         runs_text = f"{len(successes)} command run{'s' if len(successes) > 1 else ''}"
         self.verdict("Learned skills scheduled for commands never trained as tasks (5.3)",
-                     "the scheduled skills carry out new commands", f"success {span} over {runs_text}, {starts} starts",
+                     "the scheduled skills carry out new commands", f"success {span} over {runs_text}, {starts:,} starts",
                      "holds" if lo >= 0.9 else "partly" if lo >= 0.5 else "does not hold")
         if "open" in closed and "closed" in closed:
             self.extras.append(f"Closed-loop scheduling (re-entering the plan where the VLM misses an effect): mean "

@@ -122,7 +122,7 @@ def slug(text):
     return caption_slug(text) or task_slug(text)
 
 
-# The drivers' layout of training runs: TASK_DIR/<rewards>_seed<S>/ (agent_results.sh: OUT/<task>/...,
+# The drivers' layout of training runs: TASK_DIR/<rewards>_seed<S>/ (the reproduction's explore/<head>/<task>/...,
 # regime_results.sh: OUT/grid/<task>/...), with the driver's `lcagent train --json` output beside it
 # in <rewards>_seed<S>.json.
 
