@@ -2,8 +2,7 @@
 """The VLM data-size study's figure from its CSV, with extra training recipes as separate points.
 
 usage: plot_vlm_study.py STUDY_CSV OUT_PNG [RECIPES_CSV]
-STUDY_CSV: rows size,epochs,precision,recall,... (`lcagent vlm-study`'s study.csv, or docs/vlm_study.csv,
-which adds the 10,000-pair point trained by `lcagent vlm-train` with the same recipe).
+STUDY_CSV: rows size,epochs,precision,recall,... (`lcagent vlm-study`'s study.csv).
 RECIPES_CSV (optional): rows label,size,epochs,precision,recall: the same held-out set, other recipes
 (e.g. longer training at 1,000 pairs); drawn one row each in a second panel, their range beside the curve.
 The targets set for 1,000 pairs (precision >= 0.99, recall >= 0.95) are drawn as dotted lines (blue:
