@@ -277,6 +277,14 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(report PROPERTIES LABELS slow COST 25 ENVIRONMENT "LCAGENT_BINARY=$<TARGET_FILE:lcagent>")
 endif()
 
+# The README's and the manual's relative links and anchors resolve (results pages are rewritten
+# by `lcagent report --docs`, and a heading renamed there breaks the links into it).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME docs.links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_links.py
+                                   ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(docs.links PROPERTIES LABELS fast)
+endif()
+
 # `cmake --install build [--prefix P]`: the binary, the SentencePiece shim, the assets, the Python
 # package (above), and the layers as a CMake package: find_package(lcagent) gives lcagent::core,
 # lcagent::env, ... (tests/install/ builds a consumer against an installed tree). An installed
