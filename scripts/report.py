@@ -582,18 +582,20 @@ class Reproduction:
             by.setdefault(emb, []).append((j, load_json(self.path(j + ".json")) or {}))
         rows = []
         for emb, items in by.items():
-            # As scripts/imitation_report.py: read exactly, the sequence is the expert's plan;
-            # reproduced, the reproduction's final "on top" relations are the demonstration's.
+            # Read exactly: the sequence is the expert's plan; reproduced: the reproduction's final
+            # "on top" relations are the demonstration's.
             n = len(items)
-            read = reproduced = refused = 0
+            read = reproduced = refused = solved = 0
             for j, r in items:
                 demo = load_json(self.path(j.replace("/read/", "/demos/") + ".json")) or {}
+                solved += bool(demo.get("solved"))
                 if "error" in r or not r.get("reproductions"):
                     refused += "error" in r
                     continue
                 read += r.get("sequence") == demo.get("plan")
                 reproduced += sorted(r["reproductions"][0].get("final_on_top", [])) == sorted(demo.get("final_on_top", []))
-            rows.append([emb, n, f"{read}/{n} ({read / n:.2f})", f"{reproduced}/{n} ({reproduced / n:.2f})", refused])
+            rows.append([emb, n, f"{solved}/{n}", f"{read}/{n} ({read / n:.2f})", f"{reproduced}/{n} ({reproduced / n:.2f})",
+                         refused])
             for j, r in items[:1]:
                 strip = self.path(j, "strip.png")
                 if os.path.isfile(strip):
@@ -602,17 +604,19 @@ class Reproduction:
             if emb in ("hand", "gripper"):
                 self.extras.append(f"Held-out embodiment ({emb}, never in the VLM's training data): sequence read exactly "
                                    f"in {read} of {n}, reproduced in {reproduced} of {n}.")
-        doc.table(["who demonstrates", "demonstrations", "sub-goal sequence read exactly", "reproduced",
-                   "refused readings"], rows)
+        doc.table(["who demonstrates", "demonstrations", "solved by the expert", "sub-goal sequence read exactly",
+                   "reproduced", "refused readings"], rows)
         hand = next((r for r in rows if r[0] == "hand"), None)
         if hand:
             n = hand[1]
-            frac = int(hand[3].split("/")[0]) / n
-            verdict = "holds" if frac >= 0.9 else "partly" if frac >= 0.5 else "does not hold"
+            frac = int(hand[4].split("/")[0]) / n
+            verdict = ("holds" if frac >= 0.9 else
+                       f"partly: {frac:.2f} of the hand's demonstrations reproduced, under 0.9" if frac >= 0.5
+                       else f"does not hold: reproduced in {frac:.2f}")
             if n < 10:
                 verdict += f" (on {n} demonstration{'s' if n > 1 else ''}: not a rate; --full reads 50)"
             self.verdict("Imitation of a video of a hand (5.4)", "the demonstrated task is reproduced",
-                         f"hand: read {hand[2]}, reproduced {hand[3]}", verdict)
+                         f"hand: read {hand[3]}, reproduced {hand[4]}", verdict)
 
     # -- the VLM study
     def vlm_study(self, doc):
@@ -770,10 +774,12 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
             adopted[(r["stage"], r["revision"])] += 1
     if adopted:
         doc.p("**Adopted runs**: " + "; ".join(
-            f"{n} runs of `{stage}` made earlier by revision `{rev}`" + (" (this report's)" if rev == rep.plan.get("revision")
-                                                                      else "")
+            f"{n} runs of `{stage}` made earlier by revision `{rev}`" + (
+                " (this report's)" if rev == rep.plan.get("revision") else
+                ", another revision than this report's, taken with `--adopt-any-revision`")
             for (stage, rev), n in adopted.items()) +
-            ". They were taken because their config matched the job's (`--adopt`); the rest ran here.")
+            ". They were taken by an earlier call with `--adopt DIR`, which checks that a run finished and that its "
+            "config holds the job's task, rewards, seed, head and flags; the rest ran here.")
     progress = rep.progress()
     if progress:
         doc.p(progress)
