@@ -72,8 +72,8 @@ def read_metrics(path):
 
 # The C++ code's slugs. A caption's: SkillSlug (src/skills/skills.cc) of the caption that TryParseCaption
 # (src/core/caption.cc) reads; any other text's (a task, a command): TaskSlug (src/agent/curriculum.cc).
-# scripts/lib.sh's lcagent_slug is the same in bash. Bytes are read as the C++ code reads them in the
-# C locale: only ASCII letters and digits are letters, only " \t\n\v\f\r" spaces.
+# Bytes are read as the C++ code reads them in the C locale: only ASCII letters and digits are
+# letters, only " \t\n\v\f\r" spaces.
 _SPACE = " \t\n\v\f\r"
 _COLORS = ("red", "green", "blue")
 _TASK_STOP_WORDS = ("the", "object", "objects", "a")
