@@ -113,6 +113,20 @@ std::string EtaFor(double done_cost, double total_cost, double elapsed_s, int pa
   return " (ETA " + DurationText(RemainingSeconds(done_cost, total_cost, elapsed_s, parallel)) + ")";
 }
 
+// How often a running job's time so far is written to REPORT/<id>.elapsed (a kill loses at most this).
+constexpr double kElapsedEvery_s = 30;
+
+// The seconds an earlier call's runs of a job took (REPORT/<id>.elapsed), 0 when none is recorded
+// or the file does not hold a number.
+double EarlierSeconds(const std::string& path) {
+  if (!fs::exists(path)) return 0;
+  try {
+    return std::max(0.0, std::stod(ReadTextFile(path)));
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 struct Slot {
   size_t job;
   pid_t pid;
@@ -303,6 +317,7 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
   std::vector<double> first_fraction(jobs.size(), 0.0);
   std::vector<Slot> slots;
   std::vector<int> attempts(jobs.size(), 0);
+  auto last_elapsed_write = std::chrono::steady_clock::now();
   auto ended = [&](size_t i) { return phase[i] == Phase::kEnded; };
   auto succeeded = [&](size_t i) {
     return ended(i) && outcomes[i].state != JobState::kFailed && outcomes[i].state != JobState::kBlocked;
@@ -315,6 +330,10 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     if (!resume) {  // a new start: whatever an interrupted attempt left goes
       fs::remove_all(dir);
       fs::create_directories(dir);
+      fs::remove(Path(o.report, j.id, ".elapsed"));
+    } else if (attempts[i] == 0) {
+      // A job resumed from an earlier call: its time counts what that call's runs of it took.
+      outcomes[i].wall_s += EarlierSeconds(Path(o.report, j.id, ".elapsed"));
     }
     ++attempts[i];
     const std::vector<std::string> args = ExpandArgs(resume ? j.resume_args : j.args, o.report, j.id, o.assets);
@@ -384,6 +403,7 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
       const std::string tmp = Path(o.report, j.id, ".json.tmp"), final_json = Path(o.report, j.id, ".json");
       const bool exited = WIFEXITED(status);
       const int code = exited ? WEXITSTATUS(status) : -1;
+      fs::remove(Path(o.report, j.id, ".elapsed"));  // its time is in outcomes[i] from now on
       if (exited && code == 0) {
         fs::rename(tmp, final_json);
         finish(i, JobState::kRan, wall);
@@ -440,6 +460,14 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const RunnerOption
     progress.Update(fmt::format("{}/{} jobs, running: {}{}", n_ended, jobs.size(), Join(running, "; "),
                                 EtaFor(done_cost + running_cost, to_run_cost - resumed_cost, SecondsSince(start),
                                        o.parallel)));
+    // What each running job has taken so far, kept for a later call should this one be killed:
+    // a resumed job's time is then its whole time, not its last part.
+    if (SecondsSince(last_elapsed_write) >= kElapsedEvery_s) {
+      last_elapsed_write = std::chrono::steady_clock::now();
+      for (const Slot& s : slots)
+        WriteFileAtomically(Path(o.report, jobs[s.job].id, ".elapsed"),
+                            fmt::format("{:.1f}\n", outcomes[s.job].wall_s + SecondsSince(s.start)));
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   size_t ran = 0;

@@ -44,7 +44,7 @@ const char* JobStateName(JobState s);
 struct JobOutcome {
   std::string id;
   JobState state;
-  double wall_s = 0;  // this call's seconds on it (0 for done before, adopted, blocked)
+  double wall_s = 0;  // its seconds, with those of the earlier calls it resumed from (0 for done before, adopted, blocked)
   std::string note;   // why it failed or was blocked; where it was adopted from
 };
 

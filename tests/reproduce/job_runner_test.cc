@@ -93,9 +93,25 @@ TEST(JobRunner, AJobCutShortContinuesWithItsResumeFlagsWhenItsMarkerIsThere) {
   j.resume_marker = "config.json";
   fs::create_directories(o.report + "/run");
   WriteTextFile(o.report + "/run/config.json", "{}");  // what an interrupted run leaves
-  RunJobs({j}, o);
+  WriteTextFile(o.report + "/run.elapsed", "100.0\n");   // and the time the killed call had spent on it
+  const std::vector<JobOutcome> out = RunJobs({j}, o);
   EXPECT_EQ(Calls(tmp), std::vector<std::string>{"ok resume"});
   EXPECT_TRUE(fs::exists(o.report + "/run/config.json")) << "a resumed job keeps its directory";
+  // Its time is the whole of it: the earlier call's part and this one's.
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_GE(out[0].wall_s, 100.0);
+  EXPECT_LT(out[0].wall_s, 160.0);
+  EXPECT_FALSE(fs::exists(o.report + "/run.elapsed"));
+}
+
+TEST(JobRunner, AJobStartedAfreshDropsTheTimeOfAnEarlierCallsRun) {
+  testing::TempDir tmp;
+  const RunnerOptions o = Options(tmp);
+  fs::create_directories(o.report);
+  WriteTextFile(o.report + "/run.elapsed", "100.0\n");  // no checkpoint to resume from: that time is lost work
+  const std::vector<JobOutcome> out = RunJobs({MakeJob("run", {"ok"})}, o);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_LT(out[0].wall_s, 60.0);
 }
 
 TEST(JobRunner, AJobKilledBySignalIsStartedAgainAndAFailingOneIsReportedWithTheJobsAfterItBlocked) {
