@@ -80,7 +80,7 @@ void AddReproduceCommand(CLI::App& app, const GlobalOptions& global) {
                               "head on stack and Triple Stack, reuse, one command scheduled with the shipped skills, "
                               "one hand video imitated");
   sub->add_flag("--full", opt->full, "The paper's scale: every head and seed, the VLM study, the imitation VLM trained "
-                                     "(~25 h of jobs, ~12.5 h on 2 cores two at a time; stop it and call again to continue)")
+                                     "(~20 h of jobs, ~10 h on 2 cores two at a time; stop it and call again to continue)")
       ->excludes(quick);
   sub->add_option("--only", opt->only, "Stages to run, separated by ',' (default all): " + [] {
     std::vector<std::string> names;

@@ -27,7 +27,8 @@ struct Job {
   std::string resume_marker;
   // Jobs (ids) whose results this one reads; it starts only after they are done.
   std::vector<std::string> after;
-  // Expected seconds on a 2-core machine, two jobs at a time (for the ETA before any ran).
+  // Expected seconds on a 2-core machine, two jobs at a time (for the ETA before any ran): what the
+  // same job took in the full reproduction of 2026-12-21 where it ran there, else earlier runs.
   double cost_s = 10;
   // The env-step budget when the command writes REPORT/<id>/metrics.csv (progress inside a run).
   int64_t steps = 0;

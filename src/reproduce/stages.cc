@@ -25,9 +25,9 @@ struct ExploreTask {
 };
 const std::vector<ExploreTask>& ExploreTasks() {
   static const std::vector<ExploreTask> tasks = {
-      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 45, 1200, 120},
-      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 55, 3600, 180},
-      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 60, 4000, 900},
+      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 35, 1200, 120},
+      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 40, 3600, 180},
+      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 35, 2600, 900},
   };
   return tasks;
 }
@@ -110,13 +110,13 @@ std::vector<Job> SparsenessJobs(const PlanOptions& o) {
     double cost_s;
   };
   std::vector<Row> rows = {
-      {"grasp_red", "Grasp the red object", {"--steps", "20000"}, 25},
-      {"stack_red_on_blue", "Stack the red object on the blue object", {"--steps", "50000"}, 65},
+      {"grasp_red", "Grasp the red object", {"--steps", "20000"}, 27},
+      {"stack_red_on_blue", "Stack the red object on the blue object", {"--steps", "50000"}, 45},
   };
-  // Too sparse to count directly: two-level splitting (src/env/sparseness.h), ~8.5 min.
+  // Too sparse to count directly: two-level splitting (src/env/sparseness.h), ~4.5 min.
   if (full)
     rows.push_back({"triple_stack", "Stack all three objects",
-                    {"--method", "split", "--episodes", "15000", "--continuations", "30"}, 520});
+                    {"--method", "split", "--episodes", "15000", "--continuations", "30"}, 270});
   std::vector<Job> jobs;
   for (const Row& r : rows) {
     Job j = NewJob(std::string("sparseness/") + r.slug, "sparseness");
@@ -146,9 +146,9 @@ std::vector<Job> ReuseJobs(const PlanOptions& o) {
     int64_t steps;
     double cost_s;
   };
-  std::vector<Head> heads = {{"pointer", {}, 20000, 300}};
+  std::vector<Head> heads = {{"pointer", {}, 20000, 130}};
   if (o.scale == Scale::kFull)
-    heads.push_back({"mixture", {"--policy-head", "mixture", "--bc-symmetry", "true", "--bc-shift", "4"}, 500000, 300});
+    heads.push_back({"mixture", {"--policy-head", "mixture", "--bc-symmetry", "true", "--bc-shift", "4"}, 500000, 90});
   std::vector<Job> jobs;
   for (const Head& h : heads) {
     for (int s : Seeds(o)) {
@@ -195,7 +195,7 @@ Job ScheduleJob(const std::string& id, const std::string& skills, const std::str
   if (closed) j.args.push_back("--recover");
   if (video) j.args.insert(j.args.end(), {"--video", "{dir}/episodes.mp4", "--video-episodes", "3"});
   j.args = Concat(j.args, kQuiet);
-  j.cost_s = 2 + 0.25 * episodes;
+  j.cost_s = 1 + 0.025 * episodes;
   return j;
 }
 
@@ -204,7 +204,7 @@ std::vector<Job> SkillsJobs(const PlanOptions& o) {
     return {ScheduleJob("skills/shipped/stack_all_three_closed", "", "Stack all three objects", true, 20, true)};
   std::vector<Job> jobs;
   for (int s : Seeds(o)) {
-    const Job t = TrainSkillsJob(fmt::format("skills/train/seed{}", s), "skills", {}, s, 900);
+    const Job t = TrainSkillsJob(fmt::format("skills/train/seed{}", s), "skills", {}, s, 370);
     jobs.push_back(t);
     int n = 0;
     for (const std::string& c : NewCommands()) {
@@ -231,10 +231,10 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
     data.args = Concat({"vlm-data", "--pairs", "9000", "--seed", "7", "--variety", "--holders", "0.5", "--out",
                         "{dir}/train.h5"},
                        kQuiet);
-    data.cost_s = 400;
+    data.cost_s = 55;
     Job held = NewJob("imitation/vlm/heldout_data", "imitation");
     held.args = Concat({"vlm-data", "--pairs", "2000", "--seed", "101", "--out", "{dir}/heldout.h5"}, kQuiet);
-    held.cost_s = 90;
+    held.cost_s = 16;
     Job vlm = NewJob("imitation/vlm/model", "imitation");
     vlm.args = Concat({"vlm-train", "--data", "{report}/" + data.id + "/train.h5", "--eval",
                        "{report}/" + held.id + "/heldout.h5", "--epochs", "20", "--eval-every", "5", "--seed", "0",
@@ -243,7 +243,7 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
     vlm.resume_args = Concat({"vlm-train", "--resume", "{dir}"}, kQuiet);
     vlm.resume_marker = "checkpoint";
     vlm.after = {data.id, held.id};
-    vlm.cost_s = 800;
+    vlm.cost_s = 950;
     Job sk = TrainSkillsJob("imitation/skills", "imitation", {"--vlm", "{report}/" + vlm.id}, 0, 300);
     sk.after = {vlm.id};
     skills = "{report}/" + sk.id;
@@ -264,7 +264,7 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
                           std::to_string(6000000 + i), "--out", "{dir}/demo.mp4"},
                          kQuiet);
       demo.failure_is_result = true;  // the expert failed: the video is kept, not solved
-      demo.cost_s = 6;
+      demo.cost_s = 2.5;
       Job read = NewJob(fmt::format("{}/read/{}/demo{:02d}", base, e, i), "imitation");
       read.args = {"imitate", "--video", "{report}/" + demo.id + "/demo.mp4", "--seed", std::to_string(9000000 + i)};
       if (!skills.empty()) read.args.insert(read.args.end(), {"--skills", skills});
@@ -273,7 +273,7 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
       read.failure_is_result = true;  // a refused reading is a measured failure
       read.after = {demo.id};
       if (!skills.empty()) read.after.push_back("imitation/skills");
-      read.cost_s = 5;
+      read.cost_s = 1.7;
       jobs.push_back(demo);
       jobs.push_back(read);
     }
