@@ -250,6 +250,21 @@ def summary(values, budget=None):
     return text + (f"; not reached in {missed} of {len(values)}" if missed else "")
 
 
+def oracle_ablation(head, text, level, ours, by):
+    """The oracle's line of "what the paper did not measure": true captions against the VLM's."""
+    oracle = [runs.steps_to(r, level) for r in by["oracle"]]
+    got_o, got = [x for x in oracle if x is not None], [x for x in ours if x is not None]
+    start = f"Oracle ablation ({head} head, {text}): "
+    if not got_o and not got:
+        final = mean([r[-1]["eval_success"] for r in by["oracle"] if evaluated(r)])
+        mine = mean([r[-1]["eval_success"] for r in by["vlm"] if evaluated(r)])
+        return (start + f"neither true captions nor ours reach {level:.0%} within the budget (final greedy success "
+                f"{final:.2f} against {mine:.2f}): the head, not the VLM, is the limit.")
+    cost = "little" if got_o and got and mean(got) <= 1.3 * mean(got_o) else "steps"
+    return (start + f"true captions reach {level:.0%} at {summary(oracle)} env steps, ours at {summary(ours)}: "
+            f"the VLM's errors cost {cost}.")
+
+
 def fig_curves(groups, title, level=None, labels=LABELS):
     """One panel per (task title, {rewards: [rows per seed]}) in `groups`; `labels` names each key."""
     fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 3.8), squeeze=False)
@@ -422,10 +437,23 @@ class Reproduction:
                 verdict += f" (on {seeds} seed{'s' if seeds > 1 else ''}; --full runs 3)"
             self.verdict(f"Exploration, {text}, {head} head (5.1)", paper, measured, verdict)
             if "oracle" in by:
-                self.extras.append(f"Oracle ablation ({head} head, {text}): true captions reach {level:.0%} at "
-                                   f"{summary([runs.steps_to(r, level) for r in by['oracle']])} env steps, ours at "
-                                   f"{summary(ours)}: the VLM's errors cost {'little' if mean([x for x in ours if x]) and mean([runs.steps_to(r, level) for r in by['oracle']]) and mean([x for x in ours if x]) <= 1.3 * mean([runs.steps_to(r, level) for r in by['oracle']]) else 'steps'}.")
+                self.extras.append(oracle_ablation(head, text, level, ours, by))
         return results
+
+    def heads(self, explored):
+        """Head ablation: ours' and the baseline's steps to each task's level, head by head."""
+        for slug, text, _ in TASKS:
+            level = 0.5 if slug == "triple_stack" else 0.9
+            cells = []
+            for head, results in explored.items():
+                by = (results or {}).get(slug)
+                if not by or "vlm" not in by or "env" not in by:
+                    continue
+                cells.append(f"{head} {summary([runs.steps_to(r, level) for r in by['vlm']])} / "
+                             f"{summary([runs.steps_to(r, level) for r in by['env']])}")
+            if len(cells) > 1:
+                self.extras.append(f"Head ablation ({text}): steps to {level:.0%}, ours / baseline: " + "; ".join(cells) +
+                                   ".")
 
     def relation(self, doc, sparseness, explored):
         rows, holds = [], []
@@ -753,6 +781,7 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
     sections = Doc(out)
     found = rep.sparseness(sections)
     explored = {h: rep.explore(sections, h, found) for h in ("pointer", "grid", "mixture")}
+    rep.heads(explored)
     rep.relation(sections, found, explored)
     rep.reuse(sections)
     rep.skills(sections)

@@ -130,3 +130,17 @@ def test_bad_input_is_refused_with_the_fix(tmp_path):
     assert r.returncode != 0 and "is not a run" in r.stderr, r.stderr
     r = lcagent("report", str(tmp_path / "missing"), check=False)
     assert r.returncode != 0
+
+
+def test_the_oracle_line_names_the_head_as_the_limit_when_no_reward_source_gets_there():
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import report  # noqa: E402  (the report writer's own function, without a run)
+
+    def run(*success):
+        return [{"env_steps": 1000 * (i + 1), "eval_success": s, "env_rewards": 0} for i, s in enumerate(success)]
+    stuck = {"vlm": [run(0.0, 0.02)], "oracle": [run(0.0, 0.01)]}
+    line = report.oracle_ablation("grid", "Stack all three objects", 0.5, [None], stuck)
+    assert "neither true captions nor ours reach 50%" in line and "0.01 against 0.02" in line, line
+    learns = {"vlm": [run(0.2, 0.6)], "oracle": [run(0.6, 0.9)]}
+    line = report.oracle_ablation("mixture", "Stack all three objects", 0.5, [2000], learns)
+    assert "true captions reach 50% at 1,000 env steps, ours at 2,000" in line and "cost steps" in line, line
