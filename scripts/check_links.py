@@ -11,12 +11,11 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from runs import heading_anchor  # noqa: E402
+
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 FENCE = re.compile(r"^\s*(```|~~~)")
-
-
-def slug(heading):
-    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
 
 
 def anchors(path):
@@ -27,7 +26,7 @@ def anchors(path):
             if FENCE.match(line):
                 fenced = not fenced
             elif not fenced and line.startswith("#"):
-                base = slug(line.lstrip("#"))
+                base = heading_anchor(line.lstrip("#"))
                 n = seen.get(base, 0)
                 seen[base] = n + 1
                 out.add(base if n == 0 else f"{base}-{n}")

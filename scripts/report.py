@@ -28,7 +28,6 @@ import html
 import json
 import math
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -55,6 +54,22 @@ PAPER_SPARSENESS = {"grasp_red": "~10^1", "stack_red_on_blue": "~10^3", "triple_
 
 # ---------------------------------------------------------------------------------------------
 # A small document: blocks rendered both as Markdown and as HTML.
+
+VERDICT_COLUMNS = ["claim (paper section)", "the paper", "measured here", "verdict"]
+
+
+def markdown_table(header, rows):
+    """A Markdown table; a cell's "|" becomes "/" so it cannot split the row."""
+    return ("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n" +
+            "\n".join("| " + " | ".join(c.replace("|", "/") for c in r) + " |" for r in rows))
+
+
+def write_text_atomically(path, text):
+    """PATH holds TEXT or what it held before, never half of it (written beside, then renamed)."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 class Doc:
     def __init__(self, out_dir):
@@ -102,8 +117,7 @@ class Doc:
             elif b[0] == "ul":
                 out.append("\n".join("- " + i for i in b[1]))
             elif b[0] == "table":
-                out.append("| " + " | ".join(b[1]) + " |\n|" + "---|" * len(b[1]) + "\n" +
-                           "\n".join("| " + " | ".join(c.replace("|", "/") for c in r) + " |" for r in b[2]))
+                out.append(markdown_table(b[1], b[2]))
             elif b[0] == "img" and docs_dir:
                 name = os.path.relpath(b[1], self.out_dir).replace(os.sep, "_")
                 os.makedirs(os.path.join(docs_dir, "reproduction_files"), exist_ok=True)
@@ -298,6 +312,7 @@ class Reproduction:
         self.extras = []    # what the paper did not measure
         self.sections = []  # the section heading of each verdict
         self.section = None
+        self._jobs_rows = None
 
     def path(self, *parts):
         return os.path.join(self.out, *parts)
@@ -674,13 +689,16 @@ class Reproduction:
                      if grows else "does not hold")
 
     def jobs_rows(self):
-        """jobs.csv's rows, a job's last line only (a job failed, then ran, counts as ran)."""
-        path = self.path("jobs.csv")
-        if not os.path.isfile(path):
-            return []
-        with open(path) as f:
-            last = {r["id"]: r for r in csv.DictReader(f)}
-        return list(last.values())
+        """jobs.csv's rows, a job's last line only (a job failed, then ran, counts as ran); read once,
+        the page's header, its time table and the README's all use them."""
+        if self._jobs_rows is None:
+            path = self.path("jobs.csv")
+            last = {}
+            if os.path.isfile(path):
+                with open(path) as f:
+                    last = {r["id"]: r for r in csv.DictReader(f)}
+            self._jobs_rows = list(last.values())
+        return self._jobs_rows
 
     def progress(self):
         """A line saying which stages are still running, or None when every planned job is done: a
@@ -709,11 +727,6 @@ class Reproduction:
         return dict(sorted(per.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
 
 
-def github_anchor(text):
-    """The anchor GitHub gives a Markdown heading: lower case, punctuation dropped, spaces as hyphens."""
-    return re.sub(r"[^\w\- ]", "", text.strip().lower()).replace(" ", "-")
-
-
 def readme_markers(scale):
     return (f"<!-- verdicts: lcagent reproduce {scale}, begin (lcagent report --readme writes these lines) -->",
             f"<!-- verdicts: lcagent reproduce {scale}, end -->")
@@ -727,9 +740,10 @@ def stage_times(per):
                      for s, d in per.items())
 
 
-def write_readme_region(readme, rep, command, dates, progress, docs_dir):
+def write_readme_region(readme, rep, command, dates, progress, docs_dir, cores, parallel):
     """Replaces the README's region between the scale's two marker lines with the verdict table (its
-    claims linked to the results page's sections when there is one), the command and the dates."""
+    claims linked to the results page's sections when there is one), the command, the dates and the
+    time of each stage (on CORES cores, PARALLEL jobs at a time)."""
     scale = rep.plan.get("scale", "?")
     begin, end = readme_markers(scale)
     with open(readme) as f:
@@ -744,22 +758,17 @@ def write_readme_region(readme, rep, command, dates, progress, docs_dir):
     lines = [f"Written by `{command}`, its jobs run {dates}" +
              (f"; every table, figure and the seeds behind each verdict: [its results page]({page})." if page else ".")]
     if per:
-        lines.append(f"Time of each stage (its jobs' own seconds, summed, on {rep.cores} cores, {rep.parallel} jobs at a time): "
+        lines.append(f"Time of each stage (its jobs' own seconds, summed, on {cores} cores, {parallel} jobs at a time): "
                      f"{stage_times(per)}.")
     if progress:
         lines.append(progress)
     rows = []
     for (claim, paper, measured, verdict), section in zip(rep.verdicts, rep.sections):
         if page and section:
-            claim = f"[{claim}]({page}#{github_anchor(section)})"
-        rows.append("| " + " | ".join(c.replace("|", "/") for c in (claim, paper, measured, verdict)) + " |")
-    region = "\n\n".join(lines) + "\n\n| claim (paper section) | the paper | measured here | verdict |\n|---|---|---|---|\n" + \
-        "\n".join(rows)
-    text = text[:i + len(begin)] + "\n" + region + "\n" + text[j:]
-    tmp = readme + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, readme)
+            claim = f"[{claim}]({page}#{runs.heading_anchor(section)})"
+        rows.append([claim, paper, measured, verdict])
+    lines.append(markdown_table(VERDICT_COLUMNS, rows))
+    write_text_atomically(readme, text[:i + len(begin)] + "\n" + "\n\n".join(lines) + "\n" + text[j:])
 
 
 def reproduction_report(out, quiet, docs_dir=None, readme=None):
@@ -791,7 +800,6 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
     doc.h(1, "lcagent: the paper's claims, reproduced")
     ended = sorted(r["ended"][:10] for r in rep.jobs_rows() if r["state"] == "ran" and r.get("ended"))
     dates = (f"{ended[0]} to {ended[-1]}" if ended[0] != ended[-1] else f"on {ended[0]}") if ended else "(none yet)"
-    rep.cores, rep.parallel = machine.get("cores", "?"), settings.get("parallel", "?")
     doc.p(f"Written {datetime.date.today().isoformat()} by `{command}` (its jobs run {dates}), lcagent revision "
           f"`{rep.plan.get('revision', '?')}`, "
           f"on {machine.get('cores', '?')} cores ({machine.get('cpu', '?')}), {machine.get('memory_gib', 0):.0f} GiB; "
@@ -817,7 +825,7 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
               "regime (the prior-free grid head near 10^6 env steps), the VLM study and the trained imitation VLM "
               "are in `--full`.")
     doc.h(2, "Verdicts", "verdicts")
-    doc.table(["claim (paper section)", "the paper", "measured here", "verdict"], rep.verdicts)
+    doc.table(VERDICT_COLUMNS, rep.verdicts)
     doc.h(2, "What the paper did not measure", "beyond")
     doc.bullets(rep.extras or ["Nothing beyond the paper in this report: the oracle, head and closed-loop ablations "
                                "and the held-out gripper are in --full." if scale == "quick" else
@@ -833,14 +841,12 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
     if docs_dir:  # the results page of the manual: the same page, its figures beside it
         os.makedirs(docs_dir, exist_ok=True)
         shutil.rmtree(os.path.join(docs_dir, "reproduction_files"), ignore_errors=True)
-        tmp = os.path.join(docs_dir, "reproduction.md.tmp")
-        with open(tmp, "w") as f:
-            f.write(doc.markdown(docs_dir))
-        os.replace(tmp, os.path.join(docs_dir, "reproduction.md"))
+        write_text_atomically(os.path.join(docs_dir, "reproduction.md"), doc.markdown(docs_dir))
         if not quiet:
             print(f"report: {os.path.join(docs_dir, 'reproduction.md')}", file=sys.stderr)
     if readme:
-        write_readme_region(readme, rep, command, dates, progress, docs_dir)
+        write_readme_region(readme, rep, command, dates, progress, docs_dir, machine.get("cores", "?"),
+                            settings.get("parallel", "?"))
         if not quiet:
             print(f"report: the {scale} verdicts in {readme}", file=sys.stderr)
     with open(os.path.join(out, "verdicts.txt"), "w") as f:
@@ -957,10 +963,7 @@ def run_report(out, quiet):
 
 def write(doc, out, title, quiet):
     for name, text in (("report.md", doc.markdown()), ("report.html", doc.html(title))):
-        tmp = os.path.join(out, name + ".tmp")
-        with open(tmp, "w") as f:
-            f.write(text)
-        os.replace(tmp, os.path.join(out, name))
+        write_text_atomically(os.path.join(out, name), text)
     if not quiet:
         print(f"report: {os.path.join(out, 'report.html')} and report.md", file=sys.stderr)
 

@@ -122,6 +122,12 @@ def slug(text):
     return caption_slug(text) or task_slug(text)
 
 
+def heading_anchor(heading):
+    """The anchor GitHub gives a Markdown heading: lower case, punctuation dropped, spaces as
+    hyphens (a repeated heading's -1, -2 are the caller's)."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
 # The drivers' layout of training runs: TASK_DIR/<rewards>_seed<S>/ (the reproduction's explore/<head>/<task>/...,
 # regime_results.sh: OUT/grid/<task>/...), with the driver's `lcagent train --json` output beside it
 # in <rewards>_seed<S>.json.
