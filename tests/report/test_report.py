@@ -130,6 +130,13 @@ def test_bad_input_is_refused_with_the_fix(tmp_path):
     assert r.returncode != 0 and "is not a run" in r.stderr, r.stderr
     r = lcagent("report", str(tmp_path / "missing"), check=False)
     assert r.returncode != 0
+    # --readme names a file that is there, and a reproduction to take its verdicts from.
+    r = lcagent("report", str(other), "--readme", str(tmp_path / "no_README.md"), check=False)
+    assert r.returncode != 0 and "no_README.md" in r.stderr, r.stderr
+    readme = tmp_path / "README.md"
+    readme.write_text("mine\n")
+    r = lcagent("report", str(other), "--readme", str(readme), check=False)
+    assert r.returncode != 0 and "not a reproduction" in r.stderr and readme.read_text() == "mine\n", r.stderr
 
 
 def test_the_oracle_line_names_the_head_as_the_limit_when_no_reward_source_gets_there():
