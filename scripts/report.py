@@ -400,6 +400,16 @@ class Reproduction:
         if not groups:
             doc.p("No run of this stage has finished yet.")
             return None
+        every = {}  # --eval-every K of the runs: "steps to a level" has the resolution of K rounds
+        for job in ids:
+            config = load_json(self.path(job, "config.json")) if self.done(job) else None
+            if config and config.get("eval_every", 1) > 1:
+                every.setdefault(config["eval_every"], []).append(next(t for s, t, _ in TASKS if f"/{s}/" in job))
+        if every:
+            doc.p("Evaluated after every " + "; ".join(
+                f"{ {2: '2nd', 3: '3rd'}.get(k, f'{k}th')} round on {', '.join(sorted(set(tasks), key=[t for _, t, _ in TASKS].index))}"
+                for k, tasks in sorted(every.items())) + " (and after the first and the last), so a step count to "
+                "a level has the resolution of that many rounds; evaluation does not change what is learned.")
         doc.table(["task", "rewards", "seeds", "steps to 50%", "steps to 90%", "final success", "env rewards seen (mean)"],
                   table)
         doc.figure(fig_curves(groups, f"{head} head: greedy success against env steps"), f"explore_{head}",
@@ -804,6 +814,14 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
           f"`{rep.plan.get('revision', '?')}`, "
           f"on {machine.get('cores', '?')} cores ({machine.get('cpu', '?')}), {machine.get('memory_gib', 0):.0f} GiB; "
           f"libtorch {machine.get('libtorch', '?')}, MuJoCo {machine.get('mujoco', '?')}, GL `{machine.get('gl_version', '?')}`.")
+    made_by = {}  # the revisions that ran the jobs: several where a reproduction went on after a rebuild
+    for r in rep.jobs_rows():
+        if r["state"] == "ran":
+            made_by[r.get("revision", "?")] = made_by.get(r.get("revision", "?"), 0) + 1
+    if len(made_by) > 1:
+        doc.p("**Its jobs ran at several revisions**: " + ", ".join(
+            f"`{rev}` ({n} job{'s' if n > 1 else ''})" for rev, n in sorted(made_by.items(), key=lambda x: -x[1])) +
+            "; `jobs.csv` names each job's.")
     adopted = {}
     for r in rep.jobs_rows():
         if r["state"] == "adopted":

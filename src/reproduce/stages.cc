@@ -14,20 +14,24 @@ namespace {
 
 // The three tasks of the exploration study, with the budgets and targets of the paper's figure
 // for each head (the pointer head reaches them in minutes; the grid and mixture heads are the
-// paper's regime, measured to 10^5-3x10^5 env steps).
+// paper's regime, measured to 10^5-3x10^5 env steps). The grid head, which reaches no target in
+// its budget, is evaluated after every K-th round only: evaluation is a third of its round, and
+// leaves the learning itself as it is (docs/performance.md: every other metrics.csv column the
+// same for K=1 and K=10); "steps to a level" then has the resolution of K rounds.
 struct ExploreTask {
   const char* slug;
   const char* text;
   double target;
   int64_t pointer_steps;
   int64_t regime_steps;
+  int grid_eval_every;
   double pointer_cost_s, grid_cost_s, mixture_cost_s;
 };
 const std::vector<ExploreTask>& ExploreTasks() {
   static const std::vector<ExploreTask> tasks = {
-      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 35, 1200, 120},
-      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 40, 3600, 180},
-      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 35, 2600, 900},
+      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 2, 35, 800, 120},
+      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 5, 40, 2000, 180},
+      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 5, 35, 1500, 900},
   };
   return tasks;
 }
@@ -89,12 +93,14 @@ std::vector<Job> ExploreJobs(const PlanOptions& o, const std::string& head, bool
     const bool pointer = head == "pointer";
     const int64_t steps = pointer ? t.pointer_steps : t.regime_steps;
     const double cost = pointer ? t.pointer_cost_s : head == "grid" ? t.grid_cost_s : t.mixture_cost_s;
+    std::vector<std::string> task_flags = flags;
+    if (head == "grid") task_flags = Concat(task_flags, {"--eval-every", std::to_string(t.grid_eval_every)});
     for (int s : Seeds(o)) {
       std::vector<std::string> rewards = {"vlm", "env"};
       if (oracle && s == 0) rewards.push_back("oracle");
       for (const std::string& r : rewards) {
         jobs.push_back(TrainJob(stage, fmt::format("explore/{}/{}/{}_seed{}", head, t.slug, r, s), t, head, r, s,
-                                steps, cost, flags));
+                                steps, cost, task_flags));
       }
     }
   }

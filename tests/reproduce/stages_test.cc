@@ -42,6 +42,10 @@ TEST(Stages, TheFullScaleHasEveryHeadTheStudyAndTheImitationVlmAndMoreSeeds) {
     grid_seed2 += j.id.rfind("explore/grid/", 0) == 0 && j.id.find("seed2") != std::string::npos;
   }
   EXPECT_EQ(grid_oracle, 3);  // the oracle on the first seed of each task
+  for (const Job& j : full) {  // the grid head is evaluated after every K-th round, the others after each
+    const bool every_k = std::find(j.args.begin(), j.args.end(), "--eval-every") != j.args.end();
+    if (j.args.front() == "train") EXPECT_EQ(every_k, j.stage == "explore-grid") << j.id;
+  }
   EXPECT_EQ(grid_seed2, 6);   // ours and the baseline on three tasks
   EXPECT_EQ(SeedCount({Scale::kFull, 5}), 5);
   EXPECT_EQ(SeedCount({Scale::kQuick, 0}), 1);
