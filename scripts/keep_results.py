@@ -15,9 +15,10 @@ save copies into KEEP, for each finished job of REPORT (REPORT/<id>.job.json and
   - the policy of the runs whose episodes the report plays (PLAYED);
   - everything, checkpoints/ aside, of a job that a job not yet finished reads ("{report}/<id>" in its
     flags: the skills a scheduling job runs, the VLM the imitation skills train with);
-and REPORT's reproduction.json, reproduce.toml, machine.json, jobs.csv and bin/REVISION. Jobs of
-REPORT that are gone from KEEP are left in KEEP: a save adds and updates, never removes. A file over
-MAX_FILE_BYTES is refused, with its name.
+and REPORT's reproduce.toml, machine.json and bin/REVISION. KEEP's plan (reproduction.json) gets
+REPORT's stages, its other stages kept (a call with --only plans its own stages only), and KEEP's
+jobs.csv the lines it lacks. A save adds and updates, and never removes: jobs of KEEP that REPORT
+lacks stay. A file over MAX_FILE_BYTES is refused, with its name.
 
 restore copies KEEP's jobs into REPORT where REPORT has not finished them (a job in flight there is
 replaced by KEEP's finished one), and adds KEEP's lines of jobs.csv that REPORT lacks. The next
@@ -116,9 +117,11 @@ def save(report, keep):
             counts["files"] += 1
             counts["bytes"] += os.path.getsize(os.path.join(report, rel))
         counts["jobs"] += 1
-    for name in TOP_FILES + ("jobs.csv", os.path.join("bin", "REVISION")):
+    for name in TOP_FILES[1:] + (os.path.join("bin", "REVISION"),):
         if os.path.isfile(os.path.join(report, name)):
             copy_file(os.path.join(report, name), os.path.join(keep, name))
+    merge_jobs_csv(os.path.join(report, "jobs.csv"), os.path.join(keep, "jobs.csv"))
+    merge_plans(os.path.join(report, "reproduction.json"), os.path.join(keep, "reproduction.json"))
     print(f"keep_results: {counts['jobs']} finished jobs of {report} kept in {keep} ({counts['files']} files, "
           f"{counts['bytes'] / 2**20:.1f} MiB)", file=sys.stderr)
 
@@ -146,6 +149,40 @@ def restore(keep, report):
             copy_file(os.path.join(keep, name), os.path.join(report, name))
     merge_jobs_csv(os.path.join(keep, "jobs.csv"), os.path.join(report, "jobs.csv"))
     print(f"keep_results: {restored} finished jobs of {keep} restored into {report}", file=sys.stderr)
+
+
+def merge_plans(src, dest):
+    """DEST's plan (reproduction.json) gets SRC's: SRC's stages replace DEST's of the same name, and
+    DEST's other stages stay, where they stood among the shared ones. A call with --only plans its
+    stages only; what earlier calls kept of the others stays in the plan the report reads."""
+    with open(src) as f:
+        plan = json.load(f)
+    if os.path.isfile(dest):
+        with open(dest) as f:
+            old = json.load(f)
+        mine = {s["name"]: s for s in plan.get("stages", [])}
+        theirs = [s for s in old.get("stages", [])]
+        a, b, merged = [s["name"] for s in theirs], [s["name"] for s in plan.get("stages", [])], []
+        i = j = 0
+        while i < len(a) or j < len(b):
+            if i < len(a) and a[i] in merged:
+                i += 1
+            elif j < len(b) and b[j] in merged:
+                j += 1
+            elif i < len(a) and (j >= len(b) or a[i] not in b):
+                merged.append(a[i])
+                i += 1
+            else:
+                merged.append(b[j])
+                j += 1
+        by_name = {s["name"]: s for s in theirs}
+        by_name.update(mine)
+        plan["stages"] = [by_name[n] for n in merged]
+    tmp = dest + ".tmp"
+    os.makedirs(os.path.dirname(dest), exist_ok=True)
+    with open(tmp, "w") as f:
+        f.write(json.dumps(plan, indent=2) + "\n")
+    os.replace(tmp, dest)
 
 
 def merge_jobs_csv(src, dest):

@@ -122,3 +122,21 @@ def test_bad_input_is_refused_with_the_fix(tmp_path):
     write(os.path.join(report, "explore/grid/stack/vlm_seed0/big.csv"), "0" * (9 << 20))
     r = keep("save", report, str(tmp_path / "kept"), check=False)
     assert r.returncode != 0 and "big.csv" in r.stderr and "MiB" in r.stderr
+
+
+def test_a_second_save_from_another_plan_keeps_the_first_ones_stages_and_jobs(tmp_path):
+    report, kept = report_dir(tmp_path), str(tmp_path / "kept")
+    keep("save", report, kept)
+    other = str(tmp_path / "other")  # a later call with --only sparseness, elsewhere
+    write(os.path.join(other, "reproduction.json"), json.dumps({"stages": [
+        {"name": "sparseness", "jobs": [{"id": "sparseness/grasp", "args": ["sparseness"]}]}]}))
+    job(other, "sparseness/grasp", ["sparseness"], {})
+    write(os.path.join(other, "jobs.csv"), "ended,id,stage,state,wall_s,attempts,revision\n"
+          "t5,sparseness/grasp,sparseness,ran,3.0,1,r2\n")
+    keep("save", other, kept)
+    with open(os.path.join(kept, "reproduction.json")) as f:
+        assert [s["name"] for s in json.load(f)["stages"]] == ["explore-grid", "skills", "sparseness"]
+    with open(os.path.join(kept, "jobs.csv")) as f:
+        lines = f.read().splitlines()
+    assert len(lines) == 3 and lines[1].startswith("t1,") and lines[2].startswith("t5,")
+    assert os.path.isfile(os.path.join(kept, "explore/grid/stack/vlm_seed0.json"))
