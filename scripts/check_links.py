@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Checks the relative links of the README and the manual: each names a file of the repository,
+"""Checks the relative links of the README, the manual and the kept results' READMEs: each names a file of the repository,
 and a `#anchor` names a heading of that file (GitHub's slug: lower case, punctuation dropped,
 spaces as hyphens). Links out (http, mailto) are not followed.
 
@@ -35,6 +35,10 @@ def anchors(path):
 
 def pages(root):
     yield os.path.join(root, "README.md")
+    results = os.path.join(root, "results")  # the kept results' READMEs (scripts/keep_results.py)
+    for name in sorted(os.listdir(results)) if os.path.isdir(results) else []:
+        if os.path.isfile(os.path.join(results, name, "README.md")):
+            yield os.path.join(results, name, "README.md")
     for folder, dirs, files in os.walk(os.path.join(root, "docs")):
         dirs.sort()
         for name in sorted(files):
