@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Keeps what the report of a reproduction reads, without its checkpoints, stores and data sets,
 so that the results can be committed, shared, reported on (`lcagent report KEEP`) and continued on
-another machine.
+another machine. A page written from KEEP has every table and figure, but not the episodes the
+report films with a run's policy: `lcagent eval` needs the run's checkpoint.
 
     usage: scripts/keep_results.py save REPORT KEEP
            scripts/keep_results.py restore KEEP REPORT
@@ -12,7 +13,6 @@ save copies into KEEP, for each finished job of REPORT (REPORT/<id>.job.json and
     config, metrics, plan, skills, study table;
   - its pictures and videos, unless another job reads the job (then they were that job's input,
     such as a demonstration video, not a result);
-  - the policy of the runs whose episodes the report plays (PLAYED);
   - everything, checkpoints/ aside, of a job that a job not yet finished reads ("{report}/<id>" in its
     flags: the skills a scheduling job runs, the VLM the imitation skills train with);
 and REPORT's reproduce.toml, machine.json and bin/REVISION. KEEP's plan (reproduction.json) gets
@@ -25,7 +25,6 @@ replaced by KEEP's finished one), and adds KEEP's lines of jobs.csv that REPORT 
 `lcagent reproduce --out REPORT` with the same plan then finds them done and runs the rest. KEEP's
 bin/REVISION is not copied: REPORT pins its own binary, and each job keeps the revision that ran it.
 """
-import fnmatch
 import json
 import os
 import re
@@ -35,9 +34,6 @@ import sys
 KEPT_SUFFIXES = (".json", ".csv", ".toml", ".txt", ".md")
 MEDIA_SUFFIXES = (".png", ".mp4")
 KEPT_NAMES = ("run_id",)
-# The runs whose policy the report plays for its episode videos (report.py, Reproduction.explore:
-# the first seed of ours on each task, each head).
-PLAYED = "explore/*/*/vlm_seed0"
 MAX_FILE_BYTES = 8 << 20
 TOP_FILES = ("reproduction.json", "reproduce.toml", "machine.json")
 
@@ -85,7 +81,7 @@ def readers(job, plan):
     return [other for other, args in plan.items() if any(pattern.search(a) for a in args)]
 
 
-def kept_files(run, whole, media, played):
+def kept_files(run, whole, media):
     """The paths, relative to RUN, of what is kept of a job's directory."""
     kept = []
     for root, dirs, files in os.walk(run):
@@ -93,7 +89,7 @@ def kept_files(run, whole, media, played):
         for name in sorted(files):
             rel = os.path.relpath(os.path.join(root, name), run)
             if (whole or name.endswith(KEPT_SUFFIXES) or name in KEPT_NAMES or
-                    (media and name.endswith(MEDIA_SUFFIXES)) or (played and name == "policy.safetensors")):
+                    (media and name.endswith(MEDIA_SUFFIXES))):
                 if not name.endswith(".tmp"):
                     kept.append(rel)
     return kept
@@ -111,7 +107,7 @@ def save(report, keep):
         files = [job + ".json", job + ".job.json"]
         run = os.path.join(report, job)
         if os.path.isdir(run):
-            files += [os.path.join(job, f) for f in kept_files(run, whole, not read_by, fnmatch.fnmatch(job, PLAYED))]
+            files += [os.path.join(job, f) for f in kept_files(run, whole, not read_by)]
         for rel in files:
             copy_file(os.path.join(report, rel), os.path.join(keep, rel))
             counts["files"] += 1

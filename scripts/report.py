@@ -416,7 +416,8 @@ class Reproduction:
                    f"Learning curves, {head} head (one line per seed).")
         for slug, text, _ in TASKS:  # what ours learned: two greedy episodes of its first seed's policy
             run = next((self.path(j) for j in ids if f"/{slug}/vlm_seed" in j and self.done(j)), None)
-            if run and os.path.isfile(os.path.join(run, "policy.safetensors")):
+            # a run kept without its checkpoints (scripts/keep_results.py) has no policy to film
+            if run and os.path.isfile(os.path.join(run, "checkpoints", "LATEST")):
                 folder = os.path.join(doc.files, f"explore_{head}_{slug}")
                 if eval_video(run, folder, 2):
                     doc.video(os.path.join(folder, "episode_00", "episode.mp4"),

@@ -71,10 +71,9 @@ def test_save_keeps_what_the_report_reads_and_leaves_the_checkpoints_and_the_bin
               "explore/grid/stack/vlm_seed0.json", "explore/grid/stack/vlm_seed0.job.json",
               "explore/grid/stack/vlm_seed0/config.json", "explore/grid/stack/vlm_seed0/metrics.csv",
               "explore/grid/stack/vlm_seed0/run_id", "explore/grid/stack/vlm_seed0/curve.png",
-              # the report films ours' first seed: its policy is kept
-              "explore/grid/stack/vlm_seed0/policy.safetensors",
               "skills/run/seed0/00_open/episodes.mp4"]:
         assert f in got, f
+    assert "explore/grid/stack/vlm_seed0/policy.safetensors" not in got, "weights only where a job reads them"
     assert not any("checkpoints" in f for f in got), got
     assert "bin/lcagent" not in got
     assert not any(f.startswith("explore/grid/stack/env_seed0") for f in got), "an unfinished job is not kept"
