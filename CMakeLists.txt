@@ -293,7 +293,7 @@ install(TARGETS lcagent RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS lcagent_sentencepiece LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/lcagent)
 install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lcagent/assets)
 # The report writer and what it imports (`lcagent report`, `lcagent reproduce`; ScriptDir()).
-install(FILES scripts/report.py scripts/runs.py scripts/plot_run.py scripts/plot_vlm_study.py scripts/check_html.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lcagent/scripts)
+install(FILES scripts/report.py scripts/runs.py scripts/plot_run.py scripts/plot_vlm_study.py scripts/check_html.py scripts/keep_results.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lcagent/scripts)
 install(TARGETS ${all_layers} EXPORT lcagentTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}/lcagent)
 install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lcagent FILES_MATCHING PATTERN "*.h"
         PATTERN "cli" EXCLUDE PATTERN "sentencepiece_shim" EXCLUDE)

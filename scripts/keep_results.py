@@ -31,6 +31,9 @@ import re
 import shutil
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import runs  # noqa: E402
+
 KEPT_SUFFIXES = (".json", ".csv", ".toml", ".txt", ".md")
 MEDIA_SUFFIXES = (".png", ".mp4")
 KEPT_NAMES = ("run_id",)
@@ -174,11 +177,8 @@ def merge_plans(src, dest):
         by_name = {s["name"]: s for s in theirs}
         by_name.update(mine)
         plan["stages"] = [by_name[n] for n in merged]
-    tmp = dest + ".tmp"
     os.makedirs(os.path.dirname(dest), exist_ok=True)
-    with open(tmp, "w") as f:
-        f.write(json.dumps(plan, indent=2) + "\n")
-    os.replace(tmp, dest)
+    runs.write_text_atomically(dest, json.dumps(plan, indent=2) + "\n")
 
 
 def merge_jobs_csv(src, dest):
@@ -193,10 +193,7 @@ def merge_jobs_csv(src, dest):
             have = f.read().splitlines()
     seen = set(have)
     merged = have + [line for line in lines if line not in seen]
-    tmp = dest + ".tmp"
-    with open(tmp, "w") as f:
-        f.write("\n".join(merged) + "\n")
-    os.replace(tmp, dest)
+    runs.write_text_atomically(dest, "\n".join(merged) + "\n")
 
 
 def main(argv):

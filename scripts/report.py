@@ -64,12 +64,6 @@ def markdown_table(header, rows):
             "\n".join("| " + " | ".join(c.replace("|", "/") for c in r) + " |" for r in rows))
 
 
-def write_text_atomically(path, text):
-    """PATH holds TEXT or what it held before, never half of it (written beside, then renamed)."""
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 class Doc:
     def __init__(self, out_dir):
@@ -779,7 +773,7 @@ def write_readme_region(readme, rep, command, dates, progress, docs_dir, cores, 
             claim = f"[{claim}]({page}#{runs.heading_anchor(section)})"
         rows.append([claim, paper, measured, verdict])
     lines.append(markdown_table(VERDICT_COLUMNS, rows))
-    write_text_atomically(readme, text[:i + len(begin)] + "\n" + "\n\n".join(lines) + "\n" + text[j:])
+    runs.write_text_atomically(readme, text[:i + len(begin)] + "\n" + "\n\n".join(lines) + "\n" + text[j:])
 
 
 def reproduction_report(out, quiet, docs_dir=None, readme=None):
@@ -860,7 +854,7 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
     if docs_dir:  # the results page of the manual: the same page, its figures beside it
         os.makedirs(docs_dir, exist_ok=True)
         shutil.rmtree(os.path.join(docs_dir, "reproduction_files"), ignore_errors=True)
-        write_text_atomically(os.path.join(docs_dir, "reproduction.md"), doc.markdown(docs_dir))
+        runs.write_text_atomically(os.path.join(docs_dir, "reproduction.md"), doc.markdown(docs_dir))
         if not quiet:
             print(f"report: {os.path.join(docs_dir, 'reproduction.md')}", file=sys.stderr)
     if readme:
@@ -982,7 +976,7 @@ def run_report(out, quiet):
 
 def write(doc, out, title, quiet):
     for name, text in (("report.md", doc.markdown()), ("report.html", doc.html(title))):
-        write_text_atomically(os.path.join(out, name), text)
+        runs.write_text_atomically(os.path.join(out, name), text)
     if not quiet:
         print(f"report: {os.path.join(out, 'report.html')} and report.md", file=sys.stderr)
 

@@ -122,6 +122,14 @@ def slug(text):
     return caption_slug(text) or task_slug(text)
 
 
+def write_text_atomically(path, text):
+    """PATH holds TEXT or what it held before, never half of it (written beside, then renamed)."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
 def heading_anchor(heading):
     """The anchor GitHub gives a Markdown heading: lower case, punctuation dropped, spaces as
     hyphens (a repeated heading's -1, -2 are the caller's)."""
