@@ -17,8 +17,8 @@ save copies into KEEP, for each finished job of REPORT (REPORT/<id>.job.json and
     flags: the skills a scheduling job runs, the VLM the imitation skills train with);
 and REPORT's reproduce.toml, machine.json and bin/REVISION. KEEP's plan (reproduction.json) gets
 REPORT's stages, its other stages kept (a call with --only plans its own stages only), and KEEP's
-jobs.csv the lines it lacks. A save adds and updates, and never removes: jobs of KEEP that REPORT
-lacks stay. A file over MAX_FILE_BYTES is refused, with its name.
+jobs.csv the lines it lacks. A job REPORT has finished is kept as it is kept now (what an earlier
+save kept of it whole, while another job still read it, goes); jobs of KEEP that REPORT lacks stay. A file over MAX_FILE_BYTES is refused, with its name.
 
 restore copies KEEP's jobs into REPORT where REPORT has not finished them (a job in flight there is
 replaced by KEEP's finished one), and adds KEEP's lines of jobs.csv that REPORT lacks. The next
@@ -98,6 +98,18 @@ def kept_files(run, whole, media):
     return kept
 
 
+def drop_others(kept_run, names):
+    """Removes what KEPT_RUN holds besides NAMES (paths relative to it): what an earlier save kept of
+    a job that another job read then, such as a demonstration video before its reading ended."""
+    for root, dirs, files in os.walk(kept_run, topdown=False):
+        for name in files:
+            path = os.path.join(root, name)
+            if os.path.relpath(path, kept_run) not in names:
+                os.remove(path)
+        if root != kept_run and not os.listdir(root):
+            os.rmdir(root)
+
+
 def save(report, keep):
     if not os.path.isfile(os.path.join(report, "reproduction.json")):
         fail(f"{report} is not a reproduction (no reproduction.json); give the --out of `lcagent reproduce`")
@@ -115,6 +127,7 @@ def save(report, keep):
             copy_file(os.path.join(report, rel), os.path.join(keep, rel))
             counts["files"] += 1
             counts["bytes"] += os.path.getsize(os.path.join(report, rel))
+        drop_others(os.path.join(keep, job), {os.path.relpath(f, job) for f in files[2:]})
         counts["jobs"] += 1
     for name in TOP_FILES[1:] + (os.path.join("bin", "REVISION"),):
         if os.path.isfile(os.path.join(report, name)):

@@ -83,8 +83,9 @@ def test_save_keeps_what_the_report_reads_and_leaves_the_checkpoints_and_the_bin
 
 def test_a_job_whose_readers_are_all_done_keeps_its_small_files_only(tmp_path):
     report, kept = report_dir(tmp_path), str(tmp_path / "kept")
+    keep("save", report, kept)  # 01_open unfinished: the skills kept whole
     job(report, "skills/run/seed0/01_open", ["run"], {})
-    keep("save", report, kept)
+    keep("save", report, kept)  # now finished: the weights go from what is kept
     got = files_under(kept)
     assert "skills/train/seed0/skills.json" in got
     assert "skills/train/seed0/policy.safetensors" not in got
