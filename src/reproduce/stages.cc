@@ -29,9 +29,9 @@ struct ExploreTask {
 };
 const std::vector<ExploreTask>& ExploreTasks() {
   static const std::vector<ExploreTask> tasks = {
-      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 2, 35, 800, 120},
-      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 5, 40, 2000, 180},
-      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 5, 35, 1500, 900},
+      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 2, 35, 800, 11},
+      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 5, 40, 2000, 24},
+      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 5, 35, 1500, 330},
   };
   return tasks;
 }
@@ -141,7 +141,7 @@ std::vector<Job> VlmStudyJobs(const PlanOptions& o) {
                   kQuiet);
   j.resume_args = Concat(j.args, {"--resume"});
   j.resume_marker = ".";
-  j.cost_s = 4800;
+  j.cost_s = 3800;
   return {j};
 }
 
@@ -210,7 +210,7 @@ std::vector<Job> SkillsJobs(const PlanOptions& o) {
     return {ScheduleJob("skills/shipped/stack_all_three_closed", "", "Stack all three objects", true, 20, true)};
   std::vector<Job> jobs;
   for (int s : Seeds(o)) {
-    const Job t = TrainSkillsJob(fmt::format("skills/train/seed{}", s), "skills", {}, s, 370);
+    const Job t = TrainSkillsJob(fmt::format("skills/train/seed{}", s), "skills", {}, s, 330);
     jobs.push_back(t);
     int n = 0;
     for (const std::string& c : NewCommands()) {
@@ -249,8 +249,8 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
     vlm.resume_args = Concat({"vlm-train", "--resume", "{dir}"}, kQuiet);
     vlm.resume_marker = "checkpoint";
     vlm.after = {data.id, held.id};
-    vlm.cost_s = 950;
-    Job sk = TrainSkillsJob("imitation/skills", "imitation", {"--vlm", "{report}/" + vlm.id}, 0, 300);
+    vlm.cost_s = 620;
+    Job sk = TrainSkillsJob("imitation/skills", "imitation", {"--vlm", "{report}/" + vlm.id}, 0, 190);
     sk.after = {vlm.id};
     skills = "{report}/" + sk.id;
     jobs.insert(jobs.end(), {data, held, vlm, sk});
@@ -270,7 +270,7 @@ std::vector<Job> ImitationJobs(const PlanOptions& o) {
                           std::to_string(6000000 + i), "--out", "{dir}/demo.mp4"},
                          kQuiet);
       demo.failure_is_result = true;  // the expert failed: the video is kept, not solved
-      demo.cost_s = 2.5;
+      demo.cost_s = 1.7;
       Job read = NewJob(fmt::format("{}/read/{}/demo{:02d}", base, e, i), "imitation");
       read.args = {"imitate", "--video", "{report}/" + demo.id + "/demo.mp4", "--seed", std::to_string(9000000 + i)};
       if (!skills.empty()) read.args.insert(read.args.end(), {"--skills", skills});
