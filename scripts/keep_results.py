@@ -173,7 +173,7 @@ def merge_plans(src, dest):
         with open(dest) as f:
             old = json.load(f)
         mine = {s["name"]: s for s in plan.get("stages", [])}
-        theirs = [s for s in old.get("stages", [])]
+        theirs = old.get("stages", [])
         a, b, merged = [s["name"] for s in theirs], [s["name"] for s in plan.get("stages", [])], []
         i = j = 0
         while i < len(a) or j < len(b):

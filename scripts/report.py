@@ -22,6 +22,7 @@ records, in <body data-check>, how many images and videos loaded and any script 
 scripts/check_html.py reads in headless Chromium.
 """
 import base64
+import collections
 import csv
 import datetime
 import html
@@ -62,7 +63,6 @@ def markdown_table(header, rows):
     """A Markdown table; a cell's "|" becomes "/" so it cannot split the row."""
     return ("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n" +
             "\n".join("| " + " | ".join(c.replace("|", "/") for c in r) + " |" for r in rows))
-
 
 
 class Doc:
@@ -809,13 +809,11 @@ def reproduction_report(out, quiet, docs_dir=None, readme=None):
           f"`{rep.plan.get('revision', '?')}`, "
           f"on {machine.get('cores', '?')} cores ({machine.get('cpu', '?')}), {machine.get('memory_gib', 0):.0f} GiB; "
           f"libtorch {machine.get('libtorch', '?')}, MuJoCo {machine.get('mujoco', '?')}, GL `{machine.get('gl_version', '?')}`.")
-    made_by = {}  # the revisions that ran the jobs: several where a reproduction went on after a rebuild
-    for r in rep.jobs_rows():
-        if r["state"] == "ran":
-            made_by[r.get("revision", "?")] = made_by.get(r.get("revision", "?"), 0) + 1
+    # the revisions that ran the jobs: several where a reproduction went on after a rebuild
+    made_by = collections.Counter(r.get("revision", "?") for r in rep.jobs_rows() if r["state"] == "ran")
     if len(made_by) > 1:
         doc.p("**Its jobs ran at several revisions**: " + ", ".join(
-            f"`{rev}` ({n} job{'s' if n > 1 else ''})" for rev, n in sorted(made_by.items(), key=lambda x: -x[1])) +
+            f"`{rev}` ({n} job{'s' if n > 1 else ''})" for rev, n in made_by.most_common()) +
             "; `jobs.csv` names each job's.")
     adopted = {}
     for r in rep.jobs_rows():
