@@ -248,6 +248,18 @@ def mean(xs):
     return sum(xs) / len(xs) if xs else None
 
 
+def end_figures(by):
+    """What ours (by["vlm"]) and the baseline (by["env"]) reached by the end of their runs, seed by
+    seed (metrics rows of each): the figures to compare where neither reached the level."""
+    def column(rewards, key, form):
+        return ", ".join(form(r[-1][key]) for r in by[rewards] if r)
+    budget = max((r[-1]["env_steps"] for r in by["vlm"] + by["env"] if r), default=0)
+    return (f"at the end of the runs (up to {budget:,} env steps) final success ours "
+            f"{column('vlm', 'eval_success', '{:.2f}'.format)}, baseline {column('env', 'eval_success', '{:.2f}'.format)}; "
+            f"env rewards seen ours {column('vlm', 'env_rewards', '{:,}'.format)}, baseline "
+            f"{column('env', 'env_rewards', '{:,}'.format)}")
+
+
 def summary(values, budget=None):
     """'1,146 (985..1,914)' over the seeds; runs that never got there count as not reached."""
     got = [v for v in values if v is not None]
@@ -439,6 +451,8 @@ class Reproduction:
                         + (f"; ratio {ratio:.2f}x on the means" if ratio and not both_missed else "")
                         + (f"; the baseline's env rewards when ours got there: {', '.join(map(str, env_at))}"
                            if slug == "triple_stack" and env_at else ""))
+            if both_missed:  # then what each method reached by the end is the figure to compare
+                measured += "; " + end_figures(by)
             if slug == "grasp_red":
                 verdict = "n/a: the one sub-goal is the task, so ours is the baseline"
             elif both_missed:

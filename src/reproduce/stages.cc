@@ -17,7 +17,8 @@ namespace {
 // paper's regime, measured to 10^5-3x10^5 env steps). The grid head, which reaches no target in
 // its budget, is evaluated after every K-th round only: evaluation is a third of its round, and
 // leaves the learning itself as it is (docs/performance.md: every other metrics.csv column the
-// same for K=1 and K=10); "steps to a level" then has the resolution of K rounds.
+// same for K=1 and K=10); "steps to a level" then has the resolution of K rounds. The costs are
+// the mean seconds of a run of each head in the full reproduction (2 cores, two runs at a time).
 struct ExploreTask {
   const char* slug;
   const char* text;
@@ -29,9 +30,9 @@ struct ExploreTask {
 };
 const std::vector<ExploreTask>& ExploreTasks() {
   static const std::vector<ExploreTask> tasks = {
-      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 2, 35, 800, 11},
-      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 5, 40, 2000, 24},
-      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 5, 35, 1500, 330},
+      {"grasp_red", "Grasp the red object", 0.9, 5000, 20000, 2, 35, 80, 11},
+      {"stack_red_on_blue", "Stack the red object on the blue object", 0.9, 20000, 100000, 5, 40, 330, 24},
+      {"triple_stack", "Stack all three objects", 0.5, 60000, 300000, 5, 35, 1030, 330},
   };
   return tasks;
 }

@@ -151,3 +151,16 @@ def test_the_oracle_line_names_the_head_as_the_limit_when_no_reward_source_gets_
     learns = {"vlm": [run(0.2, 0.6)], "oracle": [run(0.6, 0.9)]}
     line = report.oracle_ablation("mixture", "Stack all three objects", 0.5, [2000], learns)
     assert "true captions reach 50% at 1,000 env steps, ours at 2,000" in line and "cost steps" in line, line
+
+
+def test_where_neither_method_reaches_the_level_the_verdict_says_what_each_reached_by_the_end():
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import report  # noqa: E402
+
+    def run(end_steps, success, rewards):
+        return [{"env_steps": 1, "eval_success": 0.0, "env_rewards": 0},
+                {"env_steps": end_steps, "eval_success": success, "env_rewards": rewards}]
+    by = {"vlm": [run(100898, 0.18, 671), run(100540, 0.09, 1516)], "env": [run(100070, 0.02, 199), []]}
+    line = report.end_figures(by)
+    assert line == ("at the end of the runs (up to 100,898 env steps) final success ours 0.18, 0.09, baseline 0.02; "
+                    "env rewards seen ours 671, 1,516, baseline 199"), line
