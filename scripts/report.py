@@ -248,12 +248,17 @@ def mean(xs):
     return sum(xs) / len(xs) if xs else None
 
 
+def end_steps(by):
+    """The env steps of the longest of ours' (by["vlm"]) and the baseline's (by["env"]) runs: the budget."""
+    return max((r[-1]["env_steps"] for r in by["vlm"] + by["env"] if r), default=0)
+
+
 def end_figures(by):
     """What ours (by["vlm"]) and the baseline (by["env"]) reached by the end of their runs, seed by
     seed (metrics rows of each): the figures to compare where neither reached the level."""
     def column(rewards, key, form):
         return ", ".join(form(r[-1][key]) for r in by[rewards] if r)
-    budget = max((r[-1]["env_steps"] for r in by["vlm"] + by["env"] if r), default=0)
+    budget = end_steps(by)
     return (f"at the end of the runs (up to {budget:,} env steps) final success ours "
             f"{column('vlm', 'eval_success', '{:.2f}'.format)}, baseline {column('env', 'eval_success', '{:.2f}'.format)}; "
             f"env rewards seen ours {column('vlm', 'env_rewards', '{:,}'.format)}, baseline "
@@ -435,7 +440,7 @@ class Reproduction:
             level = 0.5 if slug == "triple_stack" else 0.9
             ours = [runs.steps_to(r, level) for r in by["vlm"]]
             base = [runs.steps_to(r, level) for r in by["env"]]
-            budget = max((r[-1]["env_steps"] for r in by["vlm"] + by["env"] if r), default=0)
+            budget = end_steps(by)
             mo = mean([x if x is not None else budget for x in ours])
             mb = mean([x if x is not None else budget for x in base])
             ratio = mb / mo if mo else None
